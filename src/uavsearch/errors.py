@@ -1,0 +1,41 @@
+"""Exceptions that name what is wrong, so that no bad input reaches a solver."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class UavsearchError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class InputError(UavsearchError, ValueError):
+    """A user-supplied field has a bad value.
+
+    The message always starts with the field and the offending value, e.g.
+    ``prior: total mass 1.2 exceeds 1``.
+    """
+
+    def __init__(self, field: str, value: Any, problem: str) -> None:
+        self.field = field
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{field}={_short(value)}: {problem}")
+
+
+class SolverNotAvailable(UavsearchError):
+    """A backend was asked for whose Python package is not installed."""
+
+    def __init__(self, solver: str, package: str, detail: str = "") -> None:
+        self.solver = solver
+        self.package = package
+        extra = f" ({detail})" if detail else ""
+        super().__init__(
+            f"solver={solver!r} needs the Python package {package!r}, which is not importable{extra}; "
+            f"install it with: pip install {package}"
+        )
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."

@@ -1,0 +1,91 @@
+"""The reduced graph ``G`` (Sect. 3.2) and the fixed-wing line graph, with NetworkX.
+
+Paper trap: Sect. 3.2 keeps node ``v`` if ``sum_c pg_k(v, c) >= tau`` for some
+``k``.  That sum is not weighted by the map, so every interior node has the
+same value and the test removes nothing but the border.  We weight it:
+``v`` is kept iff ``max_k sum_c pc_k(c) [c in FOV(v)] >= tau``, the mass the
+planning sensor could see from ``v`` at some step of the horizon (see
+docs/decisions.md).
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import scipy.sparse as sp
+
+from .lattice import DIRECTIONS, HexLattice
+
+#: Allowed heading changes, in multiples of 60 degrees (Figs. 1-2, 5-6).
+FIXED_WING_TURNS = (-1, 0, 1)
+#: Printed constraint (14) with a_vv = 0 also lets a fixed wing fly straight back.
+PRINTED_14_TURNS = (-1, 0, 1, 3)
+
+
+def reduced_node_set(rewards: np.ndarray, tau: float) -> np.ndarray:
+    """Lattice ids ``v`` with ``max_k rewards[k, v] >= tau`` (map-weighted Sect. 3.2 test).
+
+    >>> reduced_node_set(np.array([[0.0, 0.2, 0.01], [0.0, 0.0, 0.3]]), 0.1)
+    array([1, 2])
+    """
+    return np.flatnonzero(rewards.max(axis=0) >= tau)
+
+
+def platform_graph(lattice: HexLattice, nodes: np.ndarray, rotary: bool) -> nx.DiGraph:
+    """Directed graph on ``nodes``: an arc to each lattice neighbour in ``nodes``.
+
+    Arcs carry their ``heading`` (0..5).  A rotary-wing graph adds a hover
+    self-loop (``heading=None``) at every node.  Node attributes: ``x, y, q, r``.
+    """
+    nodes = np.asarray(nodes, dtype=np.int64)
+    member = np.zeros(lattice.num_nodes, dtype=bool)
+    member[nodes] = True
+    nbr = lattice.neighbours()[nodes]  # (n, 6)
+    ok = (nbr >= 0) & member[np.where(nbr >= 0, nbr, 0)]
+    src = np.broadcast_to(nodes[:, None], nbr.shape)[ok]
+    heading = np.broadcast_to(np.arange(6)[None, :], nbr.shape)[ok]
+    G = nx.DiGraph()
+    xs, ys = lattice.x, lattice.y
+    G.add_nodes_from(
+        (int(v), {"x": float(xs[v]), "y": float(ys[v]), "q": int(lattice.q[v]), "r": int(lattice.r[v])}) for v in nodes
+    )
+    G.add_edges_from((int(u), int(v), {"heading": int(h)}) for u, v, h in zip(src, nbr[ok], heading))
+    if rotary:
+        G.add_edges_from((int(v), int(v), {"heading": None}) for v in nodes)
+    G.graph["rotary"] = rotary
+    return G
+
+
+def adjacency_matrix(G: nx.DiGraph, nodelist: list[int]) -> sp.csr_matrix:
+    """The binary adjacency matrix ``A`` (``a_vv = 1`` only for a hover loop)."""
+    return nx.to_scipy_sparse_array(G, nodelist=nodelist, weight=None, format="csr", dtype=np.float64).tocsr()
+
+
+def fixed_wing_line_graph(G: nx.DiGraph, turns: tuple[int, ...] = FIXED_WING_TURNS) -> nx.DiGraph:
+    """Line graph of ``G`` restricted to the allowed turns.
+
+    Its nodes are the arcs ``(u, v)`` of ``G``, i.e. "at ``v`` with the heading
+    of ``u -> v``"; ``(u, v) -> (v, w)`` is an arc iff the heading changes by one
+    of ``turns`` (times 60 degrees).  A walk in it is a physically feasible
+    fixed-wing walk (Definition 3.3).
+    """
+    loops = [(u, v) for u, v in G.edges if u == v]
+    base = G.copy()
+    base.remove_edges_from(loops)
+    LG = nx.line_graph(base)
+    allowed = {t % 6 for t in turns}
+    heading = nx.get_edge_attributes(base, "heading")
+    bad = [(a, b) for a, b in LG.edges if (heading[b] - heading[a]) % 6 not in allowed]
+    LG.remove_edges_from(bad)
+    nx.set_node_attributes(LG, heading, "heading")
+    return LG
+
+
+def turn_allowed(h_in: int, h_out: int, turns: tuple[int, ...] = FIXED_WING_TURNS) -> bool:
+    return (h_out - h_in) % 6 in {t % 6 for t in turns}
+
+
+__all__ = [
+    "DIRECTIONS", "FIXED_WING_TURNS", "PRINTED_14_TURNS", "adjacency_matrix", "fixed_wing_line_graph",
+    "platform_graph", "reduced_node_set", "turn_allowed",
+]

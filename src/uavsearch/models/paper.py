@@ -1,0 +1,151 @@
+"""The paper's BILP, eqs. (9)-(18), as printed and corrected.
+
+Variables: ``z_v[t, v]`` (platform at model node ``v`` at time ``t``) for the
+planning steps ``t = 1..K``, preceded by ``t = -1, 0`` when the stage starts
+from a known state (eq. 16), and ``z_e[e]`` (element ``e`` covered).
+
+Rows, named after the equations:
+
+* (10) ``coverage``: ``sum_k sum_v l^k_ev z_v^k - z_e >= 0``;
+* (11) ``one_node_per_step``: ``sum_v z_v^t <= 1``;
+* (12) ``walk_continues``: ``sum_v z_v^t - sum_v z_v^{t+1} <= 0``;
+* (13) ``adjacency``: ``sum_v' abar_vv' z_v'^{t+1} + z_v^t <= 1`` with
+  ``abar = 1 - A`` (a rotary wing has ``a_vv = 1``, so it may hover);
+* (14) ``kinematics`` (fixed wing, ``psi = 0``):
+  ``sum_v' a_vv' z_v'^{t+1} + z_v^{t-1} <= 1``.  For a rotary wing
+  (``psi = 1``) the row is implied by (11) and is left out;
+* (15) ``relocation``: ``sum_{v,k} rbar_vk z_v^k = 0`` (only when some node is
+  out of reach);
+* (16) ``connecting``: ``z_{v0}^0 = 1, z_{v-1}^{-1} = 1``;
+* (17) ``two_waypoints``: ``sum_{v, k>=1} z_v^k >= 2`` (for ``K >= 2``);
+* (18): every variable binary.
+
+Paper trap: with ``a_vv = 0`` the printed (14) does not forbid
+``v -> w -> v``: for ``v = v_{k-1}`` the left side is ``0 + 1``.  The printed
+rows admit the turns -60, 0, +60 and 180 degrees.  The corrected formulation
+uses the closed neighbourhood ``A + I`` in (14), which forbids the back-flight
+and leaves exactly the three turns of Fig. 1.  See docs/decisions.md.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..problem.problem import SearchProblem
+from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
+
+
+def paper_times(problem: SearchProblem) -> list[int]:
+    """Time indices of the ``z_v`` block: ``[-1, 0,] 1..K``."""
+    pre: list[int] = []
+    if problem.start_nodes is not None:
+        pre = ([-1] if problem.fixed_wing else []) + [0]
+    return pre + list(range(1, problem.K + 1))
+
+
+def _select(times: list[int], wanted: list[int]) -> sp.csr_matrix:
+    """``(len(wanted), len(times))`` 0/1 matrix picking each wanted time."""
+    pos = {t: i for i, t in enumerate(times)}
+    cols = np.array([pos[t] for t in wanted], dtype=np.int64)
+    return sp.csr_matrix((np.ones(cols.size), (np.arange(cols.size), cols)), shape=(cols.size, len(times)))
+
+
+def build_paper(problem: SearchProblem, corrected: bool = True) -> BILPSpec:
+    """Eqs. (9)-(18); ``corrected=False`` keeps the printed (14)."""
+    n, K = problem.n, problem.K
+    E = problem.elements.num_elements
+    times = paper_times(problem)
+    T = len(times)
+    first = times.index(1)
+    nz = T * n
+    nvar = nz + E
+    A = problem.adjacency.astype(np.float64)            # hover loops only for a rotary wing
+    I_n = sp.identity(n, format="csr")
+    ones_row = sp.csr_matrix(np.ones((1, n)))
+    pad_e = sp.csr_matrix((0, E))
+
+    def zrows(M: sp.spmatrix) -> sp.csr_matrix:       # rows over z_v, padded with zeros over z_e
+        return sp.hstack([M, sp.csr_matrix((M.shape[0], E))], format="csr")
+
+    fams: list[ConstraintFamily] = []
+    # (10) coverage
+    C = problem.elements.coverage
+    cov = sp.hstack([sp.csr_matrix((E, first * n)), C, -sp.identity(E, format="csr")], format="csr")
+    fams.append(ConstraintFamily("coverage", "(10)", cov, np.zeros(E), inf_array(E),
+                                 "an element counts only if some waypoint sees it"))
+    # (11) at most one node per time
+    M11 = sp.kron(sp.identity(T), ones_row, format="csr")
+    fams.append(ConstraintFamily("one_node_per_step", "(11)", zrows(M11), inf_array(T, -1), np.ones(T),
+                                 "at most one waypoint per time"))
+    # (12) once started, the walk continues: t and t+1 for t = (0 if start) 1..K-1
+    pairs = [t for t in times if t >= (0 if problem.start_nodes is not None else 1) and t + 1 in times]
+    D = _select(times, pairs) - _select(times, [t + 1 for t in pairs])
+    fams.append(ConstraintFamily("walk_continues", "(12)", zrows(sp.kron(D, ones_row, format="csr")),
+                                 inf_array(len(pairs), -1), np.zeros(len(pairs)), "no gap once the walk has begun"))
+    # (13) consecutive waypoints are adjacent
+    Abar = sp.csr_matrix(1.0 - A.toarray())
+    Abar.eliminate_zeros()
+    M13 = sp.kron(_select(times, pairs), I_n) + sp.kron(_select(times, [t + 1 for t in pairs]), Abar)
+    fams.append(ConstraintFamily("adjacency", "(13)", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
+                                 np.ones(len(pairs) * n), "z_v^t and a non-neighbour at t+1 exclude each other"))
+    notes = []
+    # (14) fixed-wing kinematics on (t-1, t, t+1)
+    if problem.fixed_wing:
+        mids = [t for t in times if t - 1 in times and t + 1 in times]
+        A14 = (A + I_n) if corrected else A
+        M14 = sp.kron(_select(times, [t - 1 for t in mids]), I_n) + sp.kron(_select(times, [t + 1 for t in mids]), A14)
+        fams.append(ConstraintFamily(
+            "kinematics", "(14)", zrows(M14.tocsr()), inf_array(len(mids) * n, -1), np.ones(len(mids) * n),
+            "no sharp turn and no back-flight (closed neighbourhood)" if corrected
+            else "no sharp turn (as printed: a_vv = 0 admits v -> w -> v)"))
+    else:
+        notes.append("(14) omitted: with psi = 1 (rotary wing) it is implied by (11)")
+    # (15) relocation
+    rbar = ~problem.reach
+    if rbar.any():
+        row = sp.csr_matrix(np.concatenate([np.zeros(first * n), rbar.ravel().astype(float), np.zeros(E)])[None, :])
+        fams.append(ConstraintFamily("relocation", "(15)", row, np.zeros(1), np.zeros(1),
+                                     "no waypoint before the node can be reached at s_reloc"))
+    # (16) connecting
+    if problem.start_nodes is not None:
+        prev, v0 = problem.start_nodes
+        cols = [times.index(0) * n + v0] + ([times.index(-1) * n + prev] if problem.fixed_wing else [])
+        M16 = sp.csr_matrix((np.ones(len(cols)), (np.arange(len(cols)), cols)), shape=(len(cols), nvar))
+        fams.append(ConstraintFamily("connecting", "(16)", M16, np.ones(len(cols)), np.ones(len(cols)),
+                                     "the stage continues from v_-1, v_0"))
+    # (17) at least two waypoints
+    if K >= 2:
+        row = sp.csr_matrix(np.concatenate([np.zeros(first * n), np.ones(K * n), np.zeros(E)])[None, :])
+        fams.append(ConstraintFamily("two_waypoints", "(17)", row, np.full(1, 2.0), inf_array(1),
+                                     "leave two waypoints to connect the next stage"))
+
+    c = np.concatenate([np.zeros(nz), problem.elements.weights])
+    blocks = (
+        VariableBlock("z_v", 0, (T, n), (np.array(times), problem.nodes), "platform at node v at time t"),
+        VariableBlock("z_e", nz, (E,), (np.arange(E),), "element e covered"),
+    )
+
+    def decode(x: np.ndarray) -> tuple[list[int], list[int]]:
+        Z = x[:nz].reshape(T, n)[first:]
+        steps = [k + 1 for k in range(K) if Z[k].max() > 0.5]
+        return steps, [int(np.argmax(Z[k - 1])) for k in steps]
+
+    def encode(steps: list[int], nodes: list[int]) -> np.ndarray:
+        x = np.zeros(nvar)
+        for k, i in zip(steps, nodes):
+            x[(first + k - 1) * n + i] = 1.0
+        if problem.start_nodes is not None:
+            prev, v0 = problem.start_nodes
+            x[times.index(0) * n + v0] = 1.0
+            if problem.fixed_wing:
+                x[times.index(-1) * n + prev] = 1.0
+        x[nz:] = (C @ x[first * n:nz] > 0.5).astype(float)
+        return x
+
+    return BILPSpec(
+        name=problem.scenario.name, formulation="paper-corrected" if corrected else "paper",
+        blocks=blocks, families=tuple(fams), objective=c, col_lower=np.zeros(nvar), col_upper=np.ones(nvar),
+        integrality=np.ones(nvar, dtype=bool), decode_path=decode, encode_walk=encode, problem=problem,
+        notes=tuple(notes),
+    )

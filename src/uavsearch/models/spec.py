@@ -1,0 +1,268 @@
+"""The solver-neutral BILP specification.
+
+A formulation turns a :class:`~uavsearch.problem.SearchProblem` into one
+:class:`BILPSpec`: variables in named blocks, constraint families named after
+the paper's equations, each a scipy.sparse matrix with row bounds, and a linear
+objective.  This is the single place where the model becomes ``A``, bounds and
+``c``; every backend compiles from here (as linopy does), in one call.
+
+>>> from uavsearch.scenario import scattered_instance
+>>> from uavsearch.problem import build_problem
+>>> from uavsearch.models import build_spec
+>>> spec = build_spec(build_problem(scattered_instance(0), K=3), "paper-corrected")
+>>> [f.name for f in spec.families][:3]
+['coverage', 'one_node_per_step', 'walk_continues']
+>>> spec.variable_name(spec.variable("z_v[1,0]"))
+'z_v[1,0]'
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import InputError
+
+
+@dataclass(frozen=True, eq=False)
+class VariableBlock:
+    """A named block of variables, ``name[i, j, ...]`` laid out row-major from ``offset``."""
+
+    name: str
+    offset: int
+    shape: tuple[int, ...]
+    labels: tuple[np.ndarray, ...]   # label of each index along each axis (step k, lattice id, ...)
+    description: str
+    binary: bool = True
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def columns(self) -> slice:
+        return slice(self.offset, self.offset + self.size)
+
+
+@dataclass(frozen=True, eq=False)
+class ConstraintFamily:
+    """Rows ``lower <= A x <= upper`` of one equation of the paper (or of a tighter formulation)."""
+
+    name: str
+    equation: str
+    A: sp.csr_matrix
+    lower: np.ndarray
+    upper: np.ndarray
+    description: str
+
+    @property
+    def rows(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def nnz(self) -> int:
+        return int(self.A.nnz)
+
+
+@dataclass(frozen=True)
+class ModelSize:
+    variables: int
+    binaries: int
+    constraints: int
+    nonzeros: int
+
+    def format(self) -> str:
+        return (f"{self.variables} variables ({self.binaries} binary), {self.constraints} constraints, "
+                f"{self.nonzeros} nonzeros")
+
+
+@dataclass(eq=False)
+class BILPSpec:
+    """``max c x + offset  s.t.  row_lower <= A x <= row_upper,  col_lower <= x <= col_upper``, some ``x`` integer."""
+
+    name: str
+    formulation: str
+    blocks: tuple[VariableBlock, ...]
+    families: tuple[ConstraintFamily, ...]
+    objective: np.ndarray
+    col_lower: np.ndarray
+    col_upper: np.ndarray
+    integrality: np.ndarray                      # bool per column
+    decode_path: Callable[[np.ndarray], tuple[list[int], list[int]]]
+    encode_walk: Callable[[list[int], list[int]], np.ndarray]
+    problem: object = None
+    objective_offset: float = 0.0
+    sense: str = "max"
+    notes: tuple[str, ...] = ()
+    meta: dict = field(default_factory=dict)
+
+    # -- sizes --------------------------------------------------------------------------------------------
+    @property
+    def num_vars(self) -> int:
+        return int(self.objective.size)
+
+    @cached_property
+    def A(self) -> sp.csr_matrix:
+        mats = [f.A for f in self.families if f.rows]
+        if not mats:
+            return sp.csr_matrix((0, self.num_vars))
+        A = sp.vstack(mats, format="csr")
+        A.sum_duplicates()
+        A.sort_indices()
+        return A
+
+    @cached_property
+    def row_lower(self) -> np.ndarray:
+        return np.concatenate([f.lower for f in self.families] or [np.empty(0)]).astype(float)
+
+    @cached_property
+    def row_upper(self) -> np.ndarray:
+        return np.concatenate([f.upper for f in self.families] or [np.empty(0)]).astype(float)
+
+    @property
+    def num_rows(self) -> int:
+        return int(self.A.shape[0])
+
+    def size(self) -> ModelSize:
+        return ModelSize(self.num_vars, int(self.integrality.sum()), self.num_rows, int(self.A.nnz))
+
+    def summary(self) -> str:
+        """A table of blocks and constraint families with their sizes."""
+        lines = [f"formulation {self.formulation}: {self.size().format()}", "",
+                 "| variable block | size | type | meaning |", "|---|---:|---|---|"]
+        for b in self.blocks:
+            kind = "binary" if b.binary else "continuous"
+            lines.append(f"| {b.name}[{','.join(str(s) for s in b.shape)}] | {b.size} | {kind} | {b.description} |")
+        lines += ["", "| constraint family | eq. | rows | nonzeros | meaning |", "|---|---|---:|---:|---|"]
+        for f in self.families:
+            lines.append(f"| {f.name} | {f.equation} | {f.rows} | {f.nnz} | {f.description} |")
+        lines += [f"- {n}" for n in self.notes]
+        return "\n".join(lines)
+
+    # -- names --------------------------------------------------------------------------------------------
+    def variable_name(self, j: int) -> str:
+        for b in self.blocks:
+            if b.offset <= j < b.offset + b.size:
+                idx = np.unravel_index(j - b.offset, b.shape)
+                return f"{b.name}[{','.join(str(lab[i]) for lab, i in zip(b.labels, idx))}]"
+        raise IndexError(j)
+
+    def variable(self, name: str) -> int:
+        """Column of a variable given as ``block[label, label, ...]``, e.g. ``z_v[3,117]``."""
+        m = re.fullmatch(r"\s*(\w+)\s*\[([^\]]*)\]\s*", name)
+        if not m:
+            raise InputError("variable", name, "must look like block[label,...], e.g. z_v[1,17]")
+        block = next((b for b in self.blocks if b.name == m.group(1)), None)
+        if block is None:
+            raise InputError("variable", name, f"unknown block; blocks are {', '.join(b.name for b in self.blocks)}")
+        parts = [p.strip() for p in m.group(2).split(",")]
+        if len(parts) != len(block.shape):
+            raise InputError("variable", name, f"{block.name} takes {len(block.shape)} labels")
+        idx = []
+        for lab, p in zip(block.labels, parts):
+            hit = np.flatnonzero(lab.astype(str) == p)
+            if hit.size == 0:
+                raise InputError("variable", name, f"label {p!r} does not occur in {block.name}")
+            idx.append(int(hit[0]))
+        return block.offset + int(np.ravel_multi_index(idx, block.shape))
+
+    def column_names(self) -> list[str]:
+        names: list[str] = []
+        for b in self.blocks:
+            grids = np.meshgrid(*[lab.astype(str) for lab in b.labels], indexing="ij")
+            flat = [g.ravel() for g in grids]
+            names += [f"{b.name}[{','.join(t)}]" for t in zip(*flat)]
+        return names
+
+    def row_names(self) -> list[str]:
+        return [f"{f.name}_{i}" for f in self.families for i in range(f.rows)]
+
+    # -- solutions ----------------------------------------------------------------------------------------
+    def objective_value(self, x: np.ndarray) -> float:
+        return float(self.objective @ x + self.objective_offset)
+
+    def violation(self, x: np.ndarray) -> float:
+        """Largest violation of a row, bound or integrality by ``x`` (0 when feasible)."""
+        ax = self.A @ x
+        worst = [np.max(self.row_lower - ax, initial=0.0), np.max(ax - self.row_upper, initial=0.0),
+                 np.max(self.col_lower - x, initial=0.0), np.max(x - self.col_upper, initial=0.0)]
+        xi = x[self.integrality]
+        worst.append(np.max(np.abs(xi - np.round(xi)), initial=0.0))
+        return float(max(worst))
+
+    def decode(self, x: np.ndarray):
+        """The walk of a solution vector."""
+        from ..problem.walk import make_walk
+
+        steps, nodes = self.decode_path(np.asarray(x, dtype=float))
+        return make_walk(self.problem, steps, nodes)
+
+    def encode(self, walk) -> np.ndarray:
+        """A solution vector for ``walk`` (a MIP start); covered elements set to 1."""
+        from ..problem.walk import model_path
+
+        return self.encode_walk(walk.steps, model_path(self.problem, walk))
+
+    # -- export -------------------------------------------------------------------------------------------
+    def to_highs_lp(self, names: bool = False):
+        """The whole model as one ``highspy.HighsLp`` (column-wise, as HiGHS stores it)."""
+        import highspy
+
+        lp = highspy.HighsLp()
+        A = self.A.tocsc()
+        lp.num_col_, lp.num_row_ = self.num_vars, self.num_rows
+        lp.col_cost_ = np.asarray(self.objective, dtype=np.float64)
+        lp.col_lower_ = np.asarray(self.col_lower, dtype=np.float64)
+        lp.col_upper_ = np.asarray(self.col_upper, dtype=np.float64)
+        lp.row_lower_ = np.where(np.isinf(self.row_lower), -highspy.kHighsInf, self.row_lower)
+        lp.row_upper_ = np.where(np.isinf(self.row_upper), highspy.kHighsInf, self.row_upper)
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.start_ = A.indptr.astype(np.int32)
+        lp.a_matrix_.index_ = A.indices.astype(np.int32)
+        lp.a_matrix_.value_ = A.data.astype(np.float64)
+        lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = self.num_vars, self.num_rows
+        lp.integrality_ = [highspy.HighsVarType.kInteger if b else highspy.HighsVarType.kContinuous
+                           for b in self.integrality]
+        lp.sense_ = highspy.ObjSense.kMaximize if self.sense == "max" else highspy.ObjSense.kMinimize
+        lp.offset_ = float(self.objective_offset)
+        if names:
+            lp.col_names_ = self.column_names()
+            lp.row_names_ = self.row_names()
+        return lp
+
+    def write(self, path: str | os.PathLike, fmt: str | None = None) -> Path:
+        """Export to MPS or LP (by HiGHS's writer), atomically.  ``fmt`` defaults to the suffix."""
+        import tempfile
+
+        import highspy
+
+        target = Path(path)
+        fmt = (fmt or target.suffix.lstrip(".")).lower()
+        if fmt not in ("mps", "lp"):
+            raise InputError("format", fmt, "must be mps or lp")
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.passModel(self.to_highs_lp(names=True))
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".{fmt}", dir=target.parent)
+        os.close(fd)
+        try:
+            status = h.writeModel(tmp)
+            if status != highspy.HighsStatus.kOk:
+                raise OSError(f"HiGHS could not write {target} ({status})")
+            os.replace(tmp, target)
+        finally:
+            Path(tmp).unlink(missing_ok=True)
+        return target
+
+
+def inf_array(n: int, sign: float = 1.0) -> np.ndarray:
+    return np.full(n, sign * math.inf)

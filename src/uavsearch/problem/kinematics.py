@@ -1,0 +1,137 @@
+"""The time-expanded walk structure: platform states, moves, and which (state, step) pairs can lie on a walk.
+
+A fixed-wing state is ``(node, heading)``, the heading being that of the last
+step (0..5), or ``NO_HEADING`` (6) at the first waypoint of a walk that did
+not come from a known state; from there any first direction is allowed.  Moves
+turn by one of ``turns`` (multiples of 60 degrees): ``(-1, 0, 1)`` is the
+physical fixed wing (Definition 3.3 with the closed neighbourhood);
+``(-1, 0, 1, 3)`` is what the printed constraint (14) allows.  A rotary-wing
+state is the node alone; it moves to any of its 6 neighbours or hovers.
+
+Walk rules shared by every formulation and solver (eqs. 11-17):
+
+* a walk occupies consecutive planning steps ``k0..K`` (eq. 12); with a start
+  state ``k0 = 1`` (eq. 16 with eq. 12 at ``k = 0``);
+* node ``v`` may be occupied at step ``k`` only if ``r_{v,k} = 1`` (eq. 15);
+* a walk has at least two waypoints when ``K >= 2`` (eq. 17).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..graphs.reduced import FIXED_WING_TURNS
+
+NO_HEADING = 6
+
+
+@dataclass(frozen=True, eq=False)
+class WalkStructure:
+    """Moves on the model nodes; ``neighbours[i, h]`` is the model index in heading ``h`` or -1."""
+
+    neighbours: np.ndarray
+    reach: np.ndarray                 # (K, n) bool, r_{v,k}
+    fixed_wing: bool
+    start: tuple[int, int] | None     # (v0, heading into v0) for a start state, else None
+    turns: tuple[int, ...] = FIXED_WING_TURNS
+
+    @property
+    def K(self) -> int:
+        return int(self.reach.shape[0])
+
+    @property
+    def num_nodes(self) -> int:
+        return int(self.neighbours.shape[0])
+
+    @property
+    def headings_per_node(self) -> int:
+        return 7 if self.fixed_wing else 1
+
+    @property
+    def num_states(self) -> int:
+        return self.num_nodes * self.headings_per_node
+
+    def state(self, node: int, heading: int) -> int:
+        return node * self.headings_per_node + (heading if self.fixed_wing else 0)
+
+    def moves(self, node: int, heading: int) -> list[tuple[int, int]]:
+        """Allowed next ``(node, heading)`` pairs (hover has heading ``NO_HEADING`` for a rotary wing)."""
+        if not self.fixed_wing:
+            out = [(int(j), h) for h, j in enumerate(self.neighbours[node]) if j >= 0]
+            return out + [(node, NO_HEADING)]
+        hs = range(6) if heading == NO_HEADING else sorted({(heading + t) % 6 for t in self.turns})
+        return [(int(self.neighbours[node, h]), h) for h in hs if self.neighbours[node, h] >= 0]
+
+    @cached_property
+    def transitions(self) -> sp.csr_matrix:
+        """Boolean ``(S, S)`` matrix of state moves (built without per-move Python loops)."""
+        n, nbr = self.num_nodes, self.neighbours
+        if not self.fixed_wing:
+            src = np.repeat(np.arange(n), 6)
+            dst = nbr.ravel()
+            ok = dst >= 0
+            rows = np.concatenate([src[ok], np.arange(n)])
+            cols = np.concatenate([dst[ok], np.arange(n)])
+        else:
+            rows_l, cols_l = [], []
+            node = np.arange(n)
+            for h_in in range(7):
+                outs = range(6) if h_in == NO_HEADING else {(h_in + t) % 6 for t in self.turns}
+                for h_out in outs:
+                    j = nbr[:, h_out]
+                    ok = j >= 0
+                    rows_l.append(node[ok] * 7 + h_in)
+                    cols_l.append(j[ok] * 7 + h_out)
+            rows, cols = np.concatenate(rows_l), np.concatenate(cols_l)
+        S = self.num_states
+        return sp.csr_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(S, S))
+
+    def _state_mask(self, node_mask: np.ndarray) -> np.ndarray:
+        return np.repeat(node_mask, self.headings_per_node)
+
+    def _start_states(self, k: int) -> np.ndarray:
+        """States where a walk may begin at step ``k`` (1-based), for a free or relocation start."""
+        S = np.zeros(self.num_states, dtype=bool)
+        latest = self.K - 1 if self.K >= 2 else 1  # eq. (17): at least two waypoints
+        if self.start is None and k <= latest:
+            nodes = np.flatnonzero(self.reach[k - 1])
+            S[nodes * self.headings_per_node + (NO_HEADING if self.fixed_wing else 0)] = True
+        return S
+
+    @cached_property
+    def alive(self) -> np.ndarray:
+        """``(K, S)`` bool: state at step ``k`` lies on some complete feasible walk.
+
+        Forward reachability from the start (or any start point) and backward
+        completability to step ``K``; the basis of pruning and of the
+        infeasibility check.
+        """
+        K, S = self.K, self.num_states
+        T = self.transitions
+        fwd = np.zeros((K, S), dtype=bool)
+        if self.start is not None:
+            v0, h0 = self.start
+            init = np.zeros(S, dtype=bool)
+            init[self.state(v0, h0 if self.fixed_wing else 0)] = True
+            fwd[0] = (T.T @ init.astype(np.int8)) > 0
+        fwd[0] = (fwd[0] | self._start_states(1)) & self._state_mask(self.reach[0])
+        for k in range(1, K):
+            step = (T.T @ fwd[k - 1].astype(np.int8)) > 0
+            fwd[k] = (step | self._start_states(k + 1)) & self._state_mask(self.reach[k])
+        bwd = np.zeros((K, S), dtype=bool)
+        bwd[K - 1] = self._state_mask(self.reach[K - 1])
+        for k in range(K - 2, -1, -1):
+            bwd[k] = ((T @ bwd[k + 1].astype(np.int8)) > 0) & self._state_mask(self.reach[k])
+        return fwd & bwd
+
+    @property
+    def has_walk(self) -> bool:
+        return bool(self.alive.any())
+
+    def alive_nodes(self) -> np.ndarray:
+        """``(K, n)`` bool: node can be occupied at step ``k`` by some feasible walk."""
+        return self.alive.reshape(self.K, self.num_nodes, self.headings_per_node).any(axis=2)

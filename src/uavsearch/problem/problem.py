@@ -1,0 +1,164 @@
+"""The K-step-lookahead search-path problem on the reduced graph (Sect. 3.5).
+
+:func:`build_problem` runs the pipeline scenario -> lattice -> FOV footprints ->
+reduced graph -> reachability -> elements and ``L`` -> walk structure, and
+checks that at least one feasible walk exists.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import networkx as nx
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import InputError
+from ..graphs.footprint import fov_matrix, node_rewards
+from ..graphs.lattice import DIRECTIONS, HexLattice, hex_lattice
+from ..graphs.reachability import reachability_matrix, relocation_steps
+from ..graphs.reduced import adjacency_matrix, platform_graph, reduced_node_set
+from ..scenario.scenario import Scenario
+from .elements import Elements, build_elements
+from .kinematics import WalkStructure
+from .start import FreeStart, Relocation, Start, StartState
+
+#: Default reduced-graph threshold: a node is kept if its FOV holds at least
+#: this much (unnormalised) probability at some step of the horizon.
+DEFAULT_TAU = 1e-4
+
+
+@dataclass(frozen=True, eq=False)
+class SearchProblem:
+    """Everything a formulation or a native solver needs; model nodes are indexed ``0..n-1``."""
+
+    scenario: Scenario
+    K: int
+    start: Start
+    tau: float
+    lattice: HexLattice
+    nodes: np.ndarray            # (n,) lattice ids of V (plus the start nodes), sorted
+    graph: nx.DiGraph            # reduced graph G on lattice ids
+    reach: np.ndarray            # (K, n) r_{v,k}
+    time_offset: int             # planning step k is absolute step time_offset + k
+    elements: Elements
+    start_nodes: tuple[int, int] | None  # model indices (v_{-1}, v_0); v_{-1} = -1 for a rotary wing
+    structure: WalkStructure
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return int(self.nodes.size)
+
+    @property
+    def fixed_wing(self) -> bool:
+        return self.scenario.platform.is_fixed_wing
+
+    @cached_property
+    def adjacency(self) -> sp.csr_matrix:
+        """``A`` on model nodes (a rotary wing has ``a_vv = 1``: hover)."""
+        return adjacency_matrix(self.graph, [int(v) for v in self.nodes])
+
+    @property
+    def xy(self) -> np.ndarray:
+        return self.lattice.xy[self.nodes]
+
+    def index_of(self, lattice_id: int) -> int:
+        i = int(np.searchsorted(self.nodes, lattice_id))
+        if i >= self.n or self.nodes[i] != lattice_id:
+            raise KeyError(lattice_id)
+        return i
+
+    def describe(self) -> dict:
+        return {
+            "K": self.K, "platform": self.scenario.platform.kind, "start": self.start.describe(),
+            "tau": self.tau, "lattice_nodes": self.lattice.num_nodes, "reduced_nodes": self.n,
+            "elements": self.elements.num_elements, "time_offset": self.time_offset,
+        }
+
+
+def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: float = DEFAULT_TAU) -> SearchProblem:
+    """Build the K-step problem of one planning stage.
+
+    >>> from uavsearch.scenario import scattered_instance
+    >>> p = build_problem(scattered_instance(0), K=4)
+    >>> p.K, p.n > 0, p.elements.num_elements > 0
+    (4, True, True)
+    """
+    import time
+
+    t0 = time.perf_counter()
+    start = FreeStart() if start is None else start
+    if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
+        raise InputError("K", K, "the lookahead must be an integer >= 1")
+    K = int(K)
+    if not (isinstance(tau, (int, float)) and math.isfinite(tau) and tau >= 0):
+        raise InputError("tau", tau, "the reduced-graph threshold must be a finite number >= 0")
+    plat = scenario.platform
+    width, height = scenario.extent
+    lattice = hex_lattice(width, height, plat.spacing)
+
+    start_nodes: tuple[int, int] | None = None
+    start_point: tuple[float, float] | None = None
+    if isinstance(start, StartState):
+        v0 = lattice.locate(start.x, start.y, field="start")
+        prev = -1
+        if plat.is_fixed_wing:
+            dq, dr = DIRECTIONS[start.heading_index]
+            prev = int(lattice.node_at(lattice.q[v0] - dq, lattice.r[v0] - dr))
+            if prev < 0:
+                raise InputError("start", (start.x, start.y, start.heading_deg),
+                                 "the previous waypoint v_-1 behind this heading is off the lattice")
+        start_nodes = (prev, v0)
+    elif isinstance(start, Relocation):
+        if not (-plat.spacing <= start.x <= width + plat.spacing and -plat.spacing <= start.y <= height + plat.spacing):
+            raise InputError("start", (start.x, start.y),
+                             f"lies outside the search area [0, {width:g}] x [0, {height:g}] and its lattice")
+        start_point = (start.x, start.y)
+    elif not isinstance(start, FreeStart):
+        raise InputError("start", start, "must be FreeStart, Relocation or StartState")
+
+    steps_all = relocation_steps(lattice.xy, start_point, plat.relocation_speed)
+    _, k_prime = reachability_matrix(steps_all, K)
+    time_offset = k_prime - 1 if isinstance(start, Relocation) else 0
+
+    fov_all = fov_matrix(lattice.xy, scenario.shape, scenario.cell_size, scenario.sensor)
+    maps = np.stack([scenario.map_at(time_offset + k) for k in range(1, K + 1)])
+    rewards = node_rewards(fov_all, maps)
+    kept = reduced_node_set(rewards, tau)
+    t1 = time.perf_counter()
+    extra = [v for v in (start_nodes or ()) if v >= 0]
+    nodes = np.unique(np.concatenate([kept, np.asarray(extra, dtype=np.int64)])).astype(np.int64)
+    if nodes.size == 0:
+        raise InputError("tau", tau, f"no lattice node sees probability mass >= tau within K={K} steps; lower tau")
+
+    # k' is taken over the whole lattice (the platform may relocate anywhere), R on the model nodes.
+    reach = steps_all[nodes][None, :] <= (k_prime - 1 + np.arange(1, K + 1))[:, None]
+    graph = platform_graph(lattice, nodes, rotary=not plat.is_fixed_wing)
+
+    lookup = np.full(lattice.num_nodes + 1, -1, dtype=np.int64)  # last slot maps lattice -1 to -1
+    lookup[nodes] = np.arange(nodes.size)
+    nbr = lookup[lattice.neighbours()[nodes]]
+    model_start = None
+    struct_start = None
+    if start_nodes is not None:
+        prev, v0 = start_nodes
+        model_start = (int(lookup[prev]) if prev >= 0 else -1, int(lookup[v0]))
+        struct_start = (model_start[1], start.heading_index if plat.is_fixed_wing else 0)
+    structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start)
+    if not structure.has_walk:
+        raise InputError(
+            "start", start.describe(),
+            f"no feasible {K}-step walk exists in the reduced graph ({nodes.size} nodes at tau={tau:g}); "
+            "start closer to the probability mass, relocate (--start X,Y) or lower tau",
+        )
+    t2 = time.perf_counter()
+    elements = build_elements(scenario.prior, scenario.drift, fov_all[:, nodes], K, time_offset)
+    t3 = time.perf_counter()
+    return SearchProblem(
+        scenario=scenario, K=K, start=start, tau=float(tau), lattice=lattice, nodes=nodes, graph=graph,
+        reach=reach, time_offset=time_offset, elements=elements, start_nodes=model_start, structure=structure,
+        timings={"graph_seconds": t1 - t0 + (t2 - t1), "elements_seconds": t3 - t2, "total_seconds": t3 - t0},
+    )

@@ -1,0 +1,117 @@
+"""Walks: the planner's output, their feasibility check and their coverage."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..graphs.reduced import FIXED_WING_TURNS
+from .kinematics import NO_HEADING
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    k: int                      # planning step 1..K
+    node: int                   # lattice id
+    x: float
+    y: float
+    heading_deg: float | None   # heading of the step into this waypoint; None at a free first waypoint or a hover
+
+
+@dataclass(frozen=True)
+class Walk:
+    waypoints: tuple[Waypoint, ...]
+
+    @property
+    def steps(self) -> list[int]:
+        return [w.k for w in self.waypoints]
+
+    @property
+    def nodes(self) -> list[int]:
+        return [w.node for w in self.waypoints]
+
+    def __len__(self) -> int:
+        return len(self.waypoints)
+
+    def to_list(self) -> list[dict]:
+        return [asdict(w) for w in self.waypoints]
+
+    def format(self) -> str:
+        parts = []
+        for w in self.waypoints:
+            h = "-" if w.heading_deg is None else f"{w.heading_deg:.0f}"
+            parts.append(f"k={w.k} ({w.x:.2f}, {w.y:.2f}) hdg {h}")
+        return "\n".join(parts)
+
+
+def make_walk(problem, steps: list[int], model_nodes: list[int]) -> Walk:
+    """A :class:`Walk` from planning steps and model node indices."""
+    lat = problem.lattice
+    ids = [int(problem.nodes[i]) for i in model_nodes]
+    prev = None
+    if problem.start_nodes is not None and steps and steps[0] == 1:
+        prev = int(problem.nodes[problem.start_nodes[1]])
+    out = []
+    for k, v in zip(steps, ids):
+        heading = None
+        if prev is not None and prev != v:
+            heading = float(np.degrees(np.arctan2(lat.y[v] - lat.y[prev], lat.x[v] - lat.x[prev])) % 360)
+            heading = float(round(heading / 60) * 60 % 360)
+        out.append(Waypoint(k=int(k), node=v, x=float(lat.x[v]), y=float(lat.y[v]), heading_deg=heading))
+        prev = v
+    return Walk(tuple(out))
+
+
+def model_path(problem, walk: Walk) -> list[int]:
+    return [problem.index_of(v) for v in walk.nodes]
+
+
+def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -> list[str]:
+    """Every way ``walk`` breaks the rules of :mod:`uavsearch.problem.kinematics`; empty if feasible."""
+    errs: list[str] = []
+    if len(walk) == 0:
+        return ["the walk is empty"]
+    steps = walk.steps
+    if steps != list(range(steps[0], steps[0] + len(steps))):
+        errs.append(f"steps {steps} are not consecutive (eq. 12)")
+    if steps[-1] != problem.K:
+        errs.append(f"the walk ends at step {steps[-1]}, not K={problem.K} (eq. 12)")
+    if problem.K >= 2 and len(walk) < 2:
+        errs.append("fewer than two waypoints (eq. 17)")
+    try:
+        path = model_path(problem, walk)
+    except KeyError as exc:
+        return errs + [f"node {exc.args[0]} is not in the reduced graph"]
+    S = problem.structure
+    for k, i in zip(steps, path):
+        if not (1 <= k <= problem.K) or not problem.reach[k - 1, i]:
+            errs.append(f"node {problem.nodes[i]} is not reachable at step {k} (eq. 15)")
+    state = None
+    if problem.start_nodes is not None:
+        if steps[0] != 1:
+            errs.append("with a start state the walk must begin at step 1 (eqs. 12, 16)")
+        state = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0)
+    else:
+        state = (path[0], NO_HEADING)
+        path_iter = path[1:]
+    if problem.start_nodes is not None:
+        path_iter = path
+    custom = S if turns == S.turns else type(S)(S.neighbours, S.reach, S.fixed_wing, S.start, turns)
+    for j in path_iter:
+        options = {m[0]: m for m in custom.moves(*state)}
+        if j not in options:
+            errs.append(f"move {problem.nodes[state[0]]} -> {problem.nodes[j]} breaks the kinematics")
+            state = (j, NO_HEADING)
+        else:
+            state = options[j]
+    return errs
+
+
+def walk_objective(problem, walk: Walk) -> float:
+    """Sum of rewards of the elements the walk covers, from ``L`` (eq. 9 with eq. 10 tight)."""
+    covered = np.zeros(problem.elements.num_elements, dtype=bool)
+    for k, i in zip(walk.steps, model_path(problem, walk)):
+        col = problem.elements.location[k - 1][:, i]
+        covered[col.nonzero()[0]] = True
+    return float(problem.elements.weights[covered].sum())

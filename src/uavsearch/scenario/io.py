@@ -1,0 +1,158 @@
+"""Instance files: a documented JSON format (docs/instance-format.md).
+
+::
+
+    {"format": "uavsearch-instance", "version": 1, "name": "dense-0",
+     "grid": {"nx": 100, "ny": 100, "cell_size": 1.0},
+     "prior": [[...nx floats...], ...ny rows...],       # prior[iy][ix], row 0 is south
+     "drift": {"dx": 1, "dy": 0},                        # cells per step
+     "sensor": {"W": 1.733, "eta": 0.5},                 # or {"fov_radius": 2.5, "eta": 0.5}
+     "platform": {"kind": "fixed-wing", "speed": 4.0, "relocation_speed": "inf"},
+     "meta": {...}}                                      # free-form, optional
+
+Every field is checked on load and a bad one is reported by its path
+(``sensor.eta``, ``grid.nx``, ``prior``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..atomic import write_text_atomic
+from ..errors import InputError
+from .drift import Drift
+from .platform import Platform
+from .scenario import Scenario, validate_prior
+from .sensor import Sensor
+
+FORMAT = "uavsearch-instance"
+VERSION = 1
+
+
+def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
+    ny, nx = sc.shape
+    reloc = sc.platform.relocation_speed
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": sc.name,
+        "grid": {"nx": nx, "ny": ny, "cell_size": sc.cell_size},
+        "prior": sc.prior.tolist(),
+        "drift": {"dx": sc.drift.dx, "dy": sc.drift.dy},
+        "sensor": {"W": sc.sensor.W, "eta": sc.sensor.eta},
+        "platform": {
+            "kind": sc.platform.kind,
+            "speed": sc.platform.speed,
+            "relocation_speed": "inf" if math.isinf(reloc) else reloc,
+        },
+        "meta": sc.meta,
+    }
+
+
+def save_scenario(sc: Scenario, path: str | os.PathLike) -> Path:
+    """Write ``sc`` as JSON, atomically."""
+    return write_text_atomic(path, json.dumps(scenario_to_dict(sc)))
+
+
+def load_scenario(path: str | os.PathLike) -> Scenario:
+    """Read and validate an instance file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError("instance", str(p), f"cannot be read ({exc.strerror or exc})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError("instance", str(p), f"is not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    return scenario_from_dict(data)
+
+
+def scenario_from_dict(data: Any) -> Scenario:
+    if not isinstance(data, dict):
+        raise InputError("instance", type(data).__name__, "must be a JSON object")
+    if data.get("format") != FORMAT:
+        raise InputError("format", data.get("format"), f"must be {FORMAT!r}")
+    if data.get("version") != VERSION:
+        raise InputError("version", data.get("version"), f"must be {VERSION}")
+    grid = _section(data, "grid")
+    nx = _int(grid, "grid.nx", minimum=1)
+    ny = _int(grid, "grid.ny", minimum=1)
+    cell_size = _number(grid, "grid.cell_size", default=1.0)
+    if "prior" not in data:
+        raise InputError("prior", None, "is missing")
+    prior = validate_prior(data["prior"])
+    if prior.shape != (ny, nx):
+        raise InputError("prior", f"shape {prior.shape}", f"must have grid.ny={ny} rows of grid.nx={nx} cells")
+    drift = _section(data, "drift")
+    sensor_d = _section(data, "sensor")
+    if "fov_radius" in sensor_d and "W" in sensor_d:
+        raise InputError("sensor", sorted(sensor_d), "give either W or fov_radius, not both")
+    eta = _number(sensor_d, "sensor.eta", default=0.5)
+    if "fov_radius" in sensor_d:
+        sensor = Sensor.from_fov_radius(_number(sensor_d, "sensor.fov_radius"), eta)
+    else:
+        sensor = Sensor(W=_number(sensor_d, "sensor.W"), eta=eta)
+    plat = _section(data, "platform")
+    kind = plat.get("kind")
+    if not isinstance(kind, str):
+        raise InputError("platform.kind", kind, "is missing or not a string")
+    platform = Platform(
+        kind=kind,  # type: ignore[arg-type]
+        speed=_number(plat, "platform.speed", default=4.0),
+        relocation_speed=_number(plat, "platform.relocation_speed", default=math.inf, allow_inf=True),
+    )
+    meta = data.get("meta", {})
+    if not isinstance(meta, dict):
+        raise InputError("meta", type(meta).__name__, "must be a JSON object")
+    name = data.get("name", "instance")
+    if not isinstance(name, str):
+        raise InputError("name", name, "must be a string")
+    return Scenario(
+        prior=prior, cell_size=cell_size,
+        drift=Drift(_int(drift, "drift.dx", default=1), _int(drift, "drift.dy", default=0)),
+        sensor=sensor, platform=platform, name=name, meta=meta,
+    )
+
+
+def _section(data: dict, key: str) -> dict:
+    if key not in data:
+        raise InputError(key, None, "is missing")
+    value = data[key]
+    if not isinstance(value, dict):
+        raise InputError(key, value, "must be a JSON object")
+    return value
+
+
+_MISSING = object()
+
+
+def _int(section: dict, path: str, default: Any = _MISSING, minimum: int | None = None) -> int:
+    value = section.get(path.split(".")[-1], default)
+    if value is _MISSING:
+        raise InputError(path, None, "is missing")
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(path, value, "must be an integer")
+    if minimum is not None and value < minimum:
+        raise InputError(path, value, f"must be at least {minimum}")
+    return value
+
+
+def _number(section: dict, path: str, default: Any = _MISSING, allow_inf: bool = False) -> float:
+    value = section.get(path.split(".")[-1], default)
+    if value is _MISSING:
+        raise InputError(path, None, "is missing")
+    if allow_inf and value in ("inf", "Infinity"):
+        return math.inf
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(path, value, "must be a number" + (' (or "inf")' if allow_inf else ""))
+    value = float(value)
+    if math.isnan(value) or (math.isinf(value) and not allow_inf):
+        raise InputError(path, value, "must be finite")
+    return value

@@ -1,0 +1,91 @@
+"""The search scenario: target grid and prior map, drift, sensor, platform (Sect. 2).
+
+Map convention: ``prior[iy, ix]`` is the probability that the target is in the
+cell of column ``ix`` (east, ``x``) and row ``iy`` (north, ``y``); the cell's
+centre is at ``((ix + 0.5) * cell_size, (iy + 0.5) * cell_size)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from .drift import Drift
+from .platform import Platform
+from .sensor import Sensor
+
+#: Slack on "total mass at most 1", for maps normalised in floating point.
+MASS_TOLERANCE = 1e-9
+
+
+def validate_prior(prior: Any, field_name: str = "prior") -> np.ndarray:
+    """Return ``prior`` as a float array after checking it is a sub-probability map.
+
+    >>> validate_prior([[0.2, 0.3]]).sum()
+    np.float64(0.5)
+    >>> validate_prior([[0.7, 0.7]])
+    Traceback (most recent call last):
+    ...
+    uavsearch.errors.InputError: prior=<2x1 map>: total mass 1.4 exceeds 1
+    """
+    try:
+        arr = np.array(prior, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(field_name, type(prior).__name__, f"is not a numeric 2-D array ({exc})") from None
+    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
+        raise InputError(field_name, f"shape {arr.shape}", "must be a non-empty 2-D array (ny, nx)")
+    tag = f"<{arr.shape[1]}x{arr.shape[0]} map>"
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        iy, ix = np.argwhere(bad)[0]
+        raise InputError(field_name, tag, f"cell (x={ix}, y={iy}) is {arr[iy, ix]}; every cell must be finite")
+    if (arr < 0).any():
+        iy, ix = np.argwhere(arr < 0)[0]
+        raise InputError(field_name, tag, f"cell (x={ix}, y={iy}) is {arr[iy, ix]:g}; mass must be non-negative")
+    total = float(arr.sum())
+    if total > 1 + MASS_TOLERANCE:
+        raise InputError(field_name, tag, f"total mass {total:.6g} exceeds 1")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """Everything the planner is told about the world at the start of a stage."""
+
+    prior: np.ndarray
+    cell_size: float = 1.0
+    drift: Drift = field(default_factory=Drift)
+    sensor: Sensor = field(default_factory=Sensor.paper)
+    platform: Platform = field(default_factory=Platform)
+    name: str = "scenario"
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "prior", validate_prior(self.prior))
+        self.prior.setflags(write=False)
+        if not (isinstance(self.cell_size, (int, float)) and math.isfinite(self.cell_size) and self.cell_size > 0):
+            raise InputError("cell_size", self.cell_size, "must be a finite number > 0")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(ny, nx)``."""
+        return self.prior.shape  # type: ignore[return-value]
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        """Width and height of the search area in length units."""
+        ny, nx = self.shape
+        return nx * self.cell_size, ny * self.cell_size
+
+    def map_at(self, steps: int) -> np.ndarray:
+        """The prior drifted ``steps`` steps with no observation (eq. 1)."""
+        return self.drift.advance(self.prior, steps)
+
+    def replace(self, **changes: Any) -> "Scenario":
+        values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta")}
+        values.update(changes)
+        return Scenario(**values)

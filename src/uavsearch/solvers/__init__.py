@@ -1,0 +1,8 @@
+"""Solvers: backends that compile the BILP spec (HiGHS, SCIP, CP-SAT, CVXPY) and native ones (enumeration)."""
+
+from .api import solve
+from .base import Backend, NativeBackend, SpecBackend, available_backends, backend_names, get_backend
+from .result import RawSolution, SolveOptions, SolveResult, Status, relative_gap
+
+__all__ = ["Backend", "NativeBackend", "RawSolution", "SolveOptions", "SolveResult", "SpecBackend", "Status",
+           "available_backends", "backend_names", "get_backend", "relative_gap", "solve"]

@@ -1,0 +1,115 @@
+"""CP-SAT (OR-Tools) on the spec, with the objective scaled to integers.
+
+CP-SAT needs integer coefficients.  The rows of every formulation here are
+integral already; the rewards ``w_e`` are scaled by ``S = 2^p``, ``p`` chosen so
+that the largest reward becomes about ``2^30``, and rounded.  The total rounding
+error ``delta = sum_e |w_e - round(w_e S)/S|`` is computed exactly: the walk
+CP-SAT returns as optimal is within ``delta`` of the true optimum (typically
+below 1e-9), its objective is reported in the original units (recomputed from
+the walk), and the reported bound is ``scaled_bound / S + delta``, so it stays a
+valid bound.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import InputError
+from .base import SpecBackend, register
+from .result import RawSolution, SolveOptions, Status
+
+TARGET_MAX_COEFF = 2.0 ** 30
+
+
+def objective_scale(weights: np.ndarray) -> float:
+    wmax = float(np.max(np.abs(weights), initial=0.0))
+    return 1.0 if wmax == 0 else 2.0 ** math.floor(math.log2(TARGET_MAX_COEFF / wmax))
+
+
+@register
+class CpSatBackend(SpecBackend):
+    name = "cpsat"
+    package = "ortools"
+    module = "ortools.sat.python.cp_model"
+    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start"})
+    description = "OR-Tools CP-SAT (Apache 2.0); objective scaled to integers"
+
+    def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
+        from ortools.sat.python import cp_model
+
+        t0 = time.perf_counter()
+        A = spec.A
+        if not np.allclose(A.data, np.round(A.data)):
+            raise InputError("formulation", spec.formulation, "has fractional row coefficients; CP-SAT needs integers")
+        model = cp_model.CpModel()
+        proto = model.proto
+        lo = np.ceil(spec.col_lower - 1e-9).astype(np.int64)
+        hi = np.floor(spec.col_upper + 1e-9).astype(np.int64)
+        if not spec.integrality.all():
+            raise InputError("formulation", spec.formulation, "has continuous variables; CP-SAT needs integers")
+        for a, b in zip(lo.tolist(), hi.tolist()):
+            proto.variables.add().domain.extend([a, b])
+        # Infinite row bounds become the row's own activity range.
+        absrow = np.asarray(abs(A) @ np.maximum(np.abs(lo), np.abs(hi))).ravel()
+        rlo = np.where(np.isfinite(spec.row_lower), np.ceil(spec.row_lower - 1e-9), -absrow).astype(np.int64)
+        rhi = np.where(np.isfinite(spec.row_upper), np.floor(spec.row_upper + 1e-9), absrow).astype(np.int64)
+        ip, ix, dv = A.indptr, A.indices, np.round(A.data).astype(np.int64)
+        for i in range(A.shape[0]):
+            lin = proto.constraints.add().linear
+            lin.vars.extend(ix[ip[i]:ip[i + 1]].tolist())
+            lin.coeffs.extend(dv[ip[i]:ip[i + 1]].tolist())
+            lin.domain.extend([int(rlo[i]), int(rhi[i])])
+        c = spec.objective
+        S = objective_scale(c)
+        ci = np.round(c * S).astype(np.int64)
+        delta = float(np.abs(c - ci / S).sum())
+        nzc = np.flatnonzero(ci)
+        sign = 1 if spec.sense == "max" else -1
+        proto.objective.vars.extend(nzc.tolist())
+        proto.objective.coeffs.extend((-sign * ci[nzc]).tolist())
+        proto.objective.scaling_factor = float(-sign)
+        hint_ok = None
+        if options.warm_start is not None:
+            x0 = spec.encode(options.warm_start)
+            proto.solution_hint.vars.extend(range(spec.num_vars))
+            proto.solution_hint.values.extend(np.round(x0).astype(np.int64).tolist())
+            hint_ok = spec.violation(x0) <= 1e-9
+        solver = cp_model.CpSolver()
+        p = solver.parameters
+        p.num_workers = int(options.threads)
+        p.random_seed = int(options.seed)
+        p.relative_gap_limit = float(options.rel_gap)
+        p.log_search_progress = bool(options.verbose)
+        if options.time_limit is not None:
+            p.max_time_in_seconds = float(options.time_limit)
+        t1 = time.perf_counter()
+        st = solver.solve(model)
+        t2 = time.perf_counter()
+        has_x = st in (cp_model.OPTIMAL, cp_model.FEASIBLE)
+        x = None
+        if has_x:
+            x = np.asarray(solver.response_proto.solution, dtype=float)
+        if st == cp_model.OPTIMAL:
+            status = Status.OPTIMAL
+        elif st == cp_model.FEASIBLE:
+            status = Status.FEASIBLE
+        elif st == cp_model.INFEASIBLE:
+            status = Status.INFEASIBLE
+        elif st == cp_model.UNKNOWN:
+            status = Status.NO_SOLUTION
+        else:
+            status = Status.ERROR
+        bound = None
+        if has_x or st == cp_model.UNKNOWN:
+            b = solver.best_objective_bound
+            if math.isfinite(b):
+                bound = b / S + delta + float(spec.objective_offset)
+        return RawSolution(
+            status=status, x=x, bound=bound, nodes=int(solver.num_branches), load_seconds=t1 - t0,
+            solve_seconds=t2 - t1, message=solver.status_name(st), warm_start_used=hint_ok,
+            solver_objective=(solver.objective_value / S) if has_x else None,
+            extra={"objective_scale": S, "rounding_error_bound": delta},
+        )

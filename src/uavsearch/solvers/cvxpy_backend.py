@@ -1,0 +1,104 @@
+"""CVXPY with Boolean variables, solved by one of its installed MILP solvers.
+
+The inner solver is HiGHS if CVXPY can use it, else SCIP (``cvxpy_solver``
+overrides).  CVXPY reports no best bound or node count for these solvers, so
+``bound`` is the objective only when the solve is proved optimal and ``None``
+otherwise; ``nodes`` is ``None``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import InputError, SolverNotAvailable
+from .base import SpecBackend, register
+from .result import RawSolution, SolveOptions, Status
+
+MILP_SOLVERS = ("HIGHS", "SCIP")
+
+
+@register
+class CvxpyBackend(SpecBackend):
+    name = "cvxpy"
+    package = "cvxpy"
+    module = "cvxpy"
+    supports = frozenset({"time_limit", "threads", "rel_gap", "verbose"})
+    description = "CVXPY modelling layer over HiGHS or SCIP"
+
+    def __init__(self, inner: str | None = None) -> None:
+        self.inner = inner
+
+    def _inner(self) -> str:
+        import cvxpy as cp
+
+        installed = set(cp.installed_solvers())
+        if self.inner is not None:
+            if self.inner not in MILP_SOLVERS:
+                raise InputError("cvxpy_solver", self.inner, f"must be one of {', '.join(MILP_SOLVERS)}")
+            if self.inner not in installed:
+                raise SolverNotAvailable(f"cvxpy/{self.inner}", "highspy" if self.inner == "HIGHS" else "pyscipopt")
+            return self.inner
+        for s in MILP_SOLVERS:
+            if s in installed:
+                return s
+        raise SolverNotAvailable("cvxpy", "highspy", "CVXPY has no MILP solver installed")
+
+    def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
+        import cvxpy as cp
+
+        t0 = time.perf_counter()
+        inner = self._inner()
+        n = spec.num_vars
+        binary = spec.integrality & (spec.col_lower >= 0) & (spec.col_upper <= 1)
+        x = cp.Variable(n, boolean=True) if binary.all() else cp.Variable(n, integer=bool(spec.integrality.any()))
+        A, lo, up = spec.A, spec.row_lower, spec.row_upper
+        eq = np.isfinite(lo) & (lo == up)
+        ge = np.isfinite(lo) & ~eq
+        le = np.isfinite(up) & ~eq
+        cons = []
+        if eq.any():
+            cons.append(A[eq] @ x == lo[eq])
+        if le.any():
+            cons.append(A[le] @ x <= up[le])
+        if ge.any():
+            cons.append(A[ge] @ x >= lo[ge])
+        if not binary.all():
+            cons += [x >= spec.col_lower, x <= spec.col_upper]
+        sense = cp.Maximize if spec.sense == "max" else cp.Minimize
+        prob = cp.Problem(sense(spec.objective @ x + spec.objective_offset), cons)
+        opts: dict = {}
+        if inner == "HIGHS":
+            opts.update(mip_rel_gap=float(options.rel_gap), mip_abs_gap=1e-10, threads=int(options.threads))
+            if options.time_limit is not None:
+                opts["time_limit"] = float(options.time_limit)
+        else:
+            params = {"limits/gap": float(options.rel_gap), "limits/absgap": 1e-10}
+            if options.time_limit is not None:
+                params["limits/time"] = float(options.time_limit)
+            opts["scip_params"] = params
+        t1 = time.perf_counter()
+        try:
+            prob.solve(solver=inner, verbose=bool(options.verbose), **opts)
+        except cp.error.SolverError as exc:
+            return RawSolution(Status.ERROR, None, None, None, t1 - t0, time.perf_counter() - t1, str(exc))
+        t2 = time.perf_counter()
+        st = prob.status
+        val = None if x.value is None else np.asarray(x.value, dtype=float)
+        if st == cp.OPTIMAL:
+            status = Status.OPTIMAL
+        elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+            status = Status.INFEASIBLE
+        elif st in (cp.USER_LIMIT, cp.OPTIMAL_INACCURATE):
+            status = Status.FEASIBLE if val is not None else Status.NO_SOLUTION
+        else:
+            status = Status.ERROR
+        bound = float(prob.value) if status == Status.OPTIMAL else None
+        stats = prob.solver_stats
+        return RawSolution(
+            status=status, x=val, bound=bound, nodes=None, load_seconds=t1 - t0,
+            solve_seconds=stats.solve_time if stats and stats.solve_time else t2 - t1,
+            message=f"cvxpy/{inner}: {st}", solver_objective=float(prob.value) if val is not None else None,
+            extra={"inner_solver": inner, "wall_seconds": t2 - t1},
+        )

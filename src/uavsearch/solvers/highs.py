@@ -1,0 +1,62 @@
+"""HiGHS through highspy: the whole model passed as one ``HighsLp``."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .base import SpecBackend, register
+from .result import RawSolution, SolveOptions, Status
+
+
+@register
+class HighsBackend(SpecBackend):
+    name = "highs"
+    package = "highspy"
+    module = "highspy"
+    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start"})
+    description = "HiGHS MIP solver (MIT licence)"
+
+    def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
+        import highspy
+
+        t0 = time.perf_counter()
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", bool(options.verbose))
+        h.setOptionValue("threads", int(options.threads))
+        h.setOptionValue("mip_rel_gap", float(options.rel_gap))
+        h.setOptionValue("mip_abs_gap", 1e-10)
+        h.setOptionValue("random_seed", int(options.seed))
+        if options.time_limit is not None:
+            h.setOptionValue("time_limit", float(options.time_limit))
+        h.passModel(spec.to_highs_lp())
+        warm_used = None
+        if options.warm_start is not None:
+            sol = highspy.HighsSolution()
+            sol.col_value = list(spec.encode(options.warm_start))
+            sol.value_valid = True
+            warm_used = h.setSolution(sol) == highspy.HighsStatus.kOk
+        t1 = time.perf_counter()
+        h.run()
+        t2 = time.perf_counter()
+        ms = h.getModelStatus()
+        info = h.getInfo()
+        has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
+        x = np.array(h.getSolution().col_value) if has_x else None
+        MS = highspy.HighsModelStatus
+        if ms == MS.kOptimal:
+            status = Status.OPTIMAL
+        elif ms == MS.kInfeasible:
+            status = Status.INFEASIBLE
+        elif ms in (MS.kTimeLimit, MS.kIterationLimit, MS.kSolutionLimit, MS.kInterrupt, MS.kObjectiveBound,
+                    MS.kObjectiveTarget):
+            status = Status.FEASIBLE if has_x else Status.NO_SOLUTION
+        else:
+            status = Status.ERROR
+        bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
+        return RawSolution(
+            status=status, x=x, bound=bound, nodes=int(info.mip_node_count), load_seconds=t1 - t0,
+            solve_seconds=t2 - t1, message=h.modelStatusToString(ms), warm_start_used=warm_used,
+            solver_objective=float(info.objective_function_value) if has_x else None,
+        )

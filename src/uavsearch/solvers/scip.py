@@ -1,0 +1,82 @@
+"""SCIP through PySCIPOpt.
+
+PySCIPOpt's matrix API takes dense arrays only, so the whole model is copied
+in one call the way SCIP reads it natively: the spec is written to an MPS file
+(by HiGHS's writer, columns named ``c<j>``) and read by ``readProblem``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+
+import numpy as np
+
+from .base import SpecBackend, register
+from .result import RawSolution, SolveOptions, Status
+
+
+@register
+class ScipBackend(SpecBackend):
+    name = "scip"
+    package = "pyscipopt"
+    module = "pyscipopt"
+    supports = frozenset({"time_limit", "rel_gap", "seed", "verbose", "warm_start"})
+    description = "SCIP Optimization Suite (Apache 2.0)"
+
+    def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
+        import highspy
+        import pyscipopt
+
+        t0 = time.perf_counter()
+        with tempfile.TemporaryDirectory(prefix="uavsearch-scip-") as tmp:
+            path = os.path.join(tmp, "model.mps")
+            h = highspy.Highs()
+            h.setOptionValue("output_flag", False)
+            h.passModel(spec.to_highs_lp(names=False))
+            h.writeModel(path)
+            m = pyscipopt.Model()
+            if not options.verbose:
+                m.hideOutput()
+            m.readProblem(path)
+        if m.getObjectiveSense() != ("maximize" if spec.sense == "max" else "minimize"):
+            m.setObjective(m.getObjective(), sense="maximize" if spec.sense == "max" else "minimize")
+        cols = {v.name: v for v in m.getVars()}
+        ordered = [cols[f"c{j}"] for j in range(spec.num_vars)]
+        m.setParam("limits/gap", float(options.rel_gap))
+        m.setParam("limits/absgap", 1e-10)
+        m.setParam("randomization/randomseedshift", int(options.seed))
+        if options.time_limit is not None:
+            m.setParam("limits/time", float(options.time_limit))
+        warm_used = None
+        if options.warm_start is not None:
+            x0 = spec.encode(options.warm_start)
+            sol = m.createSol()
+            for var, val in zip(ordered, x0):
+                m.setSolVal(sol, var, float(val))
+            warm_used = bool(m.addSol(sol, free=True))
+        t1 = time.perf_counter()
+        m.optimize()
+        t2 = time.perf_counter()
+        st = m.getStatus()
+        has_x = m.getNSols() > 0
+        x = None
+        if has_x:
+            best = m.getBestSol()
+            x = np.array([best[v] for v in ordered])
+        if st in ("optimal", "gaplimit"):
+            status = Status.OPTIMAL
+        elif st == "infeasible":
+            status = Status.INFEASIBLE
+        elif st in ("timelimit", "nodelimit", "totalnodelimit", "stallnodelimit", "memlimit", "sollimit",
+                    "bestsollimit", "userinterrupt", "restartlimit"):
+            status = Status.FEASIBLE if has_x else Status.NO_SOLUTION
+        else:
+            status = Status.ERROR
+        bound = m.getDualbound()
+        return RawSolution(
+            status=status, x=x, bound=float(bound) if np.isfinite(bound) else None, nodes=int(m.getNNodes()),
+            load_seconds=t1 - t0, solve_seconds=t2 - t1, message=st, warm_start_used=warm_used,
+            solver_objective=float(m.getObjVal()) if has_x else None,
+        )
