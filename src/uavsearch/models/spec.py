@@ -175,11 +175,12 @@ class BILPSpec:
         return block.offset + int(np.ravel_multi_index(idx, block.shape))
 
     def column_names(self) -> list[str]:
+        """File-safe names for export (MPS/LP): ``z_v[-1,17]`` becomes ``z_v_m1_17``."""
         names: list[str] = []
         for b in self.blocks:
-            grids = np.meshgrid(*[lab.astype(str) for lab in b.labels], indexing="ij")
+            grids = np.meshgrid(*[np.char.replace(lab.astype(str), "-", "m") for lab in b.labels], indexing="ij")
             flat = [g.ravel() for g in grids]
-            names += [f"{b.name}[{','.join(t)}]" for t in zip(*flat)]
+            names += [f"{b.name}_{'_'.join(t)}" for t in zip(*flat)]
         return names
 
     def row_names(self) -> list[str]:
@@ -244,12 +245,13 @@ class BILPSpec:
 
         import highspy
 
+        from .._quiet import new_highs
+
         target = Path(path)
         fmt = (fmt or target.suffix.lstrip(".")).lower()
         if fmt not in ("mps", "lp"):
             raise InputError("format", fmt, "must be mps or lp")
-        h = highspy.Highs()
-        h.setOptionValue("output_flag", False)
+        h = new_highs()
         h.passModel(self.to_highs_lp(names=True))
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".{fmt}", dir=target.parent)

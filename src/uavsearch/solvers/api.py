@@ -54,6 +54,9 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
             walk = None
         else:
             objective = spec.objective_value(spec.encode(walk))
+    if status == Status.INFEASIBLE and problem.structure.has_walk:
+        # build_problem proved a feasible walk exists: an "infeasible" verdict is a solver bug.
+        status, message = Status.ERROR, f"solver claims infeasibility of a feasible model ({message})"
     bound = raw.bound
     if status == Status.OPTIMAL and bound is None:
         bound = objective

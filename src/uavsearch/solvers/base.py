@@ -88,5 +88,9 @@ def available_backends(include_oracle: bool = False) -> list[str]:
 
 
 def _load_all() -> None:
-    # Importing the modules registers them; none imports its solver package at import time.
-    from . import cpsat, cvxpy_backend, enumeration, highs, scip  # noqa: F401
+    # Importing the modules registers them, in this order; none imports its solver package at import time.
+    from . import highs  # noqa: F401
+    from . import scip  # noqa: F401
+    from . import cpsat  # noqa: F401
+    from . import cvxpy_backend  # noqa: F401
+    from . import enumeration  # noqa: F401

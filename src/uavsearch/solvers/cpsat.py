@@ -103,7 +103,7 @@ class CpSatBackend(SpecBackend):
         else:
             status = Status.ERROR
         bound = None
-        if has_x or st == cp_model.UNKNOWN:
+        if has_x:  # without a solution CP-SAT's bound field is not a bound of the maximisation
             b = solver.best_objective_bound
             if math.isfinite(b):
                 bound = b / S + delta + float(spec.objective_offset)

@@ -9,11 +9,14 @@ otherwise; ``nodes`` is ``None``.
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
 
+from .._quiet import quiet_stdout
 from ..errors import InputError, SolverNotAvailable
 from .base import SpecBackend, register
+from .highs import PRESOLVE_ENUMERATION_OFF
 from .result import RawSolution, SolveOptions, Status
 
 MILP_SOLVERS = ("HIGHS", "SCIP")
@@ -70,7 +73,9 @@ class CvxpyBackend(SpecBackend):
         prob = cp.Problem(sense(spec.objective @ x + spec.objective_offset), cons)
         opts: dict = {}
         if inner == "HIGHS":
-            opts.update(mip_rel_gap=float(options.rel_gap), mip_abs_gap=1e-10, threads=int(options.threads))
+            # Same HiGHS presolve bug as in the highs backend: switch the Enumeration rule off.
+            opts.update(mip_rel_gap=float(options.rel_gap), mip_abs_gap=1e-10, threads=int(options.threads),
+                        presolve_rule_off=PRESOLVE_ENUMERATION_OFF)
             if options.time_limit is not None:
                 opts["time_limit"] = float(options.time_limit)
         else:
@@ -80,9 +85,12 @@ class CvxpyBackend(SpecBackend):
             opts["scip_params"] = params
         t1 = time.perf_counter()
         try:
-            prob.solve(solver=inner, verbose=bool(options.verbose), **opts)
+            with quiet_stdout(not options.verbose), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                prob.solve(solver=inner, verbose=bool(options.verbose), **opts)
         except cp.error.SolverError as exc:
             return RawSolution(Status.ERROR, None, None, None, t1 - t0, time.perf_counter() - t1, str(exc))
+        note = "".join(f" ({w.message})" for w in caught)
         t2 = time.perf_counter()
         st = prob.status
         val = None if x.value is None else np.asarray(x.value, dtype=float)
@@ -91,6 +99,9 @@ class CvxpyBackend(SpecBackend):
         elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
             status = Status.INFEASIBLE
         elif st in (cp.USER_LIMIT, cp.OPTIMAL_INACCURATE):
+            # CVXPY hands back values at a limit without saying whether they are an incumbent: check.
+            if val is not None and spec.violation(val) > 1e-6:
+                val = None
             status = Status.FEASIBLE if val is not None else Status.NO_SOLUTION
         else:
             status = Status.ERROR
@@ -99,6 +110,6 @@ class CvxpyBackend(SpecBackend):
         return RawSolution(
             status=status, x=val, bound=bound, nodes=None, load_seconds=t1 - t0,
             solve_seconds=stats.solve_time if stats and stats.solve_time else t2 - t1,
-            message=f"cvxpy/{inner}: {st}", solver_objective=float(prob.value) if val is not None else None,
+            message=f"cvxpy/{inner}: {st}{note}", solver_objective=float(prob.value) if val is not None else None,
             extra={"inner_solver": inner, "wall_seconds": t2 - t1},
         )

@@ -1,4 +1,12 @@
-"""HiGHS through highspy: the whole model passed as one ``HighsLp``."""
+"""HiGHS through highspy: the whole model passed as one ``HighsLp``.
+
+Solver bug worked around here: HiGHS 1.16.0's presolve rule "Enumeration"
+(``presolve_rule_off`` bit 16) declares some feasible models of this package
+infeasible (reproducer: tests/data/highs_enumeration_presolve_bug.mps, test
+tests/test_solver_bugs.py).  The backend switches that one rule off, and should
+HiGHS still answer "infeasible" it re-solves with presolve off, since every
+problem built by :func:`~uavsearch.problem.build_problem` has a feasible walk.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +14,18 @@ import time
 
 import numpy as np
 
+from .._quiet import new_highs
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Status
+
+
+#: presolve_rule_off bit of HiGHS's "Enumeration" presolve rule (see the module docstring).
+PRESOLVE_ENUMERATION_OFF = 1 << 16
+
+
+def _known_feasible(spec) -> bool:
+    structure = getattr(spec.problem, "structure", None)
+    return bool(structure is not None and structure.has_walk)
 
 
 @register
@@ -22,12 +40,12 @@ class HighsBackend(SpecBackend):
         import highspy
 
         t0 = time.perf_counter()
-        h = highspy.Highs()
-        h.setOptionValue("output_flag", bool(options.verbose))
+        h = new_highs(options.verbose)
         h.setOptionValue("threads", int(options.threads))
         h.setOptionValue("mip_rel_gap", float(options.rel_gap))
         h.setOptionValue("mip_abs_gap", 1e-10)
         h.setOptionValue("random_seed", int(options.seed))
+        h.setOptionValue("presolve_rule_off", PRESOLVE_ENUMERATION_OFF)
         if options.time_limit is not None:
             h.setOptionValue("time_limit", float(options.time_limit))
         h.passModel(spec.to_highs_lp())
@@ -39,6 +57,14 @@ class HighsBackend(SpecBackend):
             warm_used = h.setSolution(sol) == highspy.HighsStatus.kOk
         t1 = time.perf_counter()
         h.run()
+        message = ""
+        if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible and _known_feasible(spec):
+            message = "HiGHS presolve claimed infeasibility of a feasible model; re-solved with presolve off. "
+            h.setOptionValue("presolve", "off")
+            if options.time_limit is not None:
+                h.setOptionValue("time_limit", max(1e-3, float(options.time_limit) - (time.perf_counter() - t1)))
+            h.clearSolver()
+            h.run()
         t2 = time.perf_counter()
         ms = h.getModelStatus()
         info = h.getInfo()
@@ -57,6 +83,6 @@ class HighsBackend(SpecBackend):
         bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
         return RawSolution(
             status=status, x=x, bound=bound, nodes=int(info.mip_node_count), load_seconds=t1 - t0,
-            solve_seconds=t2 - t1, message=h.modelStatusToString(ms), warm_start_used=warm_used,
+            solve_seconds=t2 - t1, message=message + h.modelStatusToString(ms), warm_start_used=warm_used,
             solver_objective=float(info.objective_function_value) if has_x else None,
         )

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from .._quiet import new_highs
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Status
 
@@ -26,14 +27,12 @@ class ScipBackend(SpecBackend):
     description = "SCIP Optimization Suite (Apache 2.0)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
-        import highspy
         import pyscipopt
 
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory(prefix="uavsearch-scip-") as tmp:
             path = os.path.join(tmp, "model.mps")
-            h = highspy.Highs()
-            h.setOptionValue("output_flag", False)
+            h = new_highs()
             h.passModel(spec.to_highs_lp(names=False))
             h.writeModel(path)
             m = pyscipopt.Model()
@@ -76,7 +75,7 @@ class ScipBackend(SpecBackend):
             status = Status.ERROR
         bound = m.getDualbound()
         return RawSolution(
-            status=status, x=x, bound=float(bound) if np.isfinite(bound) else None, nodes=int(m.getNNodes()),
+            status=status, x=x, bound=None if m.isInfinity(abs(bound)) else float(bound), nodes=int(m.getNNodes()),
             load_seconds=t1 - t0, solve_seconds=t2 - t1, message=st, warm_start_used=warm_used,
             solver_objective=float(m.getObjVal()) if has_x else None,
         )

@@ -1,0 +1,259 @@
+"""Command line: ``uavsearch solve``, ``export``, ``instance``, ``solvers``, ``formulations``.
+
+Exit status: 0 success; 1 a solver failed or backends disagree; 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from .errors import InputError, SolverNotAvailable, UavsearchError
+
+EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's own errors are bad input too
+        self.print_usage(sys.stderr)
+        print(f"uavsearch: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_INPUT)
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a number > 0")
+    return v
+
+
+def _add_instance_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("instance")
+    g.add_argument("--instance", default="dense", help="dense | scattered | path to an instance JSON file")
+    g.add_argument("--seed", type=int, default=0, help="generator seed (dense/scattered)")
+    g.add_argument("-K", "--lookahead", dest="K", type=int, default=8, help="planning horizon K (>= 1)")
+    g.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], help="override the instance's platform")
+    g.add_argument("--start", default="free",
+                   help="free (s_reloc = M, the paper's setting) | X,Y (relocate from a point) | "
+                        "X,Y,HEADING (start state: connecting constraints)")
+    g.add_argument("--relocation-speed", type=_positive_float, help="s_reloc for --start X,Y (default: instance's)")
+    g.add_argument("--tau", type=float, default=None, help="reduced-graph threshold (default 1e-4)")
+    g.add_argument("--fov-radius", type=_positive_float, help="sensor FOV radius (default 2.5, W derived at eta)")
+    g.add_argument("--sensor-w", type=_positive_float, help="sensor quality W (the paper prints 0.735)")
+    g.add_argument("--eta", type=float, default=None, help="FOV threshold eta (default 0.5)")
+
+
+def _add_solver_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("solver")
+    g.add_argument("--solver", default="highs", help="highs | scip | cpsat | cvxpy | enumerate | all")
+    g.add_argument("--formulation", default=None, help="paper-corrected (default) | paper | all")
+    g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
+    g.add_argument("--threads", type=int, default=1)
+    g.add_argument("--gap", type=float, default=1e-6, help="relative optimality gap")
+    g.add_argument("--verbose", action="store_true", help="show the solver's log")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="uavsearch", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    s = sub.add_parser("solve", help="solve one planning stage and print the walk")
+    _add_instance_args(s)
+    _add_solver_args(s)
+    s.add_argument("--json", action="store_true", help="print the whole result as one JSON object")
+    e = sub.add_parser("export", help="write the BILP of an instance as MPS or LP")
+    _add_instance_args(e)
+    e.add_argument("--formulation", default=None)
+    e.add_argument("--format", choices=["mps", "lp"], default=None, help="default: the output file's suffix")
+    e.add_argument("-o", "--output", required=True)
+    i = sub.add_parser("instance", help="generate an instance and save it as JSON")
+    i.add_argument("--instance", default="dense", choices=["dense", "scattered"])
+    i.add_argument("--seed", type=int, default=0)
+    i.add_argument("--platform", choices=["fixed-wing", "rotary-wing"])
+    i.add_argument("-o", "--output", required=True)
+    sub.add_parser("solvers", help="list the backends, whether they are installed, and what they support")
+    sub.add_parser("formulations", help="list the formulations")
+    return parser
+
+
+def load_instance(args):
+    from dataclasses import replace
+
+    from .scenario import GENERATORS, Sensor, generate, load_scenario
+
+    if args.instance in GENERATORS:
+        sc = generate(args.instance, args.seed)
+    else:
+        path = Path(args.instance)
+        if not path.exists():
+            raise InputError("instance", args.instance, f"is neither {' nor '.join(GENERATORS)} nor an existing file")
+        sc = load_scenario(path)
+    plat = sc.platform
+    if getattr(args, "platform", None):
+        plat = replace(plat, kind=args.platform)
+    if getattr(args, "relocation_speed", None):
+        if args.relocation_speed <= plat.speed:
+            raise InputError("relocation_speed", args.relocation_speed, f"must exceed the search speed {plat.speed}")
+        plat = replace(plat, relocation_speed=args.relocation_speed)
+    sensor = sc.sensor
+    eta = sensor.eta if getattr(args, "eta", None) is None else args.eta
+    if getattr(args, "fov_radius", None) and getattr(args, "sensor_w", None):
+        raise InputError("fov_radius", args.fov_radius, "give --fov-radius or --sensor-w, not both")
+    if getattr(args, "fov_radius", None):
+        sensor = Sensor.from_fov_radius(args.fov_radius, eta)
+    elif getattr(args, "sensor_w", None):
+        sensor = Sensor(args.sensor_w, eta)
+    elif eta != sensor.eta:
+        sensor = Sensor.from_fov_radius(sensor.fov_radius, eta)
+    return sc.replace(platform=plat, sensor=sensor)
+
+
+def build_from_args(args):
+    from .problem import DEFAULT_TAU, build_problem, parse_start
+
+    sc = load_instance(args)
+    tau = DEFAULT_TAU if args.tau is None else args.tau
+    return sc, build_problem(sc, args.K, parse_start(args.start), tau)
+
+
+def _formulations(args) -> list[str]:
+    from .models import DEFAULT_FORMULATION, FORMULATIONS
+
+    name = args.formulation or DEFAULT_FORMULATION
+    if name == "all":
+        return list(FORMULATIONS)
+    if name not in FORMULATIONS:
+        raise InputError("formulation", name, f"unknown; choose one of {', '.join(FORMULATIONS)}, all")
+    return [name]
+
+
+def _solvers(args) -> list[str]:
+    from .solvers import available_backends, backend_names
+
+    if args.solver == "all":
+        names = available_backends()
+        if not names:
+            raise SolverNotAvailable("all", "highspy")
+        return names
+    if args.solver not in backend_names():
+        raise InputError("solver", args.solver, f"unknown; choose one of {', '.join(backend_names())}, all")
+    return [args.solver]
+
+
+def cmd_solve(args) -> int:
+    from .compare import disagreements
+    from .models import build_spec
+    from .report_table import results_table
+    from .solvers import SolveOptions, solve
+
+    options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose)
+    forms, solvers = _formulations(args), _solvers(args)
+    sc, problem = build_from_args(args)
+    results, specs = [], {}
+    for form in forms:
+        spec = None
+        for solver in solvers:
+            from .solvers import get_backend
+
+            backend = get_backend(solver)
+            if not backend.native and spec is None:
+                spec = specs[form] = build_spec(problem, form)
+            results.append(solve(problem, solver, form, options, spec=None if backend.native else spec))
+    issues = disagreements(results, args.gap) if len(results) > 1 else [
+        f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
+    if args.json:
+        out = {"instance": {"name": sc.name, "shape": list(sc.shape), **sc.meta}, "problem": problem.describe(),
+               "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
+        if len(results) == 1:
+            out = {**out, **results[0].to_dict()}
+        print(json.dumps(out, indent=2, default=float))
+    else:
+        d = problem.describe()
+        print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")
+        print(f"reduced graph: {d['reduced_nodes']} of {d['lattice_nodes']} lattice nodes (tau={d['tau']:g}), "
+              f"{d['elements']} elements, FOV radius {sc.sensor.fov_radius:g}")
+        for form, spec in specs.items():
+            print(f"model {form}: {spec.size().format()}")
+        print()
+        print(results_table(results))
+        best = next((r for r in results if r.walk is not None), None)
+        if best is not None:
+            print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6f}):")
+            print(best.walk.format())
+        for msg in issues:
+            print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
+    return EXIT_FAIL if issues else EXIT_OK
+
+
+def cmd_export(args) -> int:
+    from .models import build_spec
+
+    forms = _formulations(args)
+    if len(forms) != 1:
+        raise InputError("formulation", args.formulation, "export writes one formulation")
+    _, problem = build_from_args(args)
+    spec = build_spec(problem, forms[0])
+    path = spec.write(args.output, args.format)
+    print(f"wrote {path} ({spec.size().format()})")
+    return EXIT_OK
+
+
+def cmd_instance(args) -> int:
+    from dataclasses import replace
+
+    from .scenario import generate, save_scenario
+
+    sc = generate(args.instance, args.seed)
+    if args.platform:
+        sc = sc.replace(platform=replace(sc.platform, kind=args.platform))
+    print(f"wrote {save_scenario(sc, args.output)}")
+    return EXIT_OK
+
+
+def cmd_solvers(args) -> int:
+    from .solvers.base import _REGISTRY, _load_all
+
+    _load_all()
+    print("| solver | installed | version | package | supports | description |")
+    print("|---|---|---|---|---|---|")
+    for name, cls in _REGISTRY.items():
+        ok = cls.available()
+        print(f"| {name} | {'yes' if ok else 'no'} | {cls.version() if ok else '-'} | {cls.package} | "
+              f"{', '.join(sorted(cls.supports)) or '-'} | {cls.description} |")
+    return EXIT_OK
+
+
+def cmd_formulations(args) -> int:
+    from .models import FORMULATIONS
+
+    for name, (_, text) in FORMULATIONS.items():
+        print(f"{name:18s} {text}")
+    return EXIT_OK
+
+
+COMMANDS = {"solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "solvers": cmd_solvers,
+            "formulations": cmd_formulations}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if getattr(args, "time_limit", None) is not None and not (math.isfinite(args.time_limit) and args.time_limit > 0):
+        print(f"uavsearch: error: time_limit={args.time_limit}: must be a number of seconds > 0", file=sys.stderr)
+        return EXIT_INPUT
+    try:
+        return COMMANDS[args.command](args)
+    except (InputError, SolverNotAvailable) as exc:
+        print(f"uavsearch: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except UavsearchError as exc:
+        print(f"uavsearch: error: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

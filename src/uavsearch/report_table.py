@@ -1,0 +1,24 @@
+"""Plain-text and markdown tables of results."""
+
+from __future__ import annotations
+
+from .solvers.result import SolveResult
+
+
+def _fmt(v, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def results_table(results: list[SolveResult]) -> str:
+    head = ("| solver | formulation | status | objective | bound | gap | build s | solve s | nodes "
+            "| vars | rows | nonzeros |")
+    lines = [head, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in results:
+        size = r.size
+        lines.append(
+            f"| {r.solver} | {r.formulation or '-'} | {r.status.value} | {_fmt(r.objective, '.8f')} | "
+            f"{_fmt(r.bound, '.8f')} | {_fmt(r.gap, '.2e')} | {r.build_seconds:.3f} | {r.solve_seconds:.3f} | "
+            f"{_fmt(r.nodes, 'd')} | {_fmt(size and size.variables, 'd')} | {_fmt(size and size.constraints, 'd')} | "
+            f"{_fmt(size and size.nonzeros, 'd')} |"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,105 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from uavsearch.cli import main
+from uavsearch.scenario import save_scenario, scattered_instance, scenario_to_dict
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_solve_all_backends_agree_and_print_json(capsys):
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--solver", "all",
+                       "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert data["agree"] is True
+    assert [r["solver"] for r in data["results"]] == ["highs", "scip", "cpsat", "cvxpy"]
+    objs = {round(r["objective"], 9) for r in data["results"]}
+    assert len(objs) == 1
+    for r in data["results"]:
+        assert r["status"] == "optimal" and len(r["walk"]) == 4 and r["model_size"]["variables"] > 0
+
+
+def test_solve_prints_size_status_and_walk(capsys):
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "1", "-K", "3", "--solver", "highs",
+                       "--platform", "rotary-wing")
+    assert code == 0
+    assert "model paper-corrected:" in out and "| highs |" in out and "optimal" in out and "k=3" in out
+
+
+def test_single_solver_json_has_the_result_at_top_level(capsys):
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "2", "-K", "3", "--json")
+    d = json.loads(out)
+    assert code == 0
+    for key in ("status", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes", "walk",
+                "model_size"):
+        assert key in d
+
+
+def test_start_state_and_relocation_from_the_cli(capsys):
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "3", "-K", "3",
+                       "--start", "18,17.32,60", "--json")
+    assert code == 0, out
+    d = json.loads(out)
+    assert d["problem"]["start"].startswith("state") and d["walk"][0]["k"] == 1
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "3", "-K", "3",
+                       "--start", "0,0", "--relocation-speed", "8", "--json")
+    assert code == 0 and json.loads(out)["problem"]["start"].startswith("relocate")
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["-K", "0"], "K=0"),
+    (["--solver", "gurobi"], "solver='gurobi'"),
+    (["--formulation", "magic"], "formulation='magic'"),
+    (["--time-limit", "0"], "time_limit=0"),
+    (["--time-limit", "-3"], "time_limit=-3"),
+    (["--start", "900,900,0"], "start="),
+    (["--start", "5,5,45"], "start.heading=45"),
+    (["--instance", "no/such/file.json"], "instance='no/such/file.json'"),
+    (["--tau", "5"], "tau=5"),
+])
+def test_bad_input_exits_2_with_the_field_named(capsys, argv, field):
+    code, out, err = run(capsys, "solve", "--instance", "scattered", "-K", "3", *argv) if "--instance" not in argv \
+        else run(capsys, "solve", "-K", "3", *argv)
+    assert code == 2
+    assert field in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("mutate, field", [
+    (lambda d: d["prior"][0].__setitem__(0, float("nan")), "prior"),
+    (lambda d: d["prior"][0].__setitem__(0, -0.5), "prior"),
+    (lambda d: d["prior"][0].__setitem__(0, 2.0), "prior"),
+    (lambda d: d.pop("sensor"), "sensor"),
+    (lambda d: d["grid"].__setitem__("nx", "36"), "grid.nx"),
+])
+def test_bad_instance_file_exits_2(capsys, tmp_path, mutate, field):
+    d = scenario_to_dict(scattered_instance(0))
+    mutate(d)
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(d))
+    code, _, err = run(capsys, "solve", "--instance", str(p), "-K", "3")
+    assert code == 2 and f"{field}=" in err
+
+
+def test_instance_and_export_commands(capsys, tmp_path):
+    inst = tmp_path / "s.json"
+    assert run(capsys, "instance", "--instance", "scattered", "--seed", "5", "-o", str(inst))[0] == 0
+    for fmt in ("mps", "lp"):
+        out = tmp_path / f"m.{fmt}"
+        code, text, _ = run(capsys, "export", "--instance", str(inst), "-K", "3", "-o", str(out))
+        assert code == 0 and out.stat().st_size > 0 and "nonzeros" in text
+
+
+def test_console_script_runs_the_readme_command():
+    proc = subprocess.run([sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "scattered", "--seed", "0",
+                           "-K", "3", "--solver", "highs"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "optimal" in proc.stdout

@@ -1,0 +1,63 @@
+"""The conformance suite: every backend x every standard case equals exhaustive enumeration.
+
+Like MOI.Test for JuMP: one set of cases (tests/cases.py) that every solver
+wrapper must pass.  For each (backend, case) the result must be proved
+optimal, equal the oracle's optimum, be a kinematically feasible walk, and
+its coverage, recomputed from the scenario by the oracle's own geometry, must
+equal the reported objective.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from cases import CASES
+from conftest import MILP_BACKENDS
+from uavsearch.graphs import FIXED_WING_TURNS, PRINTED_14_TURNS
+from uavsearch.problem import check_walk
+from uavsearch.solvers import SolveOptions, Status, solve
+from uavsearch.solvers.enumeration import _Geometry
+
+TOL = 1e-7
+EXACT = SolveOptions(rel_gap=0.0)
+
+
+def recomputed_coverage(problem, walk) -> float:
+    return _Geometry(problem).value(list(zip(walk.steps, walk.nodes)))
+
+
+@pytest.mark.parametrize("backend", MILP_BACKENDS)
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_backend_equals_enumeration(backend, case, problems, oracle):
+    problem = problems(case)
+    best, _, count = oracle(case.id, problem, FIXED_WING_TURNS)
+    assert count > 0
+    r = solve(problem, backend, "paper-corrected", EXACT)
+    assert r.status == Status.OPTIMAL, r.message
+    assert r.objective == pytest.approx(best, abs=TOL)
+    assert check_walk(problem, r.walk) == []
+    assert recomputed_coverage(problem, r.walk) == pytest.approx(r.objective, abs=1e-12)
+    assert r.bound is not None and best - TOL <= r.bound <= best + 1e-6
+    assert r.gap is not None and r.gap <= 1e-6
+    assert r.size.variables > 0 and r.size.nonzeros > 0
+
+
+@pytest.mark.parametrize("backend", MILP_BACKENDS)
+@pytest.mark.parametrize("case", [c for c in CASES if c.kind == "fixed-wing"], ids=lambda c: c.id)
+def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):
+    """The printed (14) is a different problem: the turns -60/0/+60 and 180 degrees."""
+    problem = problems(case)
+    best, _, _ = oracle(case.id, problem, PRINTED_14_TURNS)
+    r = solve(problem, backend, "paper", EXACT)
+    assert r.status == Status.OPTIMAL, r.message
+    assert r.objective == pytest.approx(best, abs=TOL)
+    assert check_walk(problem, r.walk, PRINTED_14_TURNS) == []
+
+
+def test_every_backend_is_tested():
+    assert set(MILP_BACKENDS) == {"highs", "scip", "cpsat", "cvxpy"}
+
+
+def test_cases_cover_every_corner():
+    corners = {(c.kind, c.start) for c in CASES}
+    assert corners == {(k, s) for k in ("fixed-wing", "rotary-wing") for s in ("free", "relocation", "state")}

@@ -1,0 +1,42 @@
+"""Honest results under limits: a time-limited incumbent is never called optimal."""
+
+import pytest
+
+from conftest import MILP_BACKENDS
+from uavsearch.problem import build_problem, check_walk
+from uavsearch.scenario import dense_instance
+from uavsearch.solvers import SolveOptions, Status, solve
+
+
+@pytest.fixture(scope="module")
+def hard():
+    return build_problem(dense_instance(1), K=10)
+
+
+@pytest.mark.parametrize("backend", MILP_BACKENDS)
+def test_time_limit_result_is_honest(hard, backend):
+    r = solve(hard, backend, options=SolveOptions(time_limit=0.5))
+    assert r.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION)
+    if r.status == Status.OPTIMAL:
+        assert r.gap is not None and r.gap <= 1e-5
+    if r.status == Status.FEASIBLE:
+        assert r.walk is not None and check_walk(hard, r.walk) == []
+        assert r.bound is None or r.bound >= r.objective - 1e-9
+    if r.status == Status.NO_SOLUTION:
+        assert r.walk is None and r.objective is None
+    assert r.solve_seconds < 30
+
+
+def test_unknown_and_missing_solver_errors():
+    from uavsearch.errors import InputError, SolverNotAvailable
+    from uavsearch.solvers.base import Backend, _REGISTRY
+
+    with pytest.raises(InputError, match="solver"):
+        solve(None, "gurobi")
+
+    class Missing(Backend):
+        name, package, module = "missing", "not-a-real-package", "not_a_real_module_xyz"
+
+    with pytest.raises(SolverNotAvailable, match="pip install not-a-real-package"):
+        Missing.require()
+    assert not Missing.available()

@@ -1,0 +1,53 @@
+"""Reproducers of solver bugs met by the conformance suite, and proof that the workaround holds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cases import CASES
+from uavsearch._quiet import new_highs
+from uavsearch.solvers import SolveOptions, Status, solve
+from uavsearch.solvers.highs import PRESOLVE_ENUMERATION_OFF
+
+DATA = Path(__file__).parent / "data"
+OPTIMUM = 0.6304178341622702   # exhaustive enumeration of the case below
+
+
+def _run_raw(**options):
+    import highspy
+
+    h = new_highs()
+    h.setOptionValue("mip_rel_gap", 0.0)
+    for k, v in options.items():
+        h.setOptionValue(k, v)
+    h.readModel(str(DATA / "highs_enumeration_presolve_bug.mps"))
+    h.run()
+    return h.getModelStatus(), h.getInfo().objective_function_value, highspy
+
+
+def test_highs_enumeration_presolve_rule_reproducer():
+    """HiGHS 1.16.0 with default presolve calls this feasible model infeasible.
+
+    If this assertion on the default run starts failing, HiGHS has fixed the
+    bug and the workaround in uavsearch/solvers/highs.py can be dropped.
+    """
+    status, _, highspy = _run_raw()
+    import importlib.metadata
+
+    if importlib.metadata.version("highspy") == "1.16.0":
+        assert status == highspy.HighsModelStatus.kInfeasible
+    off_status, off_obj, _ = _run_raw(presolve_rule_off=PRESOLVE_ENUMERATION_OFF)
+    assert off_status == highspy.HighsModelStatus.kOptimal
+    assert off_obj == pytest.approx(OPTIMUM, abs=1e-7)
+    no_presolve, obj, _ = _run_raw(presolve="off")
+    assert no_presolve == highspy.HighsModelStatus.kOptimal and obj == pytest.approx(OPTIMUM, abs=1e-7)
+
+
+@pytest.mark.parametrize("backend", ["highs", "cvxpy"])
+def test_backends_over_highs_survive_the_bug(backend):
+    case = next(c for c in CASES if c.id == "fixed-wing-dense-l3-state-s2")
+    r = solve(case.problem(), backend, options=SolveOptions(rel_gap=0.0))
+    assert r.status == Status.OPTIMAL
+    assert r.objective == pytest.approx(OPTIMUM, abs=1e-7)
