@@ -93,4 +93,5 @@ def _load_all() -> None:
     from . import scip  # noqa: F401
     from . import cpsat  # noqa: F401
     from . import cvxpy_backend  # noqa: F401
+    from . import bnb  # noqa: F401
     from . import enumeration  # noqa: F401

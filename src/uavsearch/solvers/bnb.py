@@ -1,0 +1,340 @@
+"""Native exact solver: depth-first branch and bound over the walk tree.
+
+* Bound: :class:`~uavsearch.solvers.dp_bound.StateBound`, a longest path over the
+  time-expanded state graph with the overlap of consecutive footprints removed,
+  recomputed at every node for the elements still uncovered, and tightened by
+  Lagrangian prices: for any prices ``0 <= lam <= u`` the optimum is at most
+  ``sum_e max(0, u_e - lam_e)`` plus the longest path priced with ``lam``
+  (a covered element is counted at least once among the "first sightings" the
+  pairwise DP counts).  ``lam = u`` is the plain bound; a subgradient method at
+  the root lowers the price of elements the best DP walk counts twice, and the
+  descendants use ``min(lam, u)``.
+* Children explored best bound first; incremental coverage counts.
+* Incumbent: greedy one-step lookahead, then the DP's own argmax walk
+  (evaluated exactly) at every node, which is often optimal at once.
+* Time limit: the incumbent comes back with status ``feasible`` and the bound
+  proved so far (the largest bound of any subtree not yet explored), never
+  ``optimal``.
+
+It works on the problem, not on a BILP spec, and covers fixed and rotary wing,
+free start, relocation (through ``R``) and start states.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import NO_HEADING
+from ..problem.walk import make_walk
+from .base import NativeBackend, register
+from .dp_bound import NEG, StateBound
+from .result import SolveOptions, SolveResult, Status
+
+
+#: Greedy incumbents are run from this many best-bounded starts.
+GREEDY_STARTS = 16
+
+
+class _Timeout(Exception):
+    pass
+
+
+class BranchAndBound:
+    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
+                 time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
+                 lagrangian_iterations: int = 40, price_depth: int = 3, dp_incumbent_depth: int = 4) -> None:
+        self.p = problem
+        self.bm = StateBound(problem, turns, pairwise)
+        self.K = problem.K
+        self.time_limit = time_limit
+        self.rel_gap = rel_gap
+        self.dp_incumbent = dp_incumbent
+        self.dp_incumbent_depth = dp_incumbent_depth
+        self.w = self.bm.w
+        self.counts = np.zeros(self.bm.E, dtype=np.int32)
+        self.best_value = NEG
+        self.best_path: list[tuple[int, int]] = []
+        self.nodes = 0
+        self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
+        self.lam = self.w.copy()                 # Lagrangian prices (lam = w: the plain pairwise bound)
+        self.lagrangian_iterations = lagrangian_iterations
+        self.use_prices = lagrangian_iterations > 0
+        self.price_depth = price_depth
+
+    # -- coverage bookkeeping -------------------------------------------------------------------------------
+    def _add(self, k: int, v: int) -> float:
+        idx = self.bm.seen(k, v)
+        gain = float(self.w[idx[self.counts[idx] == 0]].sum())
+        self.counts[idx] += 1
+        return gain
+
+    def _remove(self, k: int, v: int) -> None:
+        self.counts[self.bm.seen(k, v)] -= 1
+
+    def _uncovered(self) -> np.ndarray:
+        return np.where(self.counts == 0, self.w, 0.0)
+
+    def _priced(self) -> tuple[np.ndarray, float]:
+        """Node prices ``min(lam, u)`` and the constant ``sum max(0, u - lam)`` of the Lagrangian bound."""
+        u = self._uncovered()
+        lam = np.minimum(self.lam, u)
+        return lam, float((u - lam).sum())
+
+    def _runs(self, path: list[tuple[int, int]]) -> np.ndarray:
+        """Per element: how often the path sees it at a step after a step that did not (pairwise DP counts)."""
+        runs = np.zeros(self.bm.E)
+        prev_k, prev = None, np.empty(0, dtype=np.int64)
+        for k, v in path:
+            cur = self.bm.seen(k, v)
+            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
+            runs[new] += 1
+            prev_k, prev = k, cur
+        return runs
+
+    def _tighten_root_prices(self, roots_fn) -> None:
+        """Subgradient steps on ``lam`` at the root (Polyak step against the incumbent)."""
+        best_bound, best_lam = np.inf, self.lam.copy()
+        theta = 1.0
+        for _ in range(self.lagrangian_iterations):
+            lam, const = self._priced()
+            V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+            roots = roots_fn(V, r, const)
+            if not roots:
+                return
+            b, k0, v, h = roots[0]
+            if b < best_bound - 1e-12:
+                best_bound, best_lam = b, self.lam.copy()
+            else:
+                theta *= 0.7
+            prefix = [(k0, v)] if k0 > 0 else []
+            path = self._dp_path(V, r, prefix, k0, v, h)
+            if path is None:
+                return
+            self._offer(path)
+            g = self._runs(path) - (self.lam < self.w - 1e-18)
+            norm = float(g @ g)
+            if norm == 0 or b - self.best_value <= 1e-12:
+                break
+            step = theta * (b - self.best_value) / norm
+            self.lam = np.clip(self.lam - step * g, 0.0, self.w)
+        self.lam = best_lam
+
+    def path_value(self, path: list[tuple[int, int]]) -> float:
+        cells = np.unique(np.concatenate([self.bm.seen(k, v) for k, v in path])) if path else np.empty(0, int)
+        return float(self.w[cells].sum())
+
+    def _offer(self, path: list[tuple[int, int]], value: float | None = None) -> None:
+        value = self.path_value(path) if value is None else value
+        if value > self.best_value + 1e-15:
+            self.best_value, self.best_path = value, list(path)
+
+    def _threshold(self) -> float:
+        return self.best_value + self.rel_gap * abs(self.best_value) + 1e-13
+
+    # -- incumbents -----------------------------------------------------------------------------------------
+    def _dp_path(self, V, r, prefix, k, v, h):
+        """Follow the DP's argmax moves from state (k, v, h) to K (uses the arrays of one DP solve)."""
+        path = list(prefix)
+        while k < self.K:
+            best, arg = NEG, None
+            for v2, h2 in self.bm.moves(v, h):
+                val = V[k + 1][v2, h2 if self.bm.fixed else 0]
+                if val == NEG:
+                    continue
+                val += r[k, v2]
+                if val > best:
+                    best, arg = val, (v2, h2)
+            if arg is None:
+                return None
+            k, (v, h) = k + 1, arg
+            path.append((k, v))
+        return path
+
+    def greedy(self, starts=None) -> list[tuple[int, int]] | None:
+        """One-step lookahead from each start: the best marginal gain at each step (kinematics kept)."""
+        alive = self.bm.alive
+        best_path, best_val = None, NEG
+        for k0, v, h in (self._starts() if starts is None else starts):
+            path = [(k0, v)] if k0 > 0 else []
+            added = [(k0, v)] if k0 > 0 else []
+            val = self._add(k0, v) if k0 > 0 else 0.0
+            k, ok = k0, True
+            while k < self.K:
+                options = [(v2, h2) for v2, h2 in self.bm.moves(v, h) if alive[k, v2, h2 if self.bm.fixed else 0]]
+                if not options:
+                    ok = False
+                    break
+                gains = [float(self.w[idx[self.counts[idx] == 0]].sum()) for idx in
+                         (self.bm.seen(k + 1, v2) for v2, _ in options)]
+                j = int(np.argmax(gains))
+                v, h = options[j]
+                k += 1
+                val += self._add(k, v)
+                path.append((k, v))
+                added.append((k, v))
+            for kk, vv in added:
+                self._remove(kk, vv)
+            if ok and val > best_val:
+                best_val, best_path = val, path
+            if self._expired():
+                break
+        return best_path
+
+    def _dominated_start(self, k0: int, v: int, h: int) -> bool:
+        """A free start at ``k0 >= 2`` is dominated when every first move could have been preceded.
+
+        Prepending a waypoint at ``k0 - 1`` keeps the walk feasible and covers a superset, so the
+        search may skip such starts without losing the optimum.
+        """
+        if self.p.start_nodes is not None or k0 < 2:
+            return False
+        reach = self.p.reach[k0 - 2]
+        nbr = self.p.structure.neighbours
+        if not self.bm.fixed:
+            return bool(reach[v])          # hover at v one step earlier
+        for v2, h1 in self.bm.moves(v, NO_HEADING):
+            preceded = False
+            for t in self.bm.turns:        # a predecessor u with heading h0 into v and h1 - h0 allowed
+                h0 = (h1 - t) % 6
+                u = nbr[v, (h0 + 3) % 6]
+                if u >= 0 and reach[u]:
+                    preceded = True
+                    break
+            if not preceded:
+                return False
+        return True
+
+    def _starts(self):
+        """(k0, v, h) root states: the start state at step 0, or every free start."""
+        if self.p.start_nodes is not None:
+            v0 = self.p.start_nodes[1]
+            yield 0, v0, (self.p.structure.start[1] if self.bm.fixed else 0)
+            return
+        latest = self.K - 1 if self.K >= 2 else 1
+        h = NO_HEADING if self.bm.fixed else 0
+        for k0 in range(1, latest + 1):
+            for v in np.flatnonzero(self.bm.alive[k0 - 1, :, h]):
+                yield k0, int(v), h
+
+    # -- search ---------------------------------------------------------------------------------------------
+    def _expired(self) -> bool:
+        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
+
+    def solve(self):
+        self.t0 = time.perf_counter()
+        starts = [s for s in self._starts() if not self._dominated_start(*s)]
+
+        def roots_fn(V, r, const):
+            out = []
+            for k0, v, h in starts:
+                b = V[0][v, h if self.bm.fixed else 0] if k0 == 0 else r[k0 - 1, v] + V[k0][v, h]
+                if b > NEG:
+                    out.append((b + const, k0, v, h))
+            out.sort(reverse=True)
+            return out
+
+        lam, const = self._priced()
+        V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+        plain = roots_fn(V, r, const)
+        self.plain_root_bound = plain[0][0] if plain else NEG
+        g = self.greedy([(k0, v, h) for _, k0, v, h in plain[:GREEDY_STARTS]])
+        if g:
+            self._offer(g)
+        self._tighten_root_prices(roots_fn)
+        lam, const = self._priced()
+        V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+        roots = roots_fn(V, r, const)
+        self.root_bound = roots[0][0] if roots else NEG
+        finished = True
+        try:
+            self._expand_list(roots, [], 0.0)
+        except _Timeout:
+            finished = False
+        bound = max([self.best_value] + [b for level in self.pending for b in level])
+        return finished, bound
+
+    def _expand_list(self, children, path, value):
+        level = [c[0] for c in children]
+        self.pending.append(level)
+        try:
+            for i, (b, k, v, h) in enumerate(children):
+                if b <= self._threshold():
+                    break
+                if self._expired():
+                    raise _Timeout
+                gain = self._add(k, v) if k > 0 else 0.0
+                path.append((k, v))
+                self._node(path, value + gain, k, v, h)
+                path.pop()
+                if k > 0:
+                    self._remove(k, v)
+                level[i] = NEG
+            level.clear()
+        finally:
+            if not level:
+                self.pending.pop()
+
+    def _node(self, path, value, k, v, h):
+        self.nodes += 1
+        walk = [p for p in path if p[0] > 0]
+        if k == self.K:
+            self._offer(walk, value)
+            return
+        u = self._uncovered()
+        V, r = self.bm.value_to_go(u, k + 1)          # plain pairwise bound (lam = u)
+        if self.dp_incumbent and len(walk) <= self.dp_incumbent_depth:
+            dp = self._dp_path(V, r, walk, k, v, h)
+            if dp is not None:
+                self._offer(dp)
+        priced = self.use_prices and k < self.price_depth
+        if priced:
+            lam, const = self._priced()
+            Vl, rl = self.bm.value_to_go(lam, k + 1)
+        children = []
+        for v2, h2 in self.bm.moves(v, h):
+            hs = h2 if self.bm.fixed else 0
+            cont = V[k + 1][v2, hs]
+            if cont > NEG:
+                b = value + r[k, v2] + cont
+                if priced:
+                    b = min(b, value + const + rl[k, v2] + Vl[k + 1][v2, hs])
+                children.append((b, k + 1, v2, h2))
+        children.sort(reverse=True)
+        self._expand_list(children, path, value)
+
+
+@register
+class BranchAndBoundBackend(NativeBackend):
+    name = "bnb"
+    package = "numpy"
+    module = "numpy"
+    supports = frozenset({"time_limit", "rel_gap"})
+    description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
+
+    def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        from ..models.registry import formulation_turns
+
+        t0 = time.perf_counter()
+        solver = BranchAndBound(problem, formulation_turns(formulation or "paper-corrected"),
+                                time_limit=options.time_limit, rel_gap=options.rel_gap)
+        t1 = time.perf_counter()
+        finished, bound = solver.solve()
+        t2 = time.perf_counter()
+        walk = None
+        if solver.best_path:
+            walk = make_walk(problem, [k for k, _ in solver.best_path], [v for _, v in solver.best_path])
+        if finished:
+            status = Status.OPTIMAL if walk is not None else Status.INFEASIBLE
+            bound = max(solver.best_value, min(bound, solver.best_value * (1 + options.rel_gap) + 1e-13))
+        else:
+            status = Status.FEASIBLE if walk is not None else Status.NO_SOLUTION
+        return SolveResult(
+            solver=self.name, formulation=formulation, status=status,
+            objective=solver.best_value if walk is not None else None, bound=float(bound) if bound > NEG else None,
+            build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
+            solver_version="uavsearch", message="search finished" if finished else "time limit reached",
+            extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound)},
+        )
