@@ -5,6 +5,8 @@ from uavsearch.solvers.base import _REGISTRY
 
 #: Every MILP backend of the conformance suite (the oracle is not under test).
 MILP_BACKENDS = [n for n in backend_names() if not _REGISTRY[n].native]
+#: Native exact solvers under test (the enumerator is the oracle, not a subject).
+NATIVE_BACKENDS = [n for n in backend_names() if _REGISTRY[n].native and n != "enumerate"]
 
 
 @pytest.fixture(scope="session")

@@ -21,11 +21,12 @@ def test_solve_all_backends_agree_and_print_json(capsys):
     assert code == 0
     data = json.loads(out)
     assert data["agree"] is True
-    assert [r["solver"] for r in data["results"]] == ["highs", "scip", "cpsat", "cvxpy"]
+    assert [r["solver"] for r in data["results"]] == ["highs", "scip", "cpsat", "cvxpy", "bnb"]
     objs = {round(r["objective"], 9) for r in data["results"]}
     assert len(objs) == 1
     for r in data["results"]:
-        assert r["status"] == "optimal" and len(r["walk"]) == 4 and r["model_size"]["variables"] > 0
+        assert r["status"] == "optimal" and len(r["walk"]) == 4
+        assert (r["model_size"] is None) == (r["solver"] == "bnb")  # a native solver builds no model
 
 
 def test_solve_prints_size_status_and_walk(capsys):

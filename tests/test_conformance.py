@@ -12,7 +12,7 @@ from __future__ import annotations
 import pytest
 
 from cases import CASES
-from conftest import MILP_BACKENDS
+from conftest import MILP_BACKENDS, NATIVE_BACKENDS
 from uavsearch.graphs import FIXED_WING_TURNS, PRINTED_14_TURNS
 from uavsearch.problem import check_walk
 from uavsearch.solvers import SolveOptions, Status, solve
@@ -26,23 +26,52 @@ def recomputed_coverage(problem, walk) -> float:
     return _Geometry(problem).value(list(zip(walk.steps, walk.nodes)))
 
 
-@pytest.mark.parametrize("backend", MILP_BACKENDS)
-@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
-def test_backend_equals_enumeration(backend, case, problems, oracle):
-    problem = problems(case)
-    best, _, count = oracle(case.id, problem, FIXED_WING_TURNS)
-    assert count > 0
-    r = solve(problem, backend, "paper-corrected", EXACT)
+#: Formulations every backend must solve exactly (the printed paper is a different problem, below).
+FORMULATIONS = ["paper-corrected", "paper-reduced", "flow", "flow-occupancy"]
+#: One case per corner (platform x start) for the quick run of the other formulations.
+CORNERS = [next(c for c in CASES if (c.kind, c.start) == corner)
+           for corner in sorted({(c.kind, c.start) for c in CASES})]
+
+
+def _check(problem, r, best, sized=True):
     assert r.status == Status.OPTIMAL, r.message
     assert r.objective == pytest.approx(best, abs=TOL)
     assert check_walk(problem, r.walk) == []
     assert recomputed_coverage(problem, r.walk) == pytest.approx(r.objective, abs=1e-12)
     assert r.bound is not None and best - TOL <= r.bound <= best + 1e-6
     assert r.gap is not None and r.gap <= 1e-6
-    assert r.size.variables > 0 and r.size.nonzeros > 0
+    if sized:
+        assert r.size.variables > 0 and r.size.nonzeros > 0
+
+
+def _matrix():
+    """(backend, formulation, case, marks): paper-corrected on every case, the others on the corners."""
+    out = []
+    for f in FORMULATIONS:
+        for c in CASES:
+            quick = f == "paper-corrected" or c in CORNERS
+            out.append(pytest.param(f, c, id=f"{f}-{c.id}", marks=() if quick else pytest.mark.slow))
+    return out
 
 
 @pytest.mark.parametrize("backend", MILP_BACKENDS)
+@pytest.mark.parametrize("formulation, case", _matrix())
+def test_backend_equals_enumeration(backend, formulation, case, problems, oracle):
+    problem = problems(case)
+    best, _, count = oracle(case.id, problem, FIXED_WING_TURNS)
+    assert count > 0
+    _check(problem, solve(problem, backend, formulation, EXACT), best)
+
+
+@pytest.mark.parametrize("backend", NATIVE_BACKENDS)
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_native_solver_equals_enumeration(backend, case, problems, oracle):
+    problem = problems(case)
+    best, _, _ = oracle(case.id, problem, FIXED_WING_TURNS)
+    _check(problem, solve(problem, backend, "paper-corrected", EXACT), best, sized=False)
+
+
+@pytest.mark.parametrize("backend", MILP_BACKENDS + NATIVE_BACKENDS)
 @pytest.mark.parametrize("case", [c for c in CASES if c.kind == "fixed-wing"], ids=lambda c: c.id)
 def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):
     """The printed (14) is a different problem: the turns -60/0/+60 and 180 degrees."""
@@ -54,8 +83,12 @@ def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, 
     assert check_walk(problem, r.walk, PRINTED_14_TURNS) == []
 
 
-def test_every_backend_is_tested():
+def test_every_backend_and_formulation_is_tested():
+    from uavsearch.models import FORMULATIONS as ALL
+
     assert set(MILP_BACKENDS) == {"highs", "scip", "cpsat", "cvxpy"}
+    assert set(NATIVE_BACKENDS) == {"bnb"}
+    assert set(ALL) == set(FORMULATIONS) | {"paper"}
 
 
 def test_cases_cover_every_corner():

@@ -20,6 +20,12 @@ Rows, named after the equations:
 * (17) ``two_waypoints``: ``sum_{v, k>=1} z_v^k >= 2`` (for ``K >= 2``);
 * (18): every variable binary.
 
+``paper-reduced`` is the corrected model made smaller without changing its
+integer solutions: (13) as the sparse ``z_v^t <= sum_{v' in N(v)} z_v'^{t+1}``
+(equivalent given (11)-(12)), (node, time) pairs no feasible walk can occupy
+removed (forward/backward reachability), and elements with identical cover
+sets merged into one with the summed reward.
+
 Paper trap: with ``a_vv = 0`` the printed (14) does not forbid
 ``v -> w -> v``: for ``v = v_{k-1}`` the left side is ``0 + 1``.  The printed
 rows admit the turns -60, 0, +60 and 180 degrees.  The corrected formulation
@@ -34,6 +40,7 @@ import scipy.sparse as sp
 
 from ..problem.problem import SearchProblem
 from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
+from .transforms import merge_identical_rows
 
 
 def paper_times(problem: SearchProblem) -> list[int]:
@@ -51,46 +58,62 @@ def _select(times: list[int], wanted: list[int]) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(cols.size), (np.arange(cols.size), cols)), shape=(cols.size, len(times)))
 
 
-def build_paper(problem: SearchProblem, corrected: bool = True) -> BILPSpec:
-    """Eqs. (9)-(18); ``corrected=False`` keeps the printed (14)."""
+def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = False) -> BILPSpec:
+    """Eqs. (9)-(18); ``corrected=False`` keeps the printed (14); ``reduced`` gives ``paper-reduced``."""
     n, K = problem.n, problem.K
-    E = problem.elements.num_elements
     times = paper_times(problem)
     T = len(times)
     first = times.index(1)
-    nz = T * n
-    nvar = nz + E
+    nz_full = T * n
     A = problem.adjacency.astype(np.float64)            # hover loops only for a rotary wing
     I_n = sp.identity(n, format="csr")
     ones_row = sp.csr_matrix(np.ones((1, n)))
-    pad_e = sp.csr_matrix((0, E))
 
-    def zrows(M: sp.spmatrix) -> sp.csr_matrix:       # rows over z_v, padded with zeros over z_e
+    # which (time, node) slots get a variable
+    keep = np.ones((T, n), dtype=bool)
+    if reduced:
+        keep[first:] = problem.structure.alive_nodes()
+    keep_cols = np.flatnonzero(keep.ravel())
+    slot_t = np.repeat(np.arange(T), n)[keep_cols]
+    slot_v = np.tile(np.arange(n), T)[keep_cols]
+    nz = keep_cols.size
+
+    # (10) coverage over the kept slots, elements merged in the reduced model
+    C = sp.hstack([sp.csr_matrix((problem.elements.num_elements, first * n)), problem.elements.coverage],
+                  format="csr")[:, keep_cols]
+    weights = problem.elements.weights
+    group = np.arange(weights.size)
+    if reduced:
+        C, weights, group = merge_identical_rows(C, weights)
+    E = weights.size
+    nvar = nz + E
+
+    def zrows(M: sp.spmatrix) -> sp.csr_matrix:       # rows over the full z_v grid -> kept columns + z_e
+        M = sp.csr_matrix(M)[:, keep_cols]
         return sp.hstack([M, sp.csr_matrix((M.shape[0], E))], format="csr")
 
     fams: list[ConstraintFamily] = []
-    # (10) coverage
-    C = problem.elements.coverage
-    cov = sp.hstack([sp.csr_matrix((E, first * n)), C, -sp.identity(E, format="csr")], format="csr")
-    fams.append(ConstraintFamily("coverage", "(10)", cov, np.zeros(E), inf_array(E),
-                                 "an element counts only if some waypoint sees it"))
-    # (11) at most one node per time
+    fams.append(ConstraintFamily("coverage", "(10)", sp.hstack([C, -sp.identity(E, format="csr")], format="csr"),
+                                 np.zeros(E), inf_array(E), "an element counts only if some waypoint sees it"))
     M11 = sp.kron(sp.identity(T), ones_row, format="csr")
     fams.append(ConstraintFamily("one_node_per_step", "(11)", zrows(M11), inf_array(T, -1), np.ones(T),
                                  "at most one waypoint per time"))
-    # (12) once started, the walk continues: t and t+1 for t = (0 if start) 1..K-1
     pairs = [t for t in times if t >= (0 if problem.start_nodes is not None else 1) and t + 1 in times]
     D = _select(times, pairs) - _select(times, [t + 1 for t in pairs])
     fams.append(ConstraintFamily("walk_continues", "(12)", zrows(sp.kron(D, ones_row, format="csr")),
                                  inf_array(len(pairs), -1), np.zeros(len(pairs)), "no gap once the walk has begun"))
-    # (13) consecutive waypoints are adjacent
-    Abar = sp.csr_matrix(1.0 - A.toarray())
-    Abar.eliminate_zeros()
-    M13 = sp.kron(_select(times, pairs), I_n) + sp.kron(_select(times, [t + 1 for t in pairs]), Abar)
-    fams.append(ConstraintFamily("adjacency", "(13)", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
-                                 np.ones(len(pairs) * n), "z_v^t and a non-neighbour at t+1 exclude each other"))
+    if reduced:
+        # row v: z_v^t - sum_v' a_vv' z_v'^{t+1} <= 0 (a_vv = 1 is a rotary wing's hover)
+        M13 = sp.kron(_select(times, pairs), I_n) - sp.kron(_select(times, [t + 1 for t in pairs]), A)
+        fams.append(ConstraintFamily("adjacency", "(13')", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
+                                     np.zeros(len(pairs) * n), "z_v^t <= sum of its neighbours at t+1 (sparse (13))"))
+    else:
+        Abar = sp.csr_matrix(1.0 - A.toarray())
+        Abar.eliminate_zeros()
+        M13 = sp.kron(_select(times, pairs), I_n) + sp.kron(_select(times, [t + 1 for t in pairs]), Abar)
+        fams.append(ConstraintFamily("adjacency", "(13)", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
+                                     np.ones(len(pairs) * n), "z_v^t and a non-neighbour at t+1 exclude each other"))
     notes = []
-    # (14) fixed-wing kinematics on (t-1, t, t+1)
     if problem.fixed_wing:
         mids = [t for t in times if t - 1 in times and t + 1 in times]
         A14 = (A + I_n) if corrected else A
@@ -101,51 +124,71 @@ def build_paper(problem: SearchProblem, corrected: bool = True) -> BILPSpec:
             else "no sharp turn (as printed: a_vv = 0 admits v -> w -> v)"))
     else:
         notes.append("(14) omitted: with psi = 1 (rotary wing) it is implied by (11)")
-    # (15) relocation
-    rbar = ~problem.reach
+    rbar = np.concatenate([np.zeros(first * n, dtype=bool), ~problem.reach.ravel()])[keep_cols]
     if rbar.any():
-        row = sp.csr_matrix(np.concatenate([np.zeros(first * n), rbar.ravel().astype(float), np.zeros(E)])[None, :])
+        row = sp.csr_matrix(np.concatenate([rbar.astype(float), np.zeros(E)])[None, :])
         fams.append(ConstraintFamily("relocation", "(15)", row, np.zeros(1), np.zeros(1),
                                      "no waypoint before the node can be reached at s_reloc"))
-    # (16) connecting
     if problem.start_nodes is not None:
         prev, v0 = problem.start_nodes
-        cols = [times.index(0) * n + v0] + ([times.index(-1) * n + prev] if problem.fixed_wing else [])
-        M16 = sp.csr_matrix((np.ones(len(cols)), (np.arange(len(cols)), cols)), shape=(len(cols), nvar))
-        fams.append(ConstraintFamily("connecting", "(16)", M16, np.ones(len(cols)), np.ones(len(cols)),
+        full = [times.index(0) * n + v0] + ([times.index(-1) * n + prev] if problem.fixed_wing else [])
+        pos = np.searchsorted(keep_cols, full)
+        M16 = sp.csr_matrix((np.ones(len(full)), (np.arange(len(full)), pos)), shape=(len(full), nvar))
+        fams.append(ConstraintFamily("connecting", "(16)", M16, np.ones(len(full)), np.ones(len(full)),
                                      "the stage continues from v_-1, v_0"))
-    # (17) at least two waypoints
     if K >= 2:
-        row = sp.csr_matrix(np.concatenate([np.zeros(first * n), np.ones(K * n), np.zeros(E)])[None, :])
+        row = sp.csr_matrix(np.concatenate([(slot_t >= first).astype(float), np.zeros(E)])[None, :])
         fams.append(ConstraintFamily("two_waypoints", "(17)", row, np.full(1, 2.0), inf_array(1),
                                      "leave two waypoints to connect the next stage"))
+    if reduced:
+        fams = [_drop_empty_rows(f) for f in fams]
+        notes.append(f"{problem.elements.num_elements} elements merged into {E}; "
+                     f"{nz_full - nz} of {nz_full} (node, time) pairs pruned")
 
-    c = np.concatenate([np.zeros(nz), problem.elements.weights])
-    blocks = (
-        VariableBlock("z_v", 0, (T, n), (np.array(times), problem.nodes), "platform at node v at time t"),
-        VariableBlock("z_e", nz, (E,), (np.arange(E),), "element e covered"),
-    )
+    c = np.concatenate([np.zeros(nz), weights])
+    if reduced:
+        zv = VariableBlock("z_v", 0, (nz,), (np.array([f"{times[t]}:{problem.nodes[v]}" for t, v in
+                                                        zip(slot_t, slot_v)]),), "platform at node v at time t")
+    else:
+        zv = VariableBlock("z_v", 0, (T, n), (np.array(times), problem.nodes), "platform at node v at time t")
+    blocks = (zv, VariableBlock("z_e", nz, (E,), (np.arange(E),),
+                                "element e covered" + (" (merged elements)" if reduced else "")))
+    col_of = np.full(nz_full, -1, dtype=np.int64)
+    col_of[keep_cols] = np.arange(nz)
 
     def decode(x: np.ndarray) -> tuple[list[int], list[int]]:
-        Z = x[:nz].reshape(T, n)[first:]
-        steps = [k + 1 for k in range(K) if Z[k].max() > 0.5]
-        return steps, [int(np.argmax(Z[k - 1])) for k in steps]
+        on = np.flatnonzero(x[:nz] > 0.5)
+        on = on[slot_t[on] >= first]
+        order = np.argsort(slot_t[on], kind="stable")
+        on = on[order]
+        return [int(times[slot_t[j]]) for j in on], [int(slot_v[j]) for j in on]
 
     def encode(steps: list[int], nodes: list[int]) -> np.ndarray:
         x = np.zeros(nvar)
-        for k, i in zip(steps, nodes):
-            x[(first + k - 1) * n + i] = 1.0
+        hits = [(first + k - 1) * n + i for k, i in zip(steps, nodes)]
         if problem.start_nodes is not None:
             prev, v0 = problem.start_nodes
-            x[times.index(0) * n + v0] = 1.0
+            hits.append(times.index(0) * n + v0)
             if problem.fixed_wing:
-                x[times.index(-1) * n + prev] = 1.0
-        x[nz:] = (C @ x[first * n:nz] > 0.5).astype(float)
+                hits.append(times.index(-1) * n + prev)
+        cols = col_of[hits]
+        if (cols < 0).any():
+            raise ValueError("the walk uses a (node, time) pair the reduced model pruned")
+        x[cols] = 1.0
+        x[nz:] = (C @ x[:nz] > 0.5).astype(float)
         return x
 
+    name = "paper-reduced" if reduced else ("paper-corrected" if corrected else "paper")
     return BILPSpec(
-        name=problem.scenario.name, formulation="paper-corrected" if corrected else "paper",
-        blocks=blocks, families=tuple(fams), objective=c, col_lower=np.zeros(nvar), col_upper=np.ones(nvar),
-        integrality=np.ones(nvar, dtype=bool), decode_path=decode, encode_walk=encode, problem=problem,
-        notes=tuple(notes),
+        name=problem.scenario.name, formulation=name, blocks=blocks, families=tuple(fams), objective=c,
+        col_lower=np.zeros(nvar), col_upper=np.ones(nvar), integrality=np.ones(nvar, dtype=bool),
+        decode_path=decode, encode_walk=encode, problem=problem, notes=tuple(notes),
+        meta={"element_group": group},
     )
+
+
+def _drop_empty_rows(f: ConstraintFamily) -> ConstraintFamily:
+    keep = np.diff(f.A.indptr) > 0
+    if keep.all():
+        return f
+    return ConstraintFamily(f.name, f.equation, f.A[keep], f.lower[keep], f.upper[keep], f.description)

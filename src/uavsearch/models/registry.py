@@ -7,6 +7,7 @@ from typing import Callable
 from ..errors import InputError
 from ..graphs.reduced import FIXED_WING_TURNS, PRINTED_14_TURNS
 from ..problem.problem import SearchProblem
+from .flow import build_flow
 from .paper import build_paper
 from .spec import BILPSpec
 
@@ -16,6 +17,12 @@ FORMULATIONS: dict[str, tuple[Callable[[SearchProblem], BILPSpec], str]] = {
                         "eqs. (9)-(18) with the closed neighbourhood in (14): no back-flight (default)"),
     "paper": (lambda p: build_paper(p, corrected=False),
               "eqs. (9)-(18) exactly as printed: (14) with a_vv = 0 admits v -> w -> v"),
+    "paper-reduced": (lambda p: build_paper(p, corrected=True, reduced=True),
+                      "paper-corrected with sparse (13), pruned (node, time) pairs and merged elements"),
+    "flow": (lambda p: build_flow(p, entry_coverage=True),
+             "line-graph flow, pruned states, merged elements, coverage by entries (tightest LP)"),
+    "flow-occupancy": (lambda p: build_flow(p, entry_coverage=False),
+                       "line-graph flow with the paper's per-visit coverage row (10)"),
 }
 DEFAULT_FORMULATION = "paper-corrected"
 

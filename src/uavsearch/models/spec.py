@@ -99,6 +99,7 @@ class BILPSpec:
     decode_path: Callable[[np.ndarray], tuple[list[int], list[int]]]
     encode_walk: Callable[[list[int], list[int]], np.ndarray]
     problem: object = None
+    implied_integer: np.ndarray | None = None   # continuous columns integral at every vertex of interest
     objective_offset: float = 0.0
     sense: str = "max"
     notes: tuple[str, ...] = ()

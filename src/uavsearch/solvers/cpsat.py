@@ -1,6 +1,8 @@
 """CP-SAT (OR-Tools) on the spec, with the objective scaled to integers.
 
-CP-SAT needs integer coefficients.  The rows of every formulation here are
+CP-SAT needs integer variables and coefficients.  Continuous columns that a
+formulation marks ``implied_integer`` (integral whenever the binaries are, e.g.
+flows and coverage indicators) are given to CP-SAT as integers.  The rows of every formulation here are
 integral already; the rewards ``w_e`` are scaled by ``S = 2^p``, ``p`` chosen so
 that the largest reward becomes about ``2^30``, and rounded.  The total rounding
 error ``delta = sum_e |w_e - round(w_e S)/S|`` is computed exactly: the walk
@@ -48,7 +50,8 @@ class CpSatBackend(SpecBackend):
         proto = model.proto
         lo = np.ceil(spec.col_lower - 1e-9).astype(np.int64)
         hi = np.floor(spec.col_upper + 1e-9).astype(np.int64)
-        if not spec.integrality.all():
+        integral = spec.integrality | (spec.implied_integer if spec.implied_integer is not None else False)
+        if not np.all(integral):
             raise InputError("formulation", spec.formulation, "has continuous variables; CP-SAT needs integers")
         for a, b in zip(lo.tolist(), hi.tolist()):
             proto.variables.add().domain.extend([a, b])

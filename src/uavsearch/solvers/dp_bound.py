@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..graphs.reduced import FIXED_WING_TURNS
-from ..problem.kinematics import NO_HEADING
+from ..problem.kinematics import NO_HEADING, WalkStructure
 from . import _dp_kernels
 
 NEG = -np.inf
@@ -60,7 +60,11 @@ class StateBound:
             self.overlap_op = sp.vstack(blocks, format="csr")
             # one matvec gives the rewards and the overlaps
             self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
-        self.alive = problem.structure.alive.reshape(self.K, self.n, self.Hs)
+        structure = problem.structure
+        if self.turns != tuple(sorted({t % 6 for t in structure.turns})):
+            structure = WalkStructure(structure.neighbours, structure.reach, structure.fixed_wing, structure.start,
+                                      tuple(turns))
+        self.alive = structure.alive.reshape(self.K, self.n, self.Hs)
         # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
         self.alive_pen = np.where(self.alive, 0.0, NEG)
         self.move_pen = np.where(self.valid, 0.0, NEG)

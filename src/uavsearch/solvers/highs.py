@@ -46,6 +46,8 @@ class HighsBackend(SpecBackend):
         h.setOptionValue("mip_abs_gap", 1e-10)
         h.setOptionValue("random_seed", int(options.seed))
         h.setOptionValue("presolve_rule_off", PRESOLVE_ENUMERATION_OFF)
+        if spec.meta.get("degenerate_lp"):
+            h.setOptionValue("mip_lp_solver", "ipm")
         if options.time_limit is not None:
             h.setOptionValue("time_limit", float(options.time_limit))
         h.passModel(spec.to_highs_lp())

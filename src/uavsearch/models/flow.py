@@ -1,0 +1,191 @@
+"""Flow formulations on the time-expanded line graph (issue: tighter formulations).
+
+Variables:
+
+* ``y[k, s]`` binary: the platform is in state ``s`` at step ``k``; a fixed-wing
+  state is (node, heading of the last step) or (node, no heading) at a walk's
+  first waypoint, a rotary-wing state is the node.  Only (state, step) pairs on
+  some complete feasible walk get a variable (forward/backward pruning, (c)).
+* ``f[k, s, s']`` continuous: a move between consecutive steps; ``b[k, s]``
+  continuous: the walk begins in ``s`` at ``k`` (free start / relocation), or
+  leaves the start state towards ``s`` (start state).
+* ``z_e`` continuous in [0, 1]: element covered (merged elements, (b)).
+
+Rows: ``flow_in`` (``y`` = moves in + begin), ``flow_out`` (``y`` = moves out, before
+``K``), ``one_walk`` (the begin variables sum to 1), and coverage.  Kinematics
+are plain flow: the line graph's arcs are the allowed turns.  ``f``, ``b`` and
+``z_e`` are integral whenever ``y`` is (``implied_integer``).
+
+Coverage, two ways:
+
+* ``flow`` counts *entries* (strengthening (d)): the move ``(k, v) -> (k+1, v')``
+  credits only the elements ``v'`` sees at ``k+1`` that ``v`` did not see at
+  ``k``; the first waypoint credits all it sees.  Valid because a covered element
+  is entered at least once; tighter because a walk that lingers over an element
+  is credited once per visit in the paper's row (10).  It is the LP counterpart
+  of the native solver's pairwise bound.
+* ``flow-occupancy`` counts every visit, like row (10) of the paper.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import NO_HEADING, WalkStructure
+from ..problem.problem import SearchProblem
+from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
+from .transforms import merge_identical_rows
+
+
+def build_flow(problem: SearchProblem, entry_coverage: bool = True,
+               turns: tuple[int, ...] = FIXED_WING_TURNS) -> BILPSpec:
+    S0 = problem.structure
+    S = S0 if turns == S0.turns else WalkStructure(S0.neighbours, S0.reach, S0.fixed_wing, S0.start, turns)
+    K, n, Hs = problem.K, problem.n, S.headings_per_node
+    alive = S.alive                                   # (K, num_states)
+    T = S.transitions.tocoo()
+    ny = int(alive.sum())
+    y_of = np.full(alive.shape, -1, dtype=np.int64)
+    y_of[alive] = np.arange(ny)
+    y_step, y_state = np.nonzero(alive)               # step index 0..K-1 (= step k-1)
+    y_node = y_state // Hs
+
+    # moves between steps k and k+1 (0-based k = 0..K-2)
+    f_step, f_src, f_dst = [], [], []
+    for k in range(K - 1):
+        ok = alive[k, T.row] & alive[k + 1, T.col]
+        f_step.append(np.full(ok.sum(), k))
+        f_src.append(y_of[k, T.row[ok]])
+        f_dst.append(y_of[k + 1, T.col[ok]])
+    f_step = np.concatenate(f_step) if f_step else np.empty(0, np.int64)
+    f_src = np.concatenate(f_src) if f_src else np.empty(0, np.int64)
+    f_dst = np.concatenate(f_dst) if f_dst else np.empty(0, np.int64)
+    nf = f_src.size
+
+    # begin variables: one per state a walk can begin in at step 1 (start state) or any step (free)
+    if problem.start_nodes is not None:
+        v0, h0 = S.start
+        s0 = S.state(v0, h0 if S.fixed_wing else 0)
+        targets = T.col[T.row == s0]
+        b_y = y_of[0, targets]
+        b_y = b_y[b_y >= 0]
+    else:
+        first_slot = NO_HEADING if S.fixed_wing else 0
+        is_start = (y_state % Hs) == first_slot if S.fixed_wing else np.ones(ny, dtype=bool)
+        latest = K - 1 if K >= 2 else 1
+        b_y = np.flatnonzero(is_start & (y_step <= latest - 1))
+    nb = b_y.size
+
+    # -- coverage: one column per "entry" (moves and begins), or per visit (y) -----------------------------
+    L = problem.elements.coverage.tocsc()
+    E0 = problem.elements.num_elements
+    if entry_coverage:
+        Cf = _columns(L, n, y_step[f_dst], y_node[f_dst])
+        if nf:
+            prev = _columns(L, n, y_step[f_src], y_node[f_src])
+            Cf = (Cf - Cf.multiply(prev)).tocsc()
+            Cf.eliminate_zeros()
+        Cb = _columns(L, n, y_step[b_y], y_node[b_y])
+        C = sp.hstack([sp.csc_matrix((E0, ny)), Cf, Cb], format="csr")
+    else:
+        Cy = _columns(L, n, y_step, y_node)
+        C = sp.hstack([Cy, sp.csc_matrix((E0, nf + nb))], format="csr")
+    C, weights, group = merge_identical_rows(C, problem.elements.weights)
+    E = weights.size
+    nvar = ny + nf + nb + E
+    oy, of, ob, oz = 0, ny, ny + nf, ny + nf + nb
+
+    def rows(entries_r, entries_c, entries_v, nrows):
+        return sp.csr_matrix((entries_v, (entries_r, entries_c)), shape=(nrows, nvar))
+
+    fams = []
+    # flow_in: y - (moves in) - (begins) = 0 for every state variable
+    r_in = np.concatenate([np.arange(ny), f_dst, b_y])
+    c_in = np.concatenate([oy + np.arange(ny), of + np.arange(nf), ob + np.arange(nb)])
+    v_in = np.concatenate([np.ones(ny), -np.ones(nf), -np.ones(nb)])
+    fams.append(ConstraintFamily("flow_in", "flow", rows(r_in, c_in, v_in, ny), np.zeros(ny), np.zeros(ny),
+                                 "a state is entered by a move or by the walk's beginning"))
+    # flow_out: y - (moves out) = 0 before the last step
+    before = np.flatnonzero(y_step < K - 1)
+    pos = np.full(ny, -1)
+    pos[before] = np.arange(before.size)
+    r_out = np.concatenate([pos[before], pos[f_src]])
+    c_out = np.concatenate([oy + before, of + np.arange(nf)])
+    v_out = np.concatenate([np.ones(before.size), -np.ones(nf)])
+    fams.append(ConstraintFamily("flow_out", "flow", rows(r_out, c_out, v_out, before.size), np.zeros(before.size),
+                                 np.zeros(before.size), "the walk goes on until step K (eq. 12)"))
+    fams.append(ConstraintFamily("one_walk", "(16)-(17)", rows(np.zeros(nb, np.int64), ob + np.arange(nb),
+                                                                  np.ones(nb), 1), np.ones(1), np.ones(1),
+                                 "exactly one walk begins (from the start state, if any)"))
+    cov = sp.hstack([C, -sp.identity(E, format="csr")], format="csr")
+    fams.append(ConstraintFamily("coverage", "(10')" if entry_coverage else "(10)", cov, np.zeros(E), inf_array(E),
+                                 "covered only if some move enters its FOV" if entry_coverage
+                                 else "covered only if some waypoint sees it"))
+
+    c = np.zeros(nvar)
+    c[oz:] = weights
+    integ = np.zeros(nvar, dtype=bool)
+    integ[:ny] = True
+    implied = ~integ
+    head_of = (y_state % Hs) if S.fixed_wing else np.zeros(ny, dtype=np.int64)
+    y_labels = np.array([f"{k + 1}:{problem.nodes[v]}:{h}" for k, v, h in zip(y_step, y_node, head_of)])
+    blocks = (
+        VariableBlock("y", oy, (ny,), (y_labels,), "in state (node, heading) at step k"),
+        VariableBlock("f", of, (nf,), (np.arange(nf),), "move between consecutive steps", binary=False),
+        VariableBlock("b", ob, (nb,), (y_labels[b_y],), "the walk begins in this state", binary=False),
+        VariableBlock("z_e", oz, (E,), (np.arange(E),), "element covered (merged elements)", binary=False),
+    )
+    arc_of = {(int(a), int(b)): j for j, (a, b) in enumerate(zip(f_src, f_dst))}
+    begin_of = {int(yy): j for j, yy in enumerate(b_y)}
+
+    def decode(x: np.ndarray) -> tuple[list[int], list[int]]:
+        on = np.flatnonzero(x[:ny] > 0.5)
+        on = on[np.argsort(y_step[on], kind="stable")]
+        return [int(y_step[j]) + 1 for j in on], [int(y_node[j]) for j in on]
+
+    def encode(steps: list[int], nodes: list[int]) -> np.ndarray:
+        x = np.zeros(nvar)
+        states = _walk_states(S, problem, steps, nodes)
+        ys = [int(y_of[k - 1, s]) for k, s in zip(steps, states)]
+        if min(ys) < 0:
+            raise ValueError("the walk uses a pruned (state, step) pair")
+        x[ys] = 1.0
+        x[ob + begin_of[ys[0]]] = 1.0
+        for a, b in zip(ys, ys[1:]):
+            x[of + arc_of[(a, b)]] = 1.0
+        x[oz:] = (C[:, : ny + nf + nb] @ x[: ny + nf + nb] > 0.5).astype(float)
+        return x
+
+    name = "flow" if entry_coverage else "flow-occupancy"
+    notes = (f"{E0} elements merged into {E}; {ny} of {K * S.num_states} (state, step) pairs kept",)
+    return BILPSpec(
+        name=problem.scenario.name, formulation=name, blocks=blocks, families=tuple(fams), objective=c,
+        col_lower=np.zeros(nvar), col_upper=np.ones(nvar), integrality=integ, implied_integer=implied,
+        decode_path=decode, encode_walk=encode, problem=problem, notes=notes,
+        # Flow LPs are highly degenerate: HiGHS's dual simplex stalls on them (dense-0, K=6: no root LP in
+        # 60 s) while its interior-point solver takes 3.5 s, so backends that can choose should use IPM.
+        meta={"element_group": group, "degenerate_lp": True},
+    )
+
+
+def _columns(Ccsc: sp.csc_matrix, n: int, steps0: np.ndarray, nodes: np.ndarray) -> sp.csc_matrix:
+    """Columns ``L^{k}[:, v]`` for each (step index, node) pair: one column selection of ``[L^1 ... L^K]``."""
+    return Ccsc[:, steps0 * n + nodes]
+
+
+def _walk_states(S: WalkStructure, problem, steps: list[int], nodes: list[int]) -> list[int]:
+    """The state index of each waypoint of a walk."""
+    if not S.fixed_wing:
+        return list(nodes)
+    out = []
+    prev = problem.start_nodes[1] if problem.start_nodes is not None else None
+    for i, v in enumerate(nodes):
+        if prev is None:
+            h = NO_HEADING
+        else:
+            h = next(j for j in range(6) if S.neighbours[prev, j] == v)
+        out.append(S.state(v, h))
+        prev = v
+    return out
