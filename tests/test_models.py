@@ -58,7 +58,7 @@ def test_enumerated_optimum_is_feasible_in_the_spec(problem, oracle):
 
 @pytest.mark.parametrize("fmt", ["mps", "lp"])
 def test_export_is_read_back_with_the_same_optimum(problem, tmp_path, fmt):
-    from uavsearch._quiet import new_highs
+    from uavsearch._highs import new_highs
 
     spec = build_spec(problem)
     path = spec.write(tmp_path / f"m.{fmt}")

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from cases import CASES
-from uavsearch._quiet import new_highs
+from uavsearch._highs import new_highs
 from uavsearch.solvers import SolveOptions, Status, solve
 from uavsearch.solvers.highs import PRESOLVE_ENUMERATION_OFF
 
@@ -51,3 +51,19 @@ def test_backends_over_highs_survive_the_bug(backend):
     r = solve(case.problem(), backend, options=SolveOptions(rel_gap=0.0))
     assert r.status == Status.OPTIMAL
     assert r.objective == pytest.approx(OPTIMUM, abs=1e-7)
+
+
+def test_highs_thread_scheduler_is_reset_between_thread_counts():
+    """HiGHS keeps one scheduler per process; a model asking for another thread count used to fail."""
+    from uavsearch.models import build_spec
+    from uavsearch.solvers.lp_bound import root_lp_bound
+
+    problem = next(c for c in CASES if c.id == "fixed-wing-scattered-l4-free-s3").problem()
+    ref = solve(problem, "enumerate").objective
+    lp, _ = root_lp_bound(build_spec(problem, "flow"))
+    assert lp >= ref - 1e-9
+    for threads in (2, 1, 2):
+        for backend in ("highs", "cvxpy"):
+            r = solve(problem, backend, "paper-reduced", SolveOptions(threads=threads, rel_gap=0.0))
+            assert r.status == Status.OPTIMAL, r.message
+            assert r.objective == pytest.approx(ref, abs=1e-9)

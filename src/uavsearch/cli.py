@@ -51,8 +51,12 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
 
 def _add_solver_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("solver")
-    g.add_argument("--solver", default="highs", help="highs | scip | cpsat | cvxpy | enumerate | all")
-    g.add_argument("--formulation", default=None, help="paper-corrected (default) | paper | all")
+    g.add_argument("--solver", default="bnb",
+                   help="bnb (native exact, default) | highs | scip | cpsat | cvxpy | enumerate | all")
+    g.add_argument("--formulation", default=None,
+                   help="paper-corrected (default) | paper | paper-reduced | flow | flow-occupancy | all")
+    g.add_argument("--root-lp", action="store_true", help="also solve each model's LP relaxation (root bound)")
+    g.add_argument("--warm-start", action="store_true", help="give each MILP backend a greedy walk as MIP start")
     g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
     g.add_argument("--threads", type=int, default=1)
     g.add_argument("--gap", type=float, default=1e-6, help="relative optimality gap")
@@ -151,19 +155,31 @@ def cmd_solve(args) -> int:
     from .report_table import results_table
     from .solvers import SolveOptions, solve
 
-    options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose)
+    from .solvers import get_backend
+    from .solvers.bnb import greedy_walk
+    from .solvers.lp_bound import root_lp_bound
+
     forms, solvers = _formulations(args), _solvers(args)
     sc, problem = build_from_args(args)
-    results, specs = [], {}
+    warm = greedy_walk(problem) if args.warm_start else None
+    options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
+                           warm_start=warm)
+    want_root = args.root_lp or args.formulation == "all"
+    results, specs, roots = [], {}, {}
     for form in forms:
         spec = None
         for solver in solvers:
-            from .solvers import get_backend
-
             backend = get_backend(solver)
+            if backend.native and len(forms) > 1 and form != forms[0]:
+                continue  # a native solver ignores the formulation: run it once
             if not backend.native and spec is None:
                 spec = specs[form] = build_spec(problem, form)
-            results.append(solve(problem, solver, form, options, spec=None if backend.native else spec))
+                if want_root:
+                    roots[form] = root_lp_bound(spec, time_limit=args.time_limit)[0]
+            r = solve(problem, solver, form, options, spec=None if backend.native else spec)
+            if not backend.native and want_root:
+                r.extra["root_lp_bound"] = roots[form]
+            results.append(r)
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -177,6 +193,8 @@ def cmd_solve(args) -> int:
         print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")
         print(f"reduced graph: {d['reduced_nodes']} of {d['lattice_nodes']} lattice nodes (tau={d['tau']:g}), "
               f"{d['elements']} elements, FOV radius {sc.sensor.fov_radius:g}")
+        if warm is not None:
+            print(f"warm start: greedy walk of {len(warm)} waypoints")
         for form, spec in specs.items():
             print(f"model {form}: {spec.size().format()}")
         print()

@@ -12,9 +12,18 @@ def agreement_tolerance(value: float, rel_gap: float) -> float:
 def disagreements(results: list[SolveResult], rel_gap: float) -> list[str]:
     """Messages for every pair of results that cannot both be right.
 
-    Two proved optima must be equal (within the gap asked for); no walk may
-    beat a proved bound, and no backend may fail outright.
+    Two proved optima of the same problem must be equal (within the gap asked
+    for); no walk may beat a proved bound, and no backend may fail outright.
+    The printed formulation ``paper`` admits back-flights, so it is a different
+    problem and is compared only with itself.
     """
+    from .models.registry import formulation_turns
+
+    groups: dict = {}
+    for r in results:
+        groups.setdefault(formulation_turns(r.formulation or "paper-corrected"), []).append(r)
+    if len(groups) > 1:
+        return [m for group in groups.values() for m in disagreements(group, rel_gap)]
     msgs = []
     for r in results:
         if r.status == Status.ERROR:

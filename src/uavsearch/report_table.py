@@ -10,14 +10,16 @@ def _fmt(v, spec: str) -> str:
 
 
 def results_table(results: list[SolveResult]) -> str:
-    head = ("| solver | formulation | status | objective | bound | gap | build s | solve s | nodes "
+    head = ("| solver | formulation | status | objective | bound | gap | root bound | build s | solve s | nodes "
             "| vars | rows | nonzeros |")
-    lines = [head, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in results:
         size = r.size
+        root = r.extra.get("root_lp_bound", r.extra.get("root_bound"))
         lines.append(
             f"| {r.solver} | {r.formulation or '-'} | {r.status.value} | {_fmt(r.objective, '.8f')} | "
-            f"{_fmt(r.bound, '.8f')} | {_fmt(r.gap, '.2e')} | {r.build_seconds:.3f} | {r.solve_seconds:.3f} | "
+            f"{_fmt(r.bound, '.8f')} | {_fmt(r.gap, '.2e')} | {_fmt(root, '.6f')} | {r.build_seconds:.3f} | "
+            f"{r.solve_seconds:.3f} | "
             f"{_fmt(r.nodes, 'd')} | {_fmt(size and size.variables, 'd')} | {_fmt(size and size.constraints, 'd')} | "
             f"{_fmt(size and size.nonzeros, 'd')} |"
         )

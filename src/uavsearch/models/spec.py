@@ -246,7 +246,7 @@ class BILPSpec:
 
         import highspy
 
-        from .._quiet import new_highs
+        from .._highs import new_highs
 
         target = Path(path)
         fmt = (fmt or target.suffix.lstrip(".")).lower()

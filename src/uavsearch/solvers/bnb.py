@@ -306,6 +306,18 @@ class BranchAndBound:
         self._expand_list(children, path, value)
 
 
+def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
+    """A feasible walk by one-step lookahead from the best-bounded starts (a MIP start; the APF-free baseline)."""
+    solver = BranchAndBound(problem, turns, lagrangian_iterations=0)
+    starts = [s for s in solver._starts() if not solver._dominated_start(*s)]
+    V, r = solver.bm.value_to_go(solver._uncovered(), 0 if problem.start_nodes is not None else 1)
+    scored = sorted(((V[0][v, h] if k0 == 0 else r[k0 - 1, v] + V[k0][v, h]), k0, v, h) for k0, v, h in starts)
+    path = solver.greedy([(k0, v, h) for _, k0, v, h in scored[::-1][:GREEDY_STARTS]])
+    if not path:
+        return None
+    return make_walk(problem, [k for k, _ in path], [v for _, v in path])
+
+
 @register
 class BranchAndBoundBackend(NativeBackend):
     name = "bnb"

@@ -13,7 +13,7 @@ import warnings
 
 import numpy as np
 
-from .._quiet import quiet_stdout
+from .._highs import prepare_threads, quiet_stdout
 from ..errors import InputError, SolverNotAvailable
 from .base import SpecBackend, register
 from .highs import PRESOLVE_ENUMERATION_OFF
@@ -83,6 +83,8 @@ class CvxpyBackend(SpecBackend):
             if options.time_limit is not None:
                 params["limits/time"] = float(options.time_limit)
             opts["scip_params"] = params
+        if inner == "HIGHS":
+            prepare_threads(int(options.threads))
         t1 = time.perf_counter()
         try:
             with quiet_stdout(not options.verbose), warnings.catch_warnings(record=True) as caught:

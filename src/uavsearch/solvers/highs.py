@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from .._quiet import new_highs
+from .._highs import new_highs
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Status
 
@@ -40,8 +40,7 @@ class HighsBackend(SpecBackend):
         import highspy
 
         t0 = time.perf_counter()
-        h = new_highs(options.verbose)
-        h.setOptionValue("threads", int(options.threads))
+        h = new_highs(options.verbose, threads=int(options.threads))
         h.setOptionValue("mip_rel_gap", float(options.rel_gap))
         h.setOptionValue("mip_abs_gap", 1e-10)
         h.setOptionValue("random_seed", int(options.seed))

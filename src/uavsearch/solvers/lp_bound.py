@@ -6,7 +6,7 @@ import time
 
 import highspy
 
-from .._quiet import new_highs
+from .._highs import new_highs
 
 
 def root_lp_bound(spec, time_limit: float | None = None) -> tuple[float | None, float]:

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .._quiet import new_highs
+from .._highs import new_highs
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Status
 

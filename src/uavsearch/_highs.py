@@ -1,0 +1,62 @@
+"""HiGHS's process-wide quirks, handled in one place.
+
+* HiGHS prints a banner on C-level stdout when a ``Highs`` object is created
+  (it would corrupt ``--json`` output): :func:`quiet_stdout`.
+* HiGHS keeps one thread scheduler per process; a model that asks for another
+  thread count than the first run used fails with "Not Set".
+  :func:`new_highs` always sets the thread count and resets the scheduler when
+  it changes (CVXPY's own HiGHS runs go through :func:`prepare_threads`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+
+
+@contextlib.contextmanager
+def quiet_stdout(active: bool = True):
+    if not active:
+        yield
+        return
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # captured stdout without a file descriptor
+        yield
+        return
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
+_scheduler_threads: int | None = None
+
+
+def prepare_threads(threads: int) -> None:
+    """Make the process's HiGHS scheduler match ``threads`` before a run."""
+    global _scheduler_threads
+    import highspy
+
+    if _scheduler_threads is not None and _scheduler_threads != threads:
+        highspy.Highs.resetGlobalScheduler(True)
+    _scheduler_threads = threads
+
+
+def new_highs(verbose: bool = False, threads: int = 1):
+    """A silent ``Highs`` object whose thread count is consistent with the process's scheduler."""
+    import highspy
+
+    prepare_threads(threads)
+    with quiet_stdout(not verbose):
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", bool(verbose))
+        h.setOptionValue("threads", int(threads))
+    return h
