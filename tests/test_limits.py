@@ -22,9 +22,19 @@ def test_time_limit_result_is_honest(hard, backend):
     if r.status == Status.FEASIBLE:
         assert r.walk is not None and check_walk(hard, r.walk) == []
         assert r.bound is None or r.bound >= r.objective - 1e-9
-    if r.status == Status.NO_SOLUTION:
-        assert r.walk is None and r.objective is None
+    assert r.status != Status.NO_SOLUTION  # anytime: a walk always comes back (greedy if nothing better)
+    assert r.walk is not None and check_walk(hard, r.walk) == []
     assert r.solve_seconds < 30
+
+
+def test_native_solver_under_a_time_limit_is_feasible_not_optimal():
+    from uavsearch.scenario import dense_instance
+
+    p = build_problem(dense_instance(2), K=18)
+    r = solve(p, "bnb", options=SolveOptions(time_limit=0.3))
+    assert r.status == Status.FEASIBLE and r.message == "time limit reached"
+    assert r.walk is not None and check_walk(p, r.walk) == []
+    assert r.bound > r.objective and r.gap > 0
 
 
 def test_unknown_and_missing_solver_errors():

@@ -80,6 +80,22 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--seed", type=int, default=0)
     i.add_argument("--platform", choices=["fixed-wing", "rotary-wing"])
     i.add_argument("-o", "--output", required=True)
+    w = sub.add_parser("sweep", help="run the paper's Table 1 design into a results database (resumable)")
+    w.add_argument("--db", required=True, help="SQLite results database (created if missing)")
+    w.add_argument("--instances", default="dense,scattered")
+    w.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
+    w.add_argument("--K", default="6,8,10,12,14", help="comma-separated lookaheads")
+    w.add_argument("--formulations", default="paper-corrected,flow")
+    w.add_argument("--solvers", default="highs,bnb")
+    w.add_argument("--time-limit", type=float, default=None, help="seconds per run (default: the paper's K x 20 s)")
+    w.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], default="fixed-wing")
+    w.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    w.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address, e.g. tcp://host:8786")
+    w.add_argument("--no-progress", action="store_true")
+    rp = sub.add_parser("report", help="tables and plots from a results database and/or pytest-benchmark JSON")
+    rp.add_argument("--db", default=None)
+    rp.add_argument("--bench-json", default=None)
+    rp.add_argument("-o", "--out", default="docs/benchmarks.md")
     sub.add_parser("solvers", help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", help="list the formulations")
     return parser
@@ -233,6 +249,79 @@ def cmd_instance(args) -> int:
     return EXIT_OK
 
 
+def _csv(text: str, field: str, cast=str) -> list:
+    try:
+        items = [cast(t.strip()) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise InputError(field, text, "must be a comma-separated list") from None
+    if not items:
+        raise InputError(field, text, "must not be empty")
+    return items
+
+
+def cmd_sweep(args) -> int:
+    from .bench import ResultStore, plan_table1, run_sweep
+    from .models import FORMULATIONS
+    from .scenario import GENERATORS
+    from .solvers import backend_names
+
+    instances = _csv(args.instances, "instances")
+    for i in instances:
+        if i not in GENERATORS:
+            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
+    Ks = _csv(args.K, "K", int)
+    if min(Ks) < 1:
+        raise InputError("K", min(Ks), "every lookahead must be >= 1")
+    forms = _csv(args.formulations, "formulations")
+    for f in forms:
+        if f not in FORMULATIONS:
+            raise InputError("formulations", f, f"unknown; choose among {', '.join(FORMULATIONS)}")
+    solvers = _csv(args.solvers, "solvers")
+    for b in solvers:
+        if b not in backend_names():
+            raise InputError("solvers", b, f"unknown; choose among {', '.join(backend_names())}")
+    if args.seeds < 1:
+        raise InputError("seeds", args.seeds, "must be >= 1")
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
+    plan = plan_table1(instances, range(args.seeds), Ks, forms, solvers, time_limit=args.time_limit,
+                       platform=args.platform)
+    store = ResultStore(args.db)
+    try:
+        counts = run_sweep(plan, store, workers=args.workers, scheduler=args.scheduler,
+                           progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: {store.count()} finished runs are stored in {args.db}; "
+              "run the same command again to resume", file=sys.stderr)
+        return 130
+    finally:
+        store.close()
+    print(f"sweep: {counts['ran']} runs done, {counts['skipped']} already in {args.db}, {counts['total']} planned")
+    return EXIT_OK
+
+
+def cmd_report(args) -> int:
+    from .bench import ResultStore
+    from .bench.report import load_bench_json, summarize, table_markdown, write_report
+
+    if not args.db and not args.bench_json:
+        raise InputError("db", None, "give --db and/or --bench-json")
+    rows = []
+    if args.db:
+        if not Path(args.db).exists():
+            raise InputError("db", args.db, "does not exist")
+        store = ResultStore(args.db)
+        rows = list(store.rows())
+        store.close()
+    bench = load_bench_json(args.bench_json) if args.bench_json else None
+    command = "uavsearch " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["report"] else "uavsearch report"
+    path = write_report(rows, args.out, command, bench)
+    if rows:
+        print(table_markdown(summarize(rows)))
+    print(f"wrote {path}")
+    return EXIT_OK
+
+
 def cmd_solvers(args) -> int:
     from .solvers.base import _REGISTRY, _load_all
 
@@ -254,8 +343,8 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "solvers": cmd_solvers,
-            "formulations": cmd_formulations}
+COMMANDS = {"solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
+            "report": cmd_report, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -60,6 +60,16 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
     bound = raw.bound
     if status == Status.OPTIMAL and bound is None:
         bound = objective
+    if walk is None and status == Status.NO_SOLUTION:
+        # Anytime: a limit without an incumbent still returns a walk (the warm start, else greedy).
+        from .bnb import greedy_walk
+
+        fallback = options.warm_start if options.warm_start is not None else greedy_walk(problem)
+        if fallback is not None:
+            walk, status = fallback, Status.FEASIBLE
+            objective = spec.objective_value(spec.encode(walk))
+            message += "; no incumbent at the limit: returned the " + (
+                "warm start" if options.warm_start is not None else "greedy walk")
     return SolveResult(
         solver=solver, formulation=formulation, status=status, objective=objective, bound=bound,
         build_seconds=t_spec + raw.load_seconds, solve_seconds=raw.solve_seconds, nodes=raw.nodes, walk=walk,

@@ -1,0 +1,112 @@
+"""Solve times across K, lattice size, formulation and backend (pytest-benchmark).
+
+Model build and solve are timed separately.  Each run records status,
+objective, bound, gap, nodes and model size in ``extra_info``; every solve has
+a time limit, and a run that hits it is recorded with status ``feasible`` /
+``no_solution``, not dropped.
+
+    pytest benchmarks --benchmark-only --benchmark-json=bench.json
+    UAVSEARCH_BENCH_SMOKE=1 pytest benchmarks --benchmark-only      # CI smoke mode
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from scipy.special import ndtr
+
+from conftest import grid
+from uavsearch.models import build_spec
+from uavsearch.problem import StartState, build_problem
+from uavsearch.scenario import Platform, Scenario, Sensor, dense_instance, scattered_instance
+from uavsearch.solvers import SolveOptions, available_backends, solve
+
+TIME_LIMIT = float(os.environ.get("UAVSEARCH_BENCH_TIME_LIMIT", "60"))
+
+
+
+def _problem(cache, kind, seed, K, start="free"):
+    key = (kind, seed, K, start)
+    if key not in cache:
+        sc = dense_instance(seed) if kind == "dense" else scattered_instance(seed)
+        st = None
+        if start == "state":
+            from uavsearch.graphs import hex_lattice
+
+            w, h = sc.extent
+            lat = hex_lattice(w, h, sc.platform.spacing)
+            v, _ = lat.nearest(w / 2, 0.3 * h)
+            st = StartState(float(lat.x[v]), float(lat.y[v]), 0.0)
+        cache[key] = build_problem(sc, K, st)
+    return cache[key]
+
+
+def _record(benchmark, result, **more):
+    benchmark.extra_info.update({
+        "status": result.status.value, "objective": result.objective, "bound": result.bound, "gap": result.gap,
+        "nodes": result.nodes, "build_seconds": result.build_seconds, "solve_seconds": result.solve_seconds,
+        "model_size": None if result.size is None else vars(result.size), "time_limit": TIME_LIMIT, **more,
+    })
+
+
+MILP = [b for b in ("highs", "scip", "cpsat", "cvxpy") if b in available_backends()]
+
+
+@pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
+@pytest.mark.parametrize("K", grid([6, 8, 10, 12, 14], [4]))
+@pytest.mark.parametrize("formulation", grid(["paper-corrected", "paper-reduced", "flow"], ["flow"]))
+def test_model_build(benchmark, problem_cache, kind, K, formulation):
+    problem = _problem(problem_cache, kind, 0, K)
+    spec = benchmark(build_spec, problem, formulation)
+    benchmark.extra_info.update({"model_size": vars(spec.size()), "kind": kind, "K": K})
+
+
+@pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
+@pytest.mark.parametrize("K", grid([6, 8, 10], [4]))
+@pytest.mark.parametrize("formulation", grid(["paper-corrected", "flow"], ["flow"]))
+@pytest.mark.parametrize("backend", grid(MILP, ["highs"]))
+def test_milp_solve(benchmark, problem_cache, kind, K, formulation, backend):
+    problem = _problem(problem_cache, kind, 0, K)
+    spec = build_spec(problem, formulation)
+    opts = SolveOptions(time_limit=TIME_LIMIT)
+    result = benchmark.pedantic(solve, args=(problem, backend, formulation, opts), kwargs={"spec": spec},
+                                rounds=1, iterations=1)
+    _record(benchmark, result, kind=kind, K=K, formulation=formulation, backend=backend)
+
+
+@pytest.mark.parametrize("start", grid(["free", "state"], ["free"]))
+@pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
+@pytest.mark.parametrize("K", grid([6, 8, 10, 12, 14, 16, 18, 20], [4]))
+def test_native_solve(benchmark, problem_cache, kind, K, start):
+    problem = _problem(problem_cache, kind, 0, K, start)
+    opts = SolveOptions(time_limit=TIME_LIMIT)
+    solve(problem, "bnb", options=SolveOptions(time_limit=1.0))  # compile the numba kernels outside the timing
+    result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": opts}, rounds=grid(3, 1),
+                                iterations=1)
+    _record(benchmark, result, kind=kind, K=K, start=start, backend="bnb")
+
+
+@pytest.mark.parametrize("size", grid([(28, 36), (100, 100), (250, 250), (500, 500)], [(28, 36)]))
+@pytest.mark.parametrize("K", grid([6, 14], [4]))
+def test_preprocessing_vs_grid_size(benchmark, size, K):
+    ny, nx = size
+    ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
+    ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
+    prior = np.outer(np.diff(ey), np.diff(ex))
+    sc = Scenario(prior=prior / prior.sum())
+    problem = benchmark(build_problem, sc, K)
+    benchmark.extra_info.update({"grid": f"{nx}x{ny}", "K": K, "reduced_nodes": problem.n,
+                                 "elements": problem.elements.num_elements})
+
+
+@pytest.mark.parametrize("spacing_over_radius", grid([1.2, 1.6, 2.0], [1.6]))
+def test_native_solve_vs_lattice_spacing(benchmark, spacing_over_radius):
+    """Platform spacing relative to the FOV radius: denser lattices mean more overlap and more nodes."""
+    radius = 2.5
+    sc = dense_instance(0, platform=Platform(speed=spacing_over_radius * radius), sensor=Sensor.from_fov_radius(radius))
+    problem = build_problem(sc, grid(10, 4))
+    result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": SolveOptions(time_limit=TIME_LIMIT)},
+                                rounds=1, iterations=1)
+    _record(benchmark, result, spacing=spacing_over_radius * radius, reduced_nodes=problem.n)

@@ -1,0 +1,170 @@
+"""The sweep runner: the paper's Table 1 design over formulations and backends.
+
+Each run is a :class:`RunSpec`.  Runs go to a local process pool (one solver
+thread per run) or to a Dask cluster (``scheduler="tcp://host:8786"``); every
+finished run is stored at once in the :class:`~uavsearch.bench.store.ResultStore`,
+so Ctrl-C loses no finished run and a resumed sweep runs none twice.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass
+
+from .. import __version__
+from .store import ResultStore
+
+NATIVE = "native"   # the formulation label of a native solver's runs
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    instance: str          # dense | scattered
+    seed: int
+    K: int
+    formulation: str       # a formulation name, or "native"
+    backend: str
+    time_limit: float
+    platform: str = "fixed-wing"
+    start: str = "free"
+    rel_gap: float = 1e-6
+
+    @property
+    def options(self) -> str:
+        return json.dumps({"rel_gap": self.rel_gap, "threads": 1}, sort_keys=True)
+
+    @property
+    def key(self) -> str:
+        text = json.dumps({**asdict(self), "options": self.options, "version": __version__}, sort_keys=True)
+        return hashlib.sha1(text.encode()).hexdigest()
+
+
+def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
+                formulations=("paper-corrected", "flow"), backends=("highs", "bnb"),
+                time_limit_per_step: float = 20.0, time_limit: float | None = None,
+                platform: str = "fixed-wing") -> list[RunSpec]:
+    """The paper's Sect. 5 design: 20 seeded instances per K and type, free start (s_reloc = M).
+
+    The default time limit is the paper's available time, ``K x 20 s`` (Table 1).
+    A native backend is run once per instance (it ignores the formulation).
+    """
+    from ..solvers.base import _REGISTRY, _load_all
+
+    _load_all()
+    plan = []
+    for inst in instances:
+        for K in Ks:
+            for seed in seeds:
+                limit = time_limit if time_limit is not None else K * time_limit_per_step
+                for b in backends:
+                    forms = [NATIVE] if _REGISTRY[b].native else list(formulations)
+                    for f in forms:
+                        plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform))
+    return plan
+
+
+def run_one(spec: RunSpec) -> dict:
+    """Build the instance and solve it; never raises (a failure is a stored result too)."""
+    from ..problem import build_problem
+    from ..scenario import Platform, generate
+    from ..solvers import SolveOptions, solve
+
+    t0 = time.perf_counter()
+    try:
+        sc = generate(spec.instance, spec.seed, platform=Platform(kind=spec.platform))
+        problem = build_problem(sc, spec.K)
+        form = "paper-corrected" if spec.formulation == NATIVE else spec.formulation
+        r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
+        d = r.to_dict()
+        size = d["model_size"] or {}
+        return {**_spec_cols(spec), "status": d["status"], "objective": d["objective"], "bound": d["bound"],
+                "gap": d["gap"], "build_seconds": d["build_seconds"] + problem.timings["total_seconds"],
+                "solve_seconds": d["solve_seconds"], "nodes": d["nodes"], "variables": size.get("variables"),
+                "constraints": size.get("constraints"), "nonzeros": size.get("nonzeros"), "message": d["message"],
+                "result": d}
+    except Exception as exc:  # noqa: BLE001 - recorded, not raised: the sweep goes on
+        return {**_spec_cols(spec), "status": "error", "message": f"{type(exc).__name__}: {exc}",
+                "solve_seconds": time.perf_counter() - t0, "result": None}
+
+
+def _spec_cols(spec: RunSpec) -> dict:
+    return {"instance": spec.instance, "seed": spec.seed, "K": spec.K, "platform": spec.platform,
+            "start": spec.start, "formulation": spec.formulation, "backend": spec.backend,
+            "time_limit": spec.time_limit, "options": spec.options, "version": __version__}
+
+
+def run_sweep(plan: list[RunSpec], store: ResultStore, workers: int | None = None, scheduler: str | None = None,
+              progress: bool = True, client=None) -> dict:
+    """Run every spec of ``plan`` not yet in ``store``; returns counts ``{"skipped", "ran"}``.
+
+    ``scheduler`` (an address) or ``client`` (a ``dask.distributed.Client``) sends the runs to Dask.
+    """
+    from tqdm import tqdm
+
+    done = store.keys()
+    todo = [s for s in plan if s.key not in done]
+    skipped = len(plan) - len(todo)
+    bar = tqdm(total=len(plan), initial=skipped, disable=not progress, unit="run", dynamic_ncols=True,
+               desc="sweep")
+    ran = 0
+    try:
+        if scheduler is not None or client is not None:
+            ran = _run_dask(todo, store, bar, scheduler, client)
+        else:
+            ran = _run_local(todo, store, bar, workers or max(1, (os.cpu_count() or 1)))
+    finally:
+        bar.close()
+    return {"skipped": skipped, "ran": ran, "total": len(plan)}
+
+
+def _run_local(todo, store, bar, workers) -> int:
+    ran = 0
+    pool = ProcessPoolExecutor(max_workers=workers)
+    pending = {}
+    queue = list(todo)
+    try:
+        while queue or pending:
+            while queue and len(pending) < workers:
+                spec = queue.pop(0)
+                pending[pool.submit(run_one, spec)] = spec
+            bar.set_postfix(running=len(pending), left=len(queue))
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                spec = pending.pop(fut)
+                store.add(spec.key, fut.result())   # stored the moment it finishes
+                ran += 1
+                bar.update(1)
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return ran
+
+
+def _run_dask(todo, store, bar, scheduler, client) -> int:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as exc:
+        from ..errors import SolverNotAvailable
+
+        raise SolverNotAvailable("dask", "dask[distributed]", str(exc)) from None
+    own = client is None
+    client = client or Client(scheduler)
+    ran = 0
+    try:
+        futures = {client.submit(run_one, spec, pure=False): spec for spec in todo}
+        for fut in as_completed(futures):
+            spec = futures[fut]
+            store.add(spec.key, fut.result())
+            ran += 1
+            bar.update(1)
+    finally:
+        if own:
+            client.close()
+    return ran

@@ -1,0 +1,103 @@
+"""The sweep runner, its results database and the report."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from uavsearch.bench import ResultStore, plan_table1, run_sweep
+from uavsearch.bench.report import PAPER_TABLE1, shifted_geomean, summarize, table_markdown, write_report
+
+
+def _plan(seeds=2):
+    return plan_table1(instances=("scattered",), seeds=range(seeds), Ks=(3,), formulations=("paper-reduced",),
+                       backends=("highs", "bnb"), time_limit=30)
+
+
+def test_plan_follows_table1_design():
+    plan = plan_table1()
+    assert len(plan) == 2 * 5 * 20 * 3            # types x K x seeds x (highs on 2 formulations + bnb)
+    assert {p.time_limit for p in plan if p.K == 14} == {280.0}   # the paper's available time K x 20 s
+    assert len({p.key for p in plan}) == len(plan)
+
+
+def test_sweep_stores_every_run_and_resumes_without_rerunning(tmp_path):
+    store = ResultStore(tmp_path / "r.sqlite")
+    plan = _plan()
+    first = run_sweep(plan[:2], store, workers=1, progress=False)
+    assert first == {"skipped": 0, "ran": 2, "total": 2}
+    again = run_sweep(plan, store, workers=2, progress=False)
+    assert again == {"skipped": 2, "ran": len(plan) - 2, "total": len(plan)}
+    rows = list(store.rows())
+    assert len(rows) == len(plan) and {r["status"] for r in rows} == {"optimal"}
+    by_seed = {}
+    for r in rows:
+        by_seed.setdefault(r["seed"], set()).add(round(r["objective"], 9))
+    assert all(len(v) == 1 for v in by_seed.values())   # highs and bnb agree on each instance
+
+
+def test_ctrl_c_loses_no_finished_run_and_runs_none_twice(tmp_path):
+    db = tmp_path / "sweep.sqlite"
+    cmd = [sys.executable, "-m", "uavsearch.cli", "sweep", "--db", str(db), "--instances", "dense",
+           "--seeds", "40", "--K", "8", "--solvers", "bnb", "--workers", "1", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    stored = 0
+    while time.time() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+        if db.exists():
+            try:
+                stored = sqlite3.connect(db).execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+            except sqlite3.OperationalError:
+                stored = 0
+            if stored >= 3:
+                break
+    assert proc.poll() is None, "the sweep finished before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in err
+    kept = sqlite3.connect(db).execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    assert 3 <= kept < 40
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert f"{40 - kept} runs done, {kept} already" in out.stdout
+    assert sqlite3.connect(db).execute("SELECT COUNT(*), COUNT(DISTINCT key) FROM runs").fetchone() == (40, 40)
+
+
+def test_sweep_on_a_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        store = ResultStore(tmp_path / "d.sqlite")
+        counts = run_sweep(_plan(), store, client=client, progress=False)
+        assert counts["ran"] == len(_plan())
+        assert {r["status"] for r in store.rows()} == {"optimal"}
+
+
+def test_report_tables_and_plots(tmp_path):
+    store = ResultStore(tmp_path / "r.sqlite")
+    run_sweep(_plan(), store, workers=1, progress=False)
+    rows = list(store.rows())
+    summary = summarize(rows)
+    assert {s["solver"] for s in summary} == {"bnb", "highs/paper-reduced"}
+    assert all(s["solved"] == s["runs"] == 2 for s in summary)
+    md = table_markdown(summary)
+    assert "| all | 3 | bnb | 2 | 2 |" in md
+    out = write_report(rows, tmp_path / "docs" / "benchmarks.md", "test")
+    text = out.read_text()
+    assert "Performance profile" in text and "cores" in text
+    for png in ("performance-profile.png", "time-vs-K.png"):
+        assert (tmp_path / "docs" / "img" / png).stat().st_size > 1000
+
+
+def test_shifted_geomean_and_paper_table():
+    assert shifted_geomean([0.0, 0.0]) == pytest.approx(0.0)
+    assert shifted_geomean([10.0]) == pytest.approx(10.0)
+    assert shifted_geomean([0.0, 30.0]) == pytest.approx(10.0)   # sqrt(10 * 40) - 10
+    assert PAPER_TABLE1[14][1] == 110.18 and PAPER_TABLE1[14][2] == 341.13
