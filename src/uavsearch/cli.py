@@ -96,6 +96,28 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--db", default=None)
     rp.add_argument("--bench-json", default=None)
     rp.add_argument("-o", "--out", default="docs/benchmarks.md")
+    m = sub.add_parser("simulate", help="fly a search mission: plan, observe, update, replan (Sect. 4)")
+    _add_instance_args(m)
+    m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | sweep | square")
+    m.add_argument("--solver", default="bnb", help="the BILP planner's backend")
+    m.add_argument("--steps", type=int, default=60, help="mission length in time steps")
+    m.add_argument("--mode", choices=["expected", "sampled"], default="expected")
+    m.add_argument("--seconds-per-step", type=float, default=20.0, help="stage budget per step of flight")
+    m.add_argument("--sensor-range", type=float, default=None, help="feedback sensor range (default FOV radius)")
+    m.add_argument("--compare", default="", help="also fly these planners, e.g. apf,greedy,sweep,square")
+    m.add_argument("--plot", default=None, help="PNG of map snapshots with path and FOV footprints")
+    m.add_argument("--gif", default=None, help="animated GIF of the mission")
+    m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
+    m.add_argument("--json", action="store_true")
+    x = sub.add_parser("experiment", help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
+    x.add_argument("-o", "--out", default="results/experiment.json")
+    x.add_argument("--seeds", type=int, default=20)
+    x.add_argument("--K", default="6,8,10,12,14")
+    x.add_argument("--instances", default="dense,scattered")
+    x.add_argument("--steps", type=int, default=60)
+    x.add_argument("--solver", default="bnb")
+    x.add_argument("--figure", default=None, help="PNG like Figs. 10-11")
+    x.add_argument("--no-progress", action="store_true")
     sub.add_parser("solvers", help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", help="list the formulations")
     return parser
@@ -322,6 +344,58 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_simulate(args) -> int:
+    from .planning import make_planner, simulate
+    from .planning import plots
+
+    if args.steps < 1:
+        raise InputError("steps", args.steps, "the mission length must be an integer >= 1")
+    if not args.seconds_per_step > 0:
+        raise InputError("seconds_per_step", args.seconds_per_step, "must be > 0")
+    if args.K < 1:
+        raise InputError("K", args.K, "the lookahead must be an integer >= 1")
+    names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
+    sc = load_instance(args)
+    results = []
+    for name in names:
+        planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step)
+        results.append(simulate(sc, planner, args.steps, args.mode, seed=args.seed, keep_maps=True,
+                                sensor_range=args.sensor_range))
+    main_r = results[0]
+    if args.plot:
+        plots.snapshots(sc, main_r, args.plot)
+    if args.gif:
+        plots.animation(sc, main_r, args.gif)
+    if args.pod_plot:
+        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}")
+    if args.json:
+        print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
+                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
+                           "stages": r.stage_log} for r in results], indent=1))
+    else:
+        print(f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, mode {args.mode}")
+        for r in results:
+            extra = f", detected at step {r.detected_at}" if args.mode == "sampled" else ""
+            fb = sum("fallback" in s for s in r.sources)
+            print(f"{r.planner:8s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
+        for p in (args.plot, args.gif, args.pod_plot):
+            if p:
+                print(f"wrote {p}")
+    return EXIT_OK
+
+
+def cmd_experiment(args) -> int:
+    from .planning.experiment import figure, run_experiment, summary_table
+
+    Ks = _csv(args.K, "K", int)
+    rows = run_experiment(args.out, _csv(args.instances, "instances"), Ks, range(args.seeds), args.steps,
+                          args.solver, progress=not args.no_progress)
+    print(summary_table(rows))
+    if args.figure:
+        print(f"wrote {figure(rows, args.figure)}")
+    return EXIT_OK
+
+
 def cmd_solvers(args) -> int:
     from .solvers.base import _REGISTRY, _load_all
 
@@ -344,7 +418,7 @@ def cmd_formulations(args) -> int:
 
 
 COMMANDS = {"solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
-            "report": cmd_report, "solvers": cmd_solvers, "formulations": cmd_formulations}
+            "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 
 def main(argv: list[str] | None = None) -> int:

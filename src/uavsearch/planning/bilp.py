@@ -1,0 +1,70 @@
+"""The paper's planner in the iterative framework (Sect. 4): plan K steps, fly them, replan.
+
+Each stage builds the K-step problem on the current (unnormalised) map: the
+first stage from a free start (s_reloc = M, Sect. 5.1) or by relocation from
+the launch point; later stages continue from the last two waypoints
+(connecting constraints 16-17).  When no feasible walk continues from there
+(nothing worth finding within reach in the reduced graph), the stage relocates
+from the current position at ``s_reloc`` (reachability R, eq. 15).  The solver
+gets the stage's compute budget (default the paper's 20 s per step of flight,
+K x 20 s); if it returns no walk, the stage falls back to APF.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from ..problem import FreeStart, Relocation, StartState, build_problem
+from ..solvers import SolveOptions, solve
+from .state import MissionState
+
+
+class BILPPlanner:
+    name = "bilp"
+
+    def __init__(self, K: int, solver: str = "bnb", formulation: str = "paper-corrected",
+                 seconds_per_step: float = 20.0, tau: float = 1e-4, launch: tuple[float, float] | None = None) -> None:
+        if isinstance(K, bool) or not isinstance(K, int) or K < 1:
+            raise InputError("K", K, "the lookahead must be an integer >= 1")
+        self.K, self.solver, self.formulation = K, solver, formulation
+        self.seconds_per_step, self.tau, self.launch = seconds_per_step, tau, launch
+        self.log: list[dict] = []
+
+    def _start(self, state: MissionState):
+        lat = state.lattice
+        if state.cur is None:
+            if self.launch is None or math.isinf(state.scenario.platform.relocation_speed):
+                return FreeStart()
+            return Relocation(*self.launch)
+        x, y = float(lat.x[state.cur]), float(lat.y[state.cur])
+        h = state.heading()
+        if state.fixed_wing and h is None:
+            return Relocation(x, y)
+        return StartState(x, y, 60.0 * (h or 0))
+
+    def plan(self, state: MissionState, steps: int) -> list[tuple[int, int]] | None:
+        """``[(steps from now, lattice id), ...]`` for the next stage, or None (use the fallback)."""
+        start = self._start(state)
+        relocated = False
+        try:
+            problem = build_problem(state.scenario, self.K, start, self.tau)
+        except InputError:
+            if state.cur is None:
+                return None
+            lat = state.lattice
+            start = Relocation(float(lat.x[state.cur]), float(lat.y[state.cur]))
+            if math.isinf(state.scenario.platform.relocation_speed):
+                start = FreeStart()
+            relocated = True
+            try:
+                problem = build_problem(state.scenario, self.K, start, self.tau)
+            except InputError:
+                return None
+        budget = self.K * self.seconds_per_step
+        r = solve(problem, self.solver, self.formulation, SolveOptions(time_limit=budget))
+        self.log.append({"t": state.t, "start": start.describe(), "relocated": relocated, "status": r.status.value,
+                         "objective": r.objective, "solve_seconds": r.solve_seconds})
+        if r.walk is None:
+            return None
+        return [(problem.time_offset + w.k, w.node) for w in r.walk.waypoints]

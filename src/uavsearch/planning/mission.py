@@ -1,0 +1,119 @@
+"""Mission simulation: the iterative framework with feedback (Sect. 4, Fig. 7).
+
+Each step the map drifts (eq. 1), the platform observes from its waypoint with
+the imperfect sensor ``pg = 1 - exp(-W/d)``, and the map is updated by Bayes
+with ``B = 1`` (eqs. 4 and 7): it keeps the mass not detected yet, so the
+cumulative probability of detection is the sum over steps of
+``sum_c pc_k(c) pg_k(o_k, c)`` (eq. 7).
+
+Modes: ``expected`` (no true target: the POD is that sum) and ``sampled`` (a
+true target drawn from the prior drifts deterministically; each step it is
+detected with probability ``pg`` at its cell; the mission stops at detection).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..graphs.lattice import hex_lattice
+from ..scenario import Scenario
+from .baselines import APFPlanner
+from .state import MissionState, detection_map
+
+MODES = ("expected", "sampled")
+
+
+@dataclass
+class MissionResult:
+    planner: str
+    steps: int
+    positions: list                 # per step: (x, y) of the waypoint, or None while relocating
+    p_detect: np.ndarray            # per step: probability of detecting at that step (eq. 7 term)
+    sources: list                   # per step: which planner chose the waypoint
+    maps: list = field(default_factory=list)  # per step: the unnormalised map after the observation
+    detected_at: int | None = None  # sampled mode
+    target_cells: list | None = None
+    stage_log: list = field(default_factory=list)
+
+    @property
+    def cumulative_pod(self) -> np.ndarray:
+        return np.cumsum(self.p_detect)
+
+    @property
+    def pod(self) -> float:
+        return float(self.p_detect.sum())
+
+
+def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", seed: int = 0,
+             fallback=None, keep_maps: bool = False, sensor_range: float | None = None) -> MissionResult:
+    """Fly ``steps`` steps with ``planner``; see the module docstring.
+
+    ``sensor_range`` truncates the feedback sensor (default: the FOV radius; ``inf`` for the bare
+    ``1 - exp(-W/d)``).
+    """
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise InputError("steps", steps, "the mission length must be an integer >= 1")
+    if mode not in MODES:
+        raise InputError("mode", mode, f"must be one of {', '.join(MODES)}")
+    fallback = fallback or APFPlanner()
+    lat = hex_lattice(*scenario.extent, scenario.platform.spacing)
+    pc = np.array(scenario.prior, dtype=float)
+    state = MissionState(scenario, lat, 0)
+    rng = np.random.default_rng(seed)
+    ny, nx = scenario.shape
+    target = None
+    if mode == "sampled":
+        total = pc.sum()
+        if total <= 0:
+            raise InputError("prior", "empty map", "sampled mode needs probability mass")
+        c = rng.choice(pc.size, p=(pc / total).ravel())
+        target = divmod(int(c), nx)  # (iy, ix)
+    positions, p_det, sources, maps, cells = [], [], [], [], []
+    detected_at = None
+    t = 0
+    while t < steps and detected_at is None:
+        plan, source = planner.plan(state, steps - t), planner.name
+        if not plan:
+            plan, source = fallback.plan(state, steps - t), f"{fallback.name} (fallback)"
+            plan = [(1, v) for v in plan]
+        elif not isinstance(plan[0], tuple):
+            plan = [(1, v) for v in plan]
+        t0 = t
+        for dt, node in plan:
+            while t < t0 + dt and t < steps:
+                t += 1
+                pc = scenario.drift.advance(pc, 1)
+                if target is not None:
+                    target = (target[0] + scenario.drift.dy, target[1] + scenario.drift.dx)
+                here = t == t0 + dt
+                if here:
+                    xy = (float(lat.x[node]), float(lat.y[node]))
+                    pg = detection_map(scenario, xy, sensor_range)
+                    p = float((pc * pg).sum())
+                    if target is not None and 0 <= target[0] < ny and 0 <= target[1] < nx:
+                        if rng.random() < pg[target]:
+                            detected_at = t
+                    pc = pc * (1.0 - pg)
+                    positions.append(xy)
+                    state.prev, state.cur = state.cur, int(node)
+                else:  # relocating: no observation
+                    p = 0.0
+                    positions.append(None)
+                p_det.append(p)
+                sources.append(source if here else "relocation")
+                cells.append(target)
+                if keep_maps:
+                    maps.append(pc.copy())
+                if detected_at is not None:
+                    break
+            if t >= steps or detected_at is not None:
+                break
+        state.t = t
+        state.scenario = scenario.replace(prior=np.clip(pc, 0.0, None))
+    return MissionResult(planner=planner.name, steps=t, positions=positions, p_detect=np.array(p_det),
+                         sources=sources, maps=maps, detected_at=detected_at,
+                         target_cells=cells if mode == "sampled" else None,
+                         stage_log=list(getattr(planner, "log", [])))
