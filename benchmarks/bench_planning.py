@@ -110,3 +110,27 @@ def test_native_solve_vs_lattice_spacing(benchmark, spacing_over_radius):
     result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": SolveOptions(time_limit=TIME_LIMIT)},
                                 rounds=1, iterations=1)
     _record(benchmark, result, spacing=spacing_over_radius * radius, reduced_nodes=problem.n)
+
+
+BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
+          "pairwise": dict(pairwise=True, lagrangian_iterations=0),
+          "pairwise+lagrangian": dict(pairwise=True, lagrangian_iterations=40)}
+
+
+@pytest.mark.parametrize("bound", grid(list(BOUNDS), ["pairwise+lagrangian"]))
+@pytest.mark.parametrize("K", grid([10, 14], [4]))
+def test_native_bound_variants(benchmark, problem_cache, bound, K):
+    """The native search with the plain overlap-ignoring bound, the pairwise bound, and Lagrangian prices."""
+    from uavsearch.solvers.bnb import BranchAndBound
+
+    problem = _problem(problem_cache, grid("dense", "scattered"), 0, K)
+    BranchAndBound(problem, **BOUNDS[bound]).solve()  # compile once
+
+    def run():
+        bb = BranchAndBound(problem, time_limit=TIME_LIMIT, **BOUNDS[bound])
+        finished, proved = bb.solve()
+        return bb, finished, proved
+
+    bb, finished, proved = benchmark.pedantic(run, rounds=1, iterations=1)
+    benchmark.extra_info.update({"status": "optimal" if finished else "feasible", "objective": bb.best_value,
+                                 "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K})

@@ -74,3 +74,35 @@ def test_reachability_matrix_eq_8():
     assert k_prime == 1
     assert R.tolist() == [[True, True, False], [True, True, False], [True, True, True]]
     assert relocation_steps(xy, (0.0, 0.0), math.inf).tolist() == [1, 1, 1]
+
+
+@pytest.mark.parametrize("rotary", [False, True])
+def test_walk_structure_moves_equal_the_networkx_graphs(rotary):
+    """The vectorised state transitions used by the models and solvers are the NetworkX (line) graph's arcs."""
+    from uavsearch.problem import build_problem
+    from uavsearch.problem.kinematics import NO_HEADING
+    from uavsearch.scenario import Drift, Platform, Scenario
+
+    rng = np.random.default_rng(1)
+    prior = rng.random((14, 18))
+    sc = Scenario(prior=prior / prior.sum(), drift=Drift(1, 0),
+                  platform=Platform("rotary-wing" if rotary else "fixed-wing"))
+    p = build_problem(sc, K=3, tau=0.0)
+    S = p.structure
+    T = S.transitions.tocoo()
+    ids = p.nodes
+    if rotary:
+        assert {(int(ids[a]), int(ids[b])) for a, b in zip(T.row, T.col)} == set(p.graph.edges)
+        return
+    LG = fixed_wing_line_graph(p.graph)
+    heading = {e: d["heading"] for e, d in p.graph.edges.items()}
+    moves = set()
+    for a, b in zip(T.row, T.col):
+        v, h = divmod(int(a), 7)
+        w, h2 = divmod(int(b), 7)
+        if h == NO_HEADING:
+            continue
+        u = next((x for x in p.graph.predecessors(int(ids[v])) if heading[(x, int(ids[v]))] == h), None)
+        if u is not None:  # a state whose previous node lies outside G has no line-graph node
+            moves.add(((u, int(ids[v])), (int(ids[v]), int(ids[w]))))
+    assert moves == set(LG.edges)

@@ -96,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--db", default=None)
     rp.add_argument("--bench-json", default=None)
     rp.add_argument("-o", "--out", default="docs/benchmarks.md")
+    rp.add_argument("--generated-by", default=None, help="the command to name in the report's header")
+    rp.add_argument("--note", default="", help="a line on the design, printed under the header")
     m = sub.add_parser("simulate", help="fly a search mission: plan, observe, update, replan (Sect. 4)")
     _add_instance_args(m)
     m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | sweep | square")
@@ -336,8 +338,8 @@ def cmd_report(args) -> int:
         rows = list(store.rows())
         store.close()
     bench = load_bench_json(args.bench_json) if args.bench_json else None
-    command = "uavsearch " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["report"] else "uavsearch report"
-    path = write_report(rows, args.out, command, bench)
+    command = args.generated_by or ("uavsearch " + " ".join(sys.argv[1:]))
+    path = write_report(rows, args.out, command, bench, note=args.note)
     if rows:
         print(table_markdown(summarize(rows)))
     print(f"wrote {path}")

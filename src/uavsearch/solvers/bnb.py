@@ -45,7 +45,7 @@ class _Timeout(Exception):
 class BranchAndBound:
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
-                 lagrangian_iterations: int = 40, price_depth: int = 3, dp_incumbent_depth: int = 4) -> None:
+                 lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -60,6 +60,11 @@ class BranchAndBound:
         self.nodes = 0
         self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
         self.lam = self.w.copy()                 # Lagrangian prices (lam = w: the plain pairwise bound)
+        if lagrangian_iterations is None:
+            # Prices pay off when many root starts and shallow nodes must be pruned (free start:
+            # dense-0 K=14, 3053 -> 2522 nodes); from a start state they cost more than they save
+            # (272 vs 276 nodes, +65 ms), so they are off there.
+            lagrangian_iterations = 40 if problem.start_nodes is None else 0
         self.lagrangian_iterations = lagrangian_iterations
         self.use_prices = lagrangian_iterations > 0
         self.price_depth = price_depth
