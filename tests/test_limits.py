@@ -50,3 +50,15 @@ def test_unknown_and_missing_solver_errors():
     with pytest.raises(SolverNotAvailable, match="pip install not-a-real-package"):
         Missing.require()
     assert not Missing.available()
+
+
+def test_enumeration_refuses_large_instances_up_front():
+    """Refused by the walk-count estimate before enumerating (the message says 'up to'), not after 3M walks."""
+    from uavsearch.errors import InputError
+    from uavsearch.scenario import dense_instance
+    from uavsearch.solvers.enumeration import MAX_WALKS, walk_count_bound
+
+    p = build_problem(dense_instance(0), K=10)
+    assert walk_count_bound(p) > 5 * MAX_WALKS
+    with pytest.raises(InputError, match=r"up to .* walks .* use bnb"):
+        solve(p, "enumerate")

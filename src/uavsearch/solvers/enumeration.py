@@ -123,14 +123,25 @@ def count_walks(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, limit: int |
     return n
 
 
+def walk_count_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS) -> float:
+    """An upper bound on the number of walks: start options x branching^(K-1), before any enumeration."""
+    branching = len({t % 6 for t in turns}) if problem.fixed_wing else 7
+    starts = problem.n * (1 if problem.start_nodes is not None else max(1, problem.K - 1))
+    first = 6 if problem.fixed_wing and problem.start_nodes is None else branching
+    return float(starts) * first * float(branching) ** max(problem.K - 2, 0)
+
+
 def enumerate_optimum(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, max_walks: int = MAX_WALKS):
     """``(best value, best walk, number of walks)`` by brute force over all feasible walks."""
+    if walk_count_bound(problem, turns) > 5 * max_walks:
+        raise InputError("K", problem.K, f"enumeration would visit up to {walk_count_bound(problem, turns):.3g} walks "
+                         f"(limit {max_walks}); use bnb or a MILP backend, or a smaller instance")
     geo = _Geometry(problem)
     best, best_walk, count = -math.inf, None, 0
     for walk in _enumerate(problem, turns):
         count += 1
         if count > max_walks:
-            raise InputError("K", problem.K, f"enumeration would visit more than {max_walks} walks; use a MILP "
+            raise InputError("K", problem.K, f"enumeration would visit more than {max_walks} walks; use bnb, a MILP "
                              "backend or a smaller instance")
         val = geo.value(walk)
         if val > best + 1e-15:
