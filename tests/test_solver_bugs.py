@@ -18,6 +18,8 @@ OPTIMUM = 0.6304178341622702   # exhaustive enumeration of the case below
 def _run_raw(**options):
     import highspy
 
+    assert (DATA / "highs_enumeration_presolve_bug.mps").is_file(), "the reproducer file is missing"
+
     h = new_highs()
     h.setOptionValue("mip_rel_gap", 0.0)
     for k, v in options.items():
