@@ -24,7 +24,9 @@ class Case:
     make: object       # () -> SearchProblem
 
     def problem(self):
-        return self.make()
+        p = self.make()
+        assert p.K == self.K, f"case {self.id} built K={p.K}, declared K={self.K}"
+        return p
 
 
 def _scenario(seed: int, kind: str, map_kind: str, shape=(13, 15), spacing=4.0, drift=(1, 0),
@@ -58,12 +60,12 @@ def _cases() -> list[Case]:
                 shape = (16, 20) if spacing == 4.0 else (12, 15)
                 # free start (the paper's experiments)
                 out.append(Case(f"{kind}-{map_kind}-l{spacing:g}-free-s{s}", kind, "free", K_free,
-                                lambda s=s, kind=kind, mk=map_kind, sp=spacing, d=d, sh=shape: build_problem(
-                                    _scenario(s, kind, mk, sh, sp, d), K_free, FreeStart(), tau=0.0)))
+                                lambda s=s, kind=kind, mk=map_kind, sp=spacing, d=d, sh=shape, K=K_free: build_problem(
+                                    _scenario(s, kind, mk, sh, sp, d), K, FreeStart(), tau=0.0)))
                 # relocation from a corner at s_reloc = 1.5 s
                 out.append(Case(f"{kind}-{map_kind}-l{spacing:g}-reloc-s{s}", kind, "relocation", K_free,
-                                lambda s=s, kind=kind, mk=map_kind, sp=spacing, d=d, sh=shape: build_problem(
-                                    _scenario(s, kind, mk, sh, sp, d, reloc=1.5 * sp), K_free,
+                                lambda s=s, kind=kind, mk=map_kind, sp=spacing, d=d, sh=shape, K=K_free: build_problem(
+                                    _scenario(s, kind, mk, sh, sp, d, reloc=1.5 * sp), K,
                                     Relocation(0.0, 0.0), tau=0.0)))
                 # start state in the middle of the map
                 K_state = 7 if kind == "fixed-wing" else 5

@@ -2,11 +2,10 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from uavsearch.cli import main
-from uavsearch.scenario import save_scenario, scattered_instance, scenario_to_dict
+from uavsearch.scenario import scattered_instance, scenario_to_dict
 
 
 def run(capsys, *argv):

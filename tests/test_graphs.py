@@ -1,10 +1,9 @@
 import math
 
-import networkx as nx
 import numpy as np
 import pytest
 
-from uavsearch.graphs import (DIRECTIONS, fixed_wing_line_graph, fov_matrix, hex_lattice, node_rewards,
+from uavsearch.graphs import (fixed_wing_line_graph, fov_matrix, hex_lattice, node_rewards,
                               platform_graph, reachability_matrix, reduced_node_set, relocation_steps)
 from uavsearch.scenario import Sensor
 

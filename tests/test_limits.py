@@ -39,7 +39,7 @@ def test_native_solver_under_a_time_limit_is_feasible_not_optimal():
 
 def test_unknown_and_missing_solver_errors():
     from uavsearch.errors import InputError, SolverNotAvailable
-    from uavsearch.solvers.base import Backend, _REGISTRY
+    from uavsearch.solvers.base import Backend
 
     with pytest.raises(InputError, match="solver"):
         solve(None, "gurobi")

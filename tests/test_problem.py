@@ -5,8 +5,8 @@ import pytest
 
 from uavsearch.errors import InputError
 from uavsearch.graphs import PRINTED_14_TURNS
-from uavsearch.problem import FreeStart, Relocation, StartState, build_problem, check_walk, make_walk, parse_start
-from uavsearch.scenario import Drift, Platform, Scenario, Sensor, dense_instance, scattered_instance
+from uavsearch.problem import Relocation, StartState, build_problem, check_walk, make_walk, parse_start
+from uavsearch.scenario import Drift, Platform, Scenario, dense_instance
 
 
 def _tiny(kind="fixed-wing", drift=(1, 0), reloc=math.inf, shape=(12, 16), seed=0):

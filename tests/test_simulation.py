@@ -132,3 +132,14 @@ def test_simulate_cli_writes_pictures(tmp_path, capsys):
         assert f.stat().st_size > 1000
     assert main(["simulate", "--instance", "scattered", "--steps", "0"]) == 2
     assert main(["simulate", "--instance", "scattered", "--planner", "magic", "--steps", "3"]) == 2
+
+
+def test_mission_through_relocation_and_an_emptied_map():
+    """Regression: after a relocation the last two waypoints are not neighbours (this mission crashed)."""
+    sc = scattered_instance(2)          # 36 cells wide: all mass drifts off the grid by about step 36
+    planner = BILPPlanner(8)
+    r = simulate(sc, planner, steps=60)
+    assert r.steps == 60
+    assert any(g["relocated"] for g in planner.log)
+    assert r.pod == pytest.approx(_eq7(sc, r), rel=1e-12)
+    assert sum(r.p_detect[40:]) == 0.0  # nothing left to find once the mass has left the area

@@ -181,7 +181,7 @@ def _walk_states(S: WalkStructure, problem, steps: list[int], nodes: list[int]) 
         return list(nodes)
     out = []
     prev = problem.start_nodes[1] if problem.start_nodes is not None else None
-    for i, v in enumerate(nodes):
+    for v in nodes:
         if prev is None:
             h = NO_HEADING
         else:

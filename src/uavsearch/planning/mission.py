@@ -74,6 +74,7 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
     positions, p_det, sources, maps, cells = [], [], [], [], []
     detected_at = None
     t = 0
+    last_waypoint_t = None
     while t < steps and detected_at is None:
         plan, source = planner.plan(state, steps - t), planner.name
         if not plan:
@@ -98,7 +99,10 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
                             detected_at = t
                     pc = pc * (1.0 - pg)
                     positions.append(xy)
-                    state.prev, state.cur = state.cur, int(node)
+                    # after a relocation the previous waypoint is no kinematic predecessor
+                    linked = last_waypoint_t is not None and last_waypoint_t == t - 1
+                    state.prev, state.cur = (state.cur if linked else None), int(node)
+                    last_waypoint_t = t
                 else:  # relocating: no observation
                     p = 0.0
                     positions.append(None)

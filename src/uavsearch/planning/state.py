@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..graphs.lattice import DIRECTIONS, HexLattice
+from ..graphs.lattice import DIRECTIONS, HexLattice  # noqa: F401 (DIRECTIONS used by heading_of)
 from ..graphs.reduced import FIXED_WING_TURNS
 from ..scenario import Scenario
 
@@ -26,11 +26,10 @@ class MissionState:
         return self.scenario.platform.is_fixed_wing
 
     def heading(self) -> int | None:
+        """Heading of the last step, or None (no step yet, a hover, or a relocation in between)."""
         if self.prev is None or self.cur is None or self.prev == self.cur:
             return None
-        dq = int(self.lattice.q[self.cur] - self.lattice.q[self.prev])
-        dr = int(self.lattice.r[self.cur] - self.lattice.r[self.prev])
-        return next(h for h, (a, b) in enumerate(DIRECTIONS) if (a, b) == (dq, dr))
+        return heading_of(self.lattice, self.prev, self.cur)
 
 
 def allowed_moves(lattice: HexLattice, cur: int, heading: int | None, fixed_wing: bool) -> list[int]:

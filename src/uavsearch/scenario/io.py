@@ -22,7 +22,6 @@ import os
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from ..atomic import write_text_atomic
 from ..errors import InputError

@@ -200,7 +200,7 @@ class BranchAndBound:
         nbr = self.p.structure.neighbours
         if not self.bm.fixed:
             return bool(reach[v])          # hover at v one step earlier
-        for v2, h1 in self.bm.moves(v, NO_HEADING):
+        for _, h1 in self.bm.moves(v, NO_HEADING):
             preceded = False
             for t in self.bm.turns:        # a predecessor u with heading h0 into v and h1 - h0 allowed
                 h0 = (h1 - t) % 6
