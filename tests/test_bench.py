@@ -101,3 +101,16 @@ def test_shifted_geomean_and_paper_table():
     assert shifted_geomean([10.0]) == pytest.approx(10.0)
     assert shifted_geomean([0.0, 30.0]) == pytest.approx(10.0)   # sqrt(10 * 40) - 10
     assert PAPER_TABLE1[14][1] == 110.18 and PAPER_TABLE1[14][2] == 341.13
+
+
+def test_profile_uses_only_instances_every_solver_ran():
+    from uavsearch.bench.report import profile_ratios
+
+    def row(b, seed, t, status="optimal"):
+        return {"instance": "dense", "seed": seed, "K": 6, "backend": b, "formulation": "native" if b == "bnb" else "flow",
+                "status": status, "build_seconds": 0.0, "solve_seconds": t, "time_limit": 60.0}
+
+    rows = [row("bnb", 0, 1.0), row("bnb", 1, 2.0), row("highs", 0, 4.0), row("bnb", 2, 1.0), row("highs", 2, 60.0, "feasible")]
+    solvers, ratios, n = profile_ratios(rows)
+    assert n == 2 and solvers == ["bnb", "highs/flow"]
+    assert ratios["bnb"] == [1.0, 1.0] and ratios["highs/flow"][0] == 4.0 and ratios["highs/flow"][1] == float("inf")

@@ -76,6 +76,22 @@ def table_markdown(summary: list[dict], with_paper: bool = True) -> str:
     return "\n".join(lines)
 
 
+def profile_ratios(rows: list[dict]) -> tuple[list[str], dict[str, list[float]], int]:
+    """Per solver, the time ratio to the fastest on each instance that every solver ran (inf: unsolved)."""
+    inst = defaultdict(dict)
+    for r in rows:
+        inst[(r["instance"], r["seed"], r["K"])][solver_label(r)] = run_time(r) if r["status"] == "optimal" else math.inf
+    solvers = sorted({solver_label(r) for r in rows})
+    ratios = {s: [] for s in solvers}
+    shared = [times for times in inst.values() if len(times) == len(solvers)]  # instances every solver ran
+    for times in shared:
+        best = min(times.values())
+        for s in solvers:
+            t = times.get(s, math.inf)
+            ratios[s].append(t / best if math.isfinite(best) and best > 0 else math.inf)
+    return solvers, ratios, len(shared)
+
+
 def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     """Dolan-More profile: share of instances a solver solves within a factor tau of the best."""
     import matplotlib
@@ -83,16 +99,7 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    inst = defaultdict(dict)
-    for r in rows:
-        inst[(r["instance"], r["seed"], r["K"])][solver_label(r)] = run_time(r) if r["status"] == "optimal" else math.inf
-    solvers = sorted({solver_label(r) for r in rows})
-    ratios = {s: [] for s in solvers}
-    for times in inst.values():
-        best = min(times.values())
-        for s in solvers:
-            t = times.get(s, math.inf)
-            ratios[s].append(t / best if math.isfinite(best) and best > 0 else math.inf)
+    solvers, ratios, n_shared = profile_ratios(rows)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     finite = [x for v in ratios.values() for x in v if math.isfinite(x)]
     tau_max = max(2.0, max(finite) * 1.5) if finite else 10.0
@@ -106,7 +113,7 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title("Performance profile (Dolan-More)")
+    ax.set_title(f"Performance profile (Dolan-More), {n_shared} instances every solver ran", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
