@@ -60,6 +60,12 @@ class NativeBackend(Backend):
 
 
 _REGISTRY: dict[str, type[Backend]] = {}
+#: Listing order (tables, ``--solver all``), independent of import order.
+ORDER = ("highs", "scip", "cpsat", "cvxpy", "bnb", "enumerate")
+
+
+def _ordered(names):
+    return sorted(names, key=lambda n: ORDER.index(n) if n in ORDER else len(ORDER))
 
 
 def register(cls: type[Backend]) -> type[Backend]:
@@ -69,7 +75,7 @@ def register(cls: type[Backend]) -> type[Backend]:
 
 def backend_names() -> list[str]:
     _load_all()
-    return list(_REGISTRY)
+    return _ordered(_REGISTRY)
 
 
 def get_backend(name: str) -> Backend:
@@ -84,7 +90,7 @@ def get_backend(name: str) -> Backend:
 
 def available_backends(include_oracle: bool = False) -> list[str]:
     _load_all()
-    return [n for n, c in _REGISTRY.items() if c.available() and (include_oracle or n != "enumerate")]
+    return _ordered(n for n, c in _REGISTRY.items() if c.available() and (include_oracle or n != "enumerate"))
 
 
 def _load_all() -> None:
