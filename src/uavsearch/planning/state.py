@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..graphs.lattice import DIRECTIONS, HexLattice  # noqa: F401 (DIRECTIONS used by heading_of)
+from ..graphs.lattice import DIRECTIONS, HexLattice
 from ..graphs.reduced import FIXED_WING_TURNS
 from ..scenario import Scenario
 

@@ -87,19 +87,15 @@ def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -
     for k, i in zip(steps, path):
         if not (1 <= k <= problem.K) or not problem.reach[k - 1, i]:
             errs.append(f"node {problem.nodes[i]} is not reachable at step {k} (eq. 15)")
-    state = None
     if problem.start_nodes is not None:
         if steps[0] != 1:
             errs.append("with a start state the walk must begin at step 1 (eqs. 12, 16)")
-        state = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0)
+        state, moves = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0), path
     else:
-        state = (path[0], NO_HEADING)
-        path_iter = path[1:]
-    if problem.start_nodes is not None:
-        path_iter = path
-    custom = S if turns == S.turns else type(S)(S.neighbours, S.reach, S.fixed_wing, S.start, turns)
-    for j in path_iter:
-        options = {m[0]: m for m in custom.moves(*state)}
+        state, moves = (path[0], NO_HEADING), path[1:]
+    rules = S if turns == S.turns else type(S)(S.neighbours, S.reach, S.fixed_wing, S.start, turns)
+    for j in moves:
+        options = {m[0]: m for m in rules.moves(*state)}
         if j not in options:
             errs.append(f"move {problem.nodes[state[0]]} -> {problem.nodes[j]} breaks the kinematics")
             state = (j, NO_HEADING)

@@ -58,6 +58,7 @@ class BranchAndBound:
         self.best_value = NEG
         self.best_path: list[tuple[int, int]] = []
         self.nodes = 0
+        self.t0 = time.perf_counter()           # reset by solve(); greedy() may run alone
         self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
         self.lam = self.w.copy()                 # Lagrangian prices (lam = w: the plain pairwise bound)
         if lagrangian_iterations is None:
