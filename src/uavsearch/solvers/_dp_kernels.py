@@ -6,21 +6,25 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 
-try:
-    from numba import njit
-    HAVE_NUMBA = True
-except Exception:  # noqa: BLE001 - no numba: the numpy fallback is used
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):
-        def wrap(f):
-            return f
-        return wrap(args[0]) if args and callable(args[0]) else wrap
+# numba is found without being imported: importing it costs about a second, which only the native
+# solver should pay, on its first use (kernel() compiles, or loads from numba's cache).
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+_compiled: dict = {}
 
 
-@njit(cache=True)
+def kernel(name: str):
+    """The compiled kernel ``name`` (``dp_fixed_wing`` or ``dp_rotary_wing``)."""
+    if name not in _compiled:
+        from numba import njit
+
+        _compiled[name] = njit(cache=True)(globals()[name])
+    return _compiled[name]
+
+
 def dp_fixed_wing(r, ov, use_ov, alive_pen, nbr, turns, k_lo, K):
     n = nbr.shape[0]
     V = np.full((K + 1, n, 7), -np.inf)
@@ -51,7 +55,6 @@ def dp_fixed_wing(r, ov, use_ov, alive_pen, nbr, turns, k_lo, K):
     return V
 
 
-@njit(cache=True)
 def dp_rotary_wing(r, ov, use_ov, alive_pen, nbr, k_lo, K):
     n, H = nbr.shape
     V = np.full((K + 1, n, 1), -np.inf)

@@ -26,11 +26,14 @@ class Backend(ABC):
 
     @classmethod
     def available(cls) -> bool:
+        """Installed?  Found without importing (CVXPY, OR-Tools and SCIP take seconds to import);
+        ``require`` imports, and reports a broken install, when the backend is used."""
+        import importlib.util
+
         try:
-            importlib.import_module(cls.module)
-        except Exception:  # noqa: BLE001 - a broken install is as unavailable as a missing one
+            return importlib.util.find_spec(cls.module) is not None
+        except (ImportError, ValueError):
             return False
-        return True
 
     @classmethod
     def version(cls) -> str:

@@ -97,10 +97,11 @@ class StateBound:
         if self.compiled:
             ov_arr = ov if ov is not None else np.zeros((max(K - 1, 1), n, self.H))
             if self.fixed:
-                V = _dp_kernels.dp_fixed_wing(r, ov_arr, ov is not None, self.alive_pen, self.nbr, self.turns_arr,
-                                              k_lo, K)
+                V = _dp_kernels.kernel("dp_fixed_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                                                        self.turns_arr, k_lo, K)
             else:
-                V = _dp_kernels.dp_rotary_wing(r, ov_arr, ov is not None, self.alive_pen, self.nbr, k_lo, K)
+                V = _dp_kernels.kernel("dp_rotary_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                                                         k_lo, K)
             return V, r
         V = {K: self.alive_pen[K - 1].copy()}
         for k in range(K - 1, max(k_from - 1, 0) - 1, -1):
