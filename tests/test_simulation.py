@@ -8,7 +8,8 @@ import pytest
 from uavsearch.cli import main
 from uavsearch.graphs import hex_lattice
 from uavsearch.planning import APFPlanner, BILPPlanner, make_planner, simulate
-from uavsearch.planning.state import detection_map, heading_of
+from uavsearch.graphs.lattice import heading_between
+from uavsearch.planning.state import detection_map
 from uavsearch.scenario import Drift, Platform, Scenario, Sensor, dense_instance, scattered_instance
 
 ALWAYS = Sensor(W=1e6, eta=0.5)   # pg = 1 - exp(-1e6 / d): detects for sure inside its range
@@ -74,7 +75,7 @@ def test_expected_pod_is_the_sum_of_eq_7_and_the_path_is_flyable(planner, kind):
         if a is None or b is None:          # relocation in between
             prev = None
             continue
-        h = heading_of(lat, a, b)
+        h = heading_between(lat, a, b)
         if kind == "rotary-wing":
             assert h is not None or a == b
         else:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text_atomic
+from ..atomic import save_figure_atomic, write_text_atomic
 
 #: Table 1 of the paper: K -> (available s, BILP avg, BILP max, APF avg, APF max), Gurobi on an i7-4810MQ.
 PAPER_TABLE1 = {6: (120.0, 0.40, 0.69, 0.03, 0.06), 8: (160.0, 0.94, 2.35, 0.19, 0.22),
@@ -115,7 +115,7 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     ax.legend(fontsize=8)
     ax.set_title(f"Performance profile (Dolan-More), {n_shared} instances every solver ran", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure_atomic(fig, path)
 
 
 def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
@@ -140,7 +140,7 @@ def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure_atomic(fig, path)
 
 
 def grid_size_plot(bench: dict, path: str | os.PathLike) -> Path | None:
@@ -169,7 +169,7 @@ def grid_size_plot(bench: dict, path: str | os.PathLike) -> Path | None:
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure_atomic(fig, path)
 
 
 def bench_table(bench: dict) -> str:
@@ -216,17 +216,6 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
               "counts at its time limit and as unsolved. sgm10: shifted geometric mean, shift 10 s. "
               "Paper columns: Table 1 of the paper (Gurobi, i7-4810MQ), same K, over its 40 instances per K."]
     return write_text_atomic(out, "\n".join(parts) + "\n")
-
-
-def _save(fig, path) -> Path:
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
 
 
 def _f(v, spec):

@@ -116,10 +116,10 @@ def hex_lattice(width: float, height: float, spacing: float) -> HexLattice:
     return HexLattice(spacing=float(spacing), origin=(float(x0), float(y0)), q=q, r=r)
 
 
-def heading_between(lattice: HexLattice, u: int, v: int) -> int:
-    """The heading index of the lattice step ``u -> v`` (they must be neighbours)."""
+def heading_between(lattice: HexLattice, u: int, v: int) -> int | None:
+    """The heading index of the lattice step ``u -> v``, or None if they are not neighbours."""
     dq, dr = int(lattice.q[v] - lattice.q[u]), int(lattice.r[v] - lattice.r[u])
     for h, (a, b) in enumerate(DIRECTIONS):
         if (a, b) == (dq, dr):
             return h
-    raise ValueError(f"nodes {u} and {v} are not lattice neighbours")
+    return None

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text_atomic
+from ..atomic import save_figure_atomic, write_text_atomic
 from ..scenario import generate
 from .baselines import APFPlanner
 from .bilp import BILPPlanner
@@ -89,10 +89,4 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
         ax.set_title(f"{kind} pdf (as Fig. {10 if kind == 'dense' else 11})")
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    return save_figure_atomic(fig, path)

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import save_figure_atomic
+
 
 def _plt():
     import matplotlib
@@ -47,7 +49,7 @@ def snapshots(scenario, result, path: str | os.PathLike, times: list[int] | None
         _draw(ax, scenario, result, t)
     fig.suptitle(f"{result.planner}: {scenario.name}", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure_atomic(fig, path)
 
 
 def animation(scenario, result, path: str | os.PathLike, every: int = 1) -> Path:
@@ -83,15 +85,4 @@ def pod_curves(results: list, path: str | os.PathLike, title: str = "") -> Path:
     ax.legend()
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
-
-
-def _save(fig, path) -> Path:
-    plt = _plt()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    return save_figure_atomic(fig, path)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..graphs.lattice import DIRECTIONS, HexLattice
+from ..graphs.lattice import HexLattice, heading_between
 from ..graphs.reduced import FIXED_WING_TURNS
 from ..scenario import Scenario
 
@@ -29,7 +29,7 @@ class MissionState:
         """Heading of the last step, or None (no step yet, a hover, or a relocation in between)."""
         if self.prev is None or self.cur is None or self.prev == self.cur:
             return None
-        return heading_of(self.lattice, self.prev, self.cur)
+        return heading_between(self.lattice, self.prev, self.cur)
 
 
 def allowed_moves(lattice: HexLattice, cur: int, heading: int | None, fixed_wing: bool) -> list[int]:
@@ -46,21 +46,13 @@ def safe_moves(lattice: HexLattice, cur: int, heading: int | None, fixed_wing: b
     def alive(v: int, h: int | None, d: int) -> bool:
         if d == 0:
             return True
-        return any(alive(w, heading_of(lattice, v, w), d - 1) for w in allowed_moves(lattice, v, h, fixed_wing))
+        return any(alive(w, heading_between(lattice, v, w), d - 1) for w in allowed_moves(lattice, v, h, fixed_wing))
 
     moves = allowed_moves(lattice, cur, heading, fixed_wing)
     if not fixed_wing:
         return moves
-    ok = [m for m in moves if alive(m, heading_of(lattice, cur, m), depth)]
+    ok = [m for m in moves if alive(m, heading_between(lattice, cur, m), depth)]
     return ok or moves
-
-
-def heading_of(lattice: HexLattice, a: int, b: int) -> int | None:
-    dq, dr = int(lattice.q[b] - lattice.q[a]), int(lattice.r[b] - lattice.r[a])
-    for h, (x, y) in enumerate(DIRECTIONS):
-        if (x, y) == (dq, dr):
-            return h
-    return None
 
 
 def detection_map(scenario: Scenario, xy: tuple[float, float], sensor_range: float | None = None) -> np.ndarray:
@@ -71,11 +63,5 @@ def detection_map(scenario: Scenario, xy: tuple[float, float], sensor_range: flo
     """
     from ..scenario import glimpse_map
 
-    pg = glimpse_map(scenario.shape, scenario.cell_size, xy, scenario.sensor)
     rng = scenario.sensor.fov_radius if sensor_range is None else sensor_range
-    if np.isfinite(rng):
-        ny, nx = scenario.shape
-        xs = (np.arange(nx) + 0.5) * scenario.cell_size - xy[0]
-        ys = (np.arange(ny) + 0.5) * scenario.cell_size - xy[1]
-        pg = np.where(np.hypot(xs[None, :], ys[:, None]) <= rng + 1e-9, pg, 0.0)
-    return pg
+    return glimpse_map(scenario.shape, scenario.cell_size, xy, scenario.sensor, rng)

@@ -121,7 +121,7 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         raise InputError("start", start, "must be FreeStart, Relocation or StartState")
 
     steps_all = relocation_steps(lattice.xy, start_point, plat.relocation_speed)
-    _, k_prime = reachability_matrix(steps_all, K)
+    reach_all, k_prime = reachability_matrix(steps_all, K)
     time_offset = k_prime - 1 if isinstance(start, Relocation) else 0
 
     fov_all = fov_matrix(lattice.xy, scenario.shape, scenario.cell_size, scenario.sensor)
@@ -135,7 +135,7 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         raise InputError("tau", tau, f"no lattice node sees probability mass >= tau within K={K} steps; lower tau")
 
     # k' is taken over the whole lattice (the platform may relocate anywhere), R on the model nodes.
-    reach = steps_all[nodes][None, :] <= (k_prime - 1 + np.arange(1, K + 1))[:, None]
+    reach = reach_all[:, nodes]
     graph = platform_graph(lattice, nodes, rotary=not plat.is_fixed_wing)
 
     lookup = np.full(lattice.num_nodes + 1, -1, dtype=np.int64)  # last slot maps lattice -1 to -1

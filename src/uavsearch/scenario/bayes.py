@@ -7,12 +7,15 @@ import numpy as np
 from .drift import Drift
 
 
-def glimpse_map(shape: tuple[int, int], cell_size: float, position: tuple[float, float], sensor) -> np.ndarray:
-    """``pg(o, c)`` for every cell ``c`` of a ``(ny, nx)`` grid (eq. 2, Sect. 5.1)."""
+def glimpse_map(shape: tuple[int, int], cell_size: float, position: tuple[float, float], sensor,
+                max_range: float = np.inf) -> np.ndarray:
+    """``pg(o, c)`` for every cell ``c`` of a ``(ny, nx)`` grid (eq. 2, Sect. 5.1), zero beyond ``max_range``."""
     ny, nx = shape
     xs = (np.arange(nx) + 0.5) * cell_size - position[0]
     ys = (np.arange(ny) + 0.5) * cell_size - position[1]
-    return sensor.glimpse(np.hypot(xs[None, :], ys[:, None]))
+    d = np.hypot(xs[None, :], ys[:, None])
+    pg = sensor.glimpse(d)
+    return pg if np.isinf(max_range) else np.where(d <= max_range + 1e-9, pg, 0.0)
 
 
 def observe_nothing(pc: np.ndarray, pg: np.ndarray) -> np.ndarray:
