@@ -5,9 +5,9 @@ import pytest
 
 from cases import CASES
 from uavsearch.graphs import FIXED_WING_TURNS
-from uavsearch.solvers import _dp_kernels
+from uavsearch.problem import _dp_kernels
 from uavsearch.solvers.bnb import BranchAndBound
-from uavsearch.solvers.dp_bound import StateBound
+from uavsearch.problem.bounds import StateBound
 
 PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "free-s7", "state-s8"))]
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -92,6 +93,10 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     w.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address, e.g. tcp://host:8786")
     w.add_argument("--no-progress", action="store_true")
+    w.add_argument("--dry-run", action="store_true",
+                   help="print the planned runs and the worst-case time (every run at its limit); run nothing")
+    w.add_argument("--budget", type=float, default=None,
+                   help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
     rp = sub.add_parser("report", help="tables and plots from a results database and/or pytest-benchmark JSON")
     rp.add_argument("--db", default=None)
     rp.add_argument("--bench-json", default=None)
@@ -283,8 +288,21 @@ def _csv(text: str, field: str, cast=str) -> list:
     return items
 
 
+def _stored_keys(db: str) -> set[str]:
+    from .bench import ResultStore
+
+    if not os.path.exists(db):
+        return set()
+    store = ResultStore(db)
+    try:
+        return store.keys()
+    finally:
+        store.close()
+
+
 def cmd_sweep(args) -> int:
     from .bench import ResultStore, plan_table1, run_sweep
+    from .bench.sweep import plan_summary
     from .models import FORMULATIONS
     from .scenario import GENERATORS
     from .solvers import backend_names
@@ -310,6 +328,27 @@ def cmd_sweep(args) -> int:
         raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
     plan = plan_table1(instances, range(args.seeds), Ks, forms, solvers, time_limit=args.time_limit,
                        platform=args.platform)
+    if args.budget is not None and not args.budget > 0:
+        raise InputError("budget", args.budget, "must be a number of hours > 0")
+    workers = args.workers or max(1, os.cpu_count() or 1)
+    if args.dry_run:
+        done = _stored_keys(args.db)
+        todo = [r for r in plan if r.key not in done]
+        summary = plan_summary(todo, workers)
+        print(f"sweep plan: {len(plan)} runs, {len(plan) - len(todo)} already in {args.db}, {len(todo)} to run")
+        for cell, (count, secs) in summary["cells"].items():
+            print(f"  {cell:32s} {count:5d} runs, at most {secs / 3600:7.2f} core-hours")
+        print(f"worst case: {summary['worst_core_seconds'] / 3600:.2f} core-hours, "
+              f"{summary['worst_wall_seconds'] / 3600:.2f} h on {workers} worker(s)")
+        if args.budget is not None and summary["worst_wall_seconds"] > args.budget * 3600:
+            print(f"over budget: the worst case exceeds --budget {args.budget:g} h")
+        return EXIT_OK
+    if args.budget is not None:
+        done = _stored_keys(args.db)
+        worst = plan_summary([r for r in plan if r.key not in done], workers)["worst_wall_seconds"]
+        if worst > args.budget * 3600:
+            raise InputError("budget", args.budget, f"the plan may take {worst / 3600:.2f} h on {workers} worker(s); "
+                             "lower --seeds/--K/--time-limit or raise --budget")
     store = ResultStore(args.db)
     try:
         counts = run_sweep(plan, store, workers=args.workers, scheduler=args.scheduler,

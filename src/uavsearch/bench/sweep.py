@@ -79,7 +79,7 @@ def run_one(spec: RunSpec) -> dict:
         problem = build_problem(sc, spec.K)
         form = "paper-corrected" if spec.formulation == NATIVE else spec.formulation
         r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
-        d = r.to_dict()
+        d = {**r.to_dict(), "environment": environment()}
         size = d["model_size"] or {}
         return {**_spec_cols(spec), "status": d["status"], "objective": d["objective"], "bound": d["bound"],
                 "gap": d["gap"], "build_seconds": d["build_seconds"] + problem.timings["total_seconds"],
@@ -89,6 +89,43 @@ def run_one(spec: RunSpec) -> dict:
     except Exception as exc:  # noqa: BLE001 - recorded, not raised: the sweep goes on
         return {**_spec_cols(spec), "status": "error", "message": f"{type(exc).__name__}: {exc}",
                 "solve_seconds": time.perf_counter() - t0, "result": None}
+
+
+def environment() -> dict:
+    """The machine and the package versions a run was measured with (stored with every run)."""
+    import importlib.metadata
+    import platform as _platform
+
+    versions = {}
+    for pkg in ("highspy", "pyscipopt", "ortools", "cvxpy", "numpy", "scipy", "numba"):
+        try:
+            versions[pkg] = importlib.metadata.version(pkg)
+        except importlib.metadata.PackageNotFoundError:
+            versions[pkg] = None
+    return {"uavsearch": __version__, "python": _platform.python_version(), "machine": _platform.machine(),
+            "processor": _platform.processor() or _cpu_model(), "cores": os.cpu_count(),
+            "system": f"{_platform.system()} {_platform.release()}", "versions": versions}
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return ""
+
+
+def plan_summary(plan: list[RunSpec], workers: int) -> dict:
+    """Counts per (backend, formulation) and the worst-case wall time: every run at its limit."""
+    cells: dict[tuple[str, str], list[float]] = {}
+    for r in plan:
+        cells.setdefault((r.backend, r.formulation), []).append(r.time_limit)
+    worst = sum(r.time_limit for r in plan)
+    return {"runs": len(plan), "cells": {f"{b}/{f}": (len(v), sum(v)) for (b, f), v in sorted(cells.items())},
+            "worst_core_seconds": worst, "workers": workers, "worst_wall_seconds": worst / max(1, workers)}
 
 
 def _spec_cols(spec: RunSpec) -> dict:

@@ -40,11 +40,15 @@ from .transforms import merge_identical_rows
 
 
 def build_flow(problem: SearchProblem, entry_coverage: bool = True,
-               turns: tuple[int, ...] = FIXED_WING_TURNS) -> BILPSpec:
+               turns: tuple[int, ...] = FIXED_WING_TURNS, keep: np.ndarray | None = None,
+               name: str | None = None) -> BILPSpec:
+    """The flow model; ``keep`` (``(K, num_states)`` bool) removes further (state, step) pairs (state fixing)."""
     S0 = problem.structure
     S = S0 if turns == S0.turns else WalkStructure(S0.neighbours, S0.reach, S0.fixed_wing, S0.start, turns)
     K, n, Hs = problem.K, problem.n, S.headings_per_node
     alive = S.alive                                   # (K, num_states)
+    if keep is not None:
+        alive = alive & keep.reshape(alive.shape)
     T = S.transitions.tocoo()
     ny = int(alive.sum())
     y_of = np.full(alive.shape, -1, dtype=np.int64)
@@ -158,7 +162,7 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
         x[oz:] = (C[:, : ny + nf + nb] @ x[: ny + nf + nb] > 0.5).astype(float)
         return x
 
-    name = "flow" if entry_coverage else "flow-occupancy"
+    name = name or ("flow" if entry_coverage else "flow-occupancy")
     notes = (f"{E0} elements merged into {E}; {ny} of {K * S.num_states} (state, step) pairs kept",)
     return BILPSpec(
         name=problem.scenario.name, formulation=name, blocks=blocks, families=tuple(fams), objective=c,

@@ -58,8 +58,10 @@ def _select(times: list[int], wanted: list[int]) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(cols.size), (np.arange(cols.size), cols)), shape=(cols.size, len(times)))
 
 
-def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = False) -> BILPSpec:
-    """Eqs. (9)-(18); ``corrected=False`` keeps the printed (14); ``reduced`` gives ``paper-reduced``."""
+def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = False,
+                keep_nodes: np.ndarray | None = None, name: str | None = None) -> BILPSpec:
+    """Eqs. (9)-(18); ``corrected=False`` keeps the printed (14); ``reduced`` gives ``paper-reduced``;
+    ``keep_nodes`` (``(K, n)`` bool, with ``reduced``) removes further (node, step) pairs (state fixing)."""
     n, K = problem.n, problem.K
     times = paper_times(problem)
     T = len(times)
@@ -73,6 +75,8 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
     keep = np.ones((T, n), dtype=bool)
     if reduced:
         keep[first:] = problem.structure.alive_nodes()
+        if keep_nodes is not None:
+            keep[first:] &= keep_nodes
     keep_cols = np.flatnonzero(keep.ravel())
     slot_t = np.repeat(np.arange(T), n)[keep_cols]
     slot_v = np.tile(np.arange(n), T)[keep_cols]
@@ -178,7 +182,7 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
         x[nz:] = (C @ x[:nz] > 0.5).astype(float)
         return x
 
-    name = "paper-reduced" if reduced else ("paper-corrected" if corrected else "paper")
+    name = name or ("paper-reduced" if reduced else ("paper-corrected" if corrected else "paper"))
     return BILPSpec(
         name=problem.scenario.name, formulation=name, blocks=blocks, families=tuple(fams), objective=c,
         col_lower=np.zeros(nvar), col_upper=np.ones(nvar), integrality=np.ones(nvar, dtype=bool),
@@ -191,4 +195,4 @@ def _drop_empty_rows(f: ConstraintFamily) -> ConstraintFamily:
     keep = np.diff(f.A.indptr) > 0
     if keep.all():
         return f
-    return ConstraintFamily(f.name, f.equation, f.A[keep], f.lower[keep], f.upper[keep], f.description)
+    return ConstraintFamily(f.name, f.equation, f.A[keep], f.lower[keep], f.upper[keep], f.description, f.kind)

@@ -1,38 +1,86 @@
-"""Formulations by name: each turns a problem into a :class:`BILPSpec`."""
+"""Formulations by name: each turns a problem into a :class:`BILPSpec`.
+
+A formulation declares what it needs: ``needs_incumbent`` ones (bound-based
+state fixing) take an ``incumbent`` argument (``"auto"`` by default, a walk,
+or refuse ``None``) and count the fixing in their build time.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import InputError
 from ..graphs.reduced import FIXED_WING_TURNS, PRINTED_14_TURNS
 from ..problem.problem import SearchProblem
+from .fixing import state_fixing, with_cutoff
 from .flow import build_flow
 from .paper import build_paper
 from .spec import BILPSpec
 
-#: name -> (builder, one-line description)
-FORMULATIONS: dict[str, tuple[Callable[[SearchProblem], BILPSpec], str]] = {
-    "paper-corrected": (lambda p: build_paper(p, corrected=True),
-                        "eqs. (9)-(18) with the closed neighbourhood in (14): no back-flight (default)"),
-    "paper": (lambda p: build_paper(p, corrected=False),
-              "eqs. (9)-(18) exactly as printed: (14) with a_vv = 0 admits v -> w -> v"),
-    "paper-reduced": (lambda p: build_paper(p, corrected=True, reduced=True),
-                      "paper-corrected with sparse (13), pruned (node, time) pairs and merged elements"),
-    "flow": (lambda p: build_flow(p, entry_coverage=True),
-             "line-graph flow, pruned states, merged elements, coverage by entries (tightest LP)"),
-    "flow-occupancy": (lambda p: build_flow(p, entry_coverage=False),
-                       "line-graph flow with the paper's per-visit coverage row (10)"),
-}
+
+@dataclass(frozen=True)
+class Formulation:
+    name: str
+    build: Callable[..., BILPSpec]      # build(problem) or build(problem, incumbent)
+    description: str
+    needs_incumbent: bool = False
+    turns: tuple[int, ...] = FIXED_WING_TURNS
+
+    def __iter__(self):                 # (build, description), as the registry's values used to be
+        return iter((self.build, self.description))
+
+
+def _flow_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
+    keep, info = state_fixing(problem, incumbent)
+    return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed"), info)
+
+
+def _paper_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
+    keep, info = state_fixing(problem, incumbent)
+    Hs = problem.structure.headings_per_node
+    nodes = keep.reshape(problem.K, problem.n, Hs).any(axis=2)
+    return with_cutoff(build_paper(problem, corrected=True, reduced=True, keep_nodes=nodes, name="paper-fixed"),
+                       info)
+
+
+_ALL = (
+    Formulation("paper-corrected", lambda p: build_paper(p, corrected=True),
+                "eqs. (9)-(18) with the closed neighbourhood in (14): no back-flight (default)"),
+    Formulation("paper", lambda p: build_paper(p, corrected=False),
+                "eqs. (9)-(18) exactly as printed: (14) with a_vv = 0 admits v -> w -> v", turns=PRINTED_14_TURNS),
+    Formulation("paper-reduced", lambda p: build_paper(p, corrected=True, reduced=True),
+                "paper-corrected with sparse (13), pruned (node, time) pairs and merged elements"),
+    Formulation("flow", lambda p: build_flow(p, entry_coverage=True),
+                "line-graph flow, pruned states, merged elements, coverage by entries (tightest LP)"),
+    Formulation("flow-occupancy", lambda p: build_flow(p, entry_coverage=False),
+                "line-graph flow with the paper's per-visit coverage row (10)"),
+    Formulation("flow-fixed", _flow_fixed,
+                "flow with bound-based state fixing against an incumbent and an objective cutoff (presolve)",
+                needs_incumbent=True),
+    Formulation("paper-fixed", _paper_fixed,
+                "paper-reduced with bound-based fixing of (node, time) pairs and an objective cutoff (presolve)",
+                needs_incumbent=True),
+)
+#: name -> :class:`Formulation` (iterates as ``(builder, description)``)
+FORMULATIONS: dict[str, Formulation] = {f.name: f for f in _ALL}
 DEFAULT_FORMULATION = "paper-corrected"
+
+
+def get_formulation(name: str) -> Formulation:
+    if name not in FORMULATIONS:
+        raise InputError("formulation", name, f"unknown; choose one of {', '.join(FORMULATIONS)}")
+    return FORMULATIONS[name]
 
 
 def formulation_turns(name: str) -> tuple[int, ...]:
     """The fixed-wing turns a formulation admits (the printed paper also admits 180 degrees)."""
-    return PRINTED_14_TURNS if name == "paper" else FIXED_WING_TURNS
+    return FORMULATIONS[name].turns if name in FORMULATIONS else FIXED_WING_TURNS
 
 
-def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION) -> BILPSpec:
-    if formulation not in FORMULATIONS:
-        raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
-    return FORMULATIONS[formulation][0](problem)
+def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto") -> BILPSpec:
+    """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound."""
+    f = get_formulation(formulation)
+    if f.needs_incumbent:
+        return f.build(problem, incumbent)
+    return f.build(problem)

@@ -62,6 +62,9 @@ class ConstraintFamily:
     lower: np.ndarray
     upper: np.ndarray
     description: str
+    #: "model" rows define the feasible set; "cut" rows are valid inequalities that every optimal
+    #: solution satisfies (an objective cutoff): a backend may relax them, never tighten them.
+    kind: str = "model"
 
     @property
     def rows(self) -> int:

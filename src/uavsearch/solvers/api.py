@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from ..errors import InputError, UavsearchError
 from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
-from ..problem.walk import check_walk
+from ..problem.walk import check_walk, make_walk
 from .base import get_backend
 from .result import SolveOptions, SolveResult, Status
 
@@ -35,6 +36,10 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
     t0 = time.perf_counter()
     spec = spec if spec is not None else build_spec(problem, formulation)
     t_spec = time.perf_counter() - t0
+    if options.warm_start is None and spec.meta.get("incumbent_path"):
+        # A formulation that fixed states against an incumbent hands the same walk to the solver as MIP start.
+        path = spec.meta["incumbent_path"]
+        options = replace(options, warm_start=make_walk(problem, [k for k, _ in path], [v for _, v in path]))
     size = spec.size()
     version = backend.version()
     try:

@@ -1,6 +1,6 @@
 """Native exact solver: depth-first branch and bound over the walk tree.
 
-* Bound: :class:`~uavsearch.solvers.dp_bound.StateBound`, a longest path over the
+* Bound: :class:`~uavsearch.problem.bounds.StateBound`, a longest path over the
   time-expanded state graph with the overlap of consecutive footprints removed,
   recomputed at every node for the elements still uncovered, and tightened by
   Lagrangian prices: for any prices ``0 <= lam <= u`` the optimum is at most
@@ -30,7 +30,7 @@ from ..graphs.reduced import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
-from .dp_bound import NEG, StateBound
+from ..problem.bounds import NEG, StateBound
 from .result import SolveOptions, SolveResult, Status
 
 

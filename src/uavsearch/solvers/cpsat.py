@@ -31,6 +31,34 @@ def objective_scale(weights: np.ndarray) -> float:
     return 1.0 if wmax == 0 else 2.0 ** math.floor(math.log2(TARGET_MAX_COEFF / wmax))
 
 
+def integer_rows(spec, col_abs_max: np.ndarray):
+    """``(A, lower, upper)`` with integer coefficients.
+
+    Rows of the model must be integral already.  A fractional row of a ``cut`` family (a valid
+    inequality such as the objective cutoff) is scaled by a power of two, rounded, and its bounds
+    widened by the rounding error times the columns' ranges: the integer row is implied by the
+    original one, so it may admit more points but never cuts off a feasible one.
+    """
+    A = spec.A.tocsr(copy=True)
+    lower, upper = spec.row_lower.copy(), spec.row_upper.copy()
+    cut = np.concatenate([np.full(f.rows, f.kind == "cut") for f in spec.families] or [np.zeros(0, bool)])
+    frac_rows = np.unique(np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))[
+        ~np.isclose(A.data, np.round(A.data), rtol=0, atol=1e-12)])
+    if frac_rows.size and not cut[frac_rows].all():
+        raise InputError("formulation", spec.formulation, "has fractional row coefficients; CP-SAT needs integers")
+    A = A.astype(np.float64)
+    for i in frac_rows:
+        sl = slice(A.indptr[i], A.indptr[i + 1])
+        a, cols = A.data[sl], A.indices[sl]
+        s = objective_scale(a)
+        ai = np.round(a * s)
+        err = float((np.abs(a * s - ai) * col_abs_max[cols]).sum())
+        A.data[sl] = ai
+        lower[i] = lower[i] * s - err if np.isfinite(lower[i]) else lower[i]
+        upper[i] = upper[i] * s + err if np.isfinite(upper[i]) else upper[i]
+    return A, lower, upper
+
+
 @register
 class CpSatBackend(SpecBackend):
     name = "cpsat"
@@ -43,22 +71,20 @@ class CpSatBackend(SpecBackend):
         from ortools.sat.python import cp_model
 
         t0 = time.perf_counter()
-        A = spec.A
-        if not np.allclose(A.data, np.round(A.data)):
-            raise InputError("formulation", spec.formulation, "has fractional row coefficients; CP-SAT needs integers")
-        model = cp_model.CpModel()
-        proto = model.proto
         lo = np.ceil(spec.col_lower - 1e-9).astype(np.int64)
         hi = np.floor(spec.col_upper + 1e-9).astype(np.int64)
         integral = spec.integrality | (spec.implied_integer if spec.implied_integer is not None else False)
         if not np.all(integral):
             raise InputError("formulation", spec.formulation, "has continuous variables; CP-SAT needs integers")
+        A, row_lower, row_upper = integer_rows(spec, np.maximum(np.abs(lo), np.abs(hi)))
+        model = cp_model.CpModel()
+        proto = model.proto
         for a, b in zip(lo.tolist(), hi.tolist()):
             proto.variables.add().domain.extend([a, b])
         # Infinite row bounds become the row's own activity range.
         absrow = np.asarray(abs(A) @ np.maximum(np.abs(lo), np.abs(hi))).ravel()
-        rlo = np.where(np.isfinite(spec.row_lower), np.ceil(spec.row_lower - 1e-9), -absrow).astype(np.int64)
-        rhi = np.where(np.isfinite(spec.row_upper), np.floor(spec.row_upper + 1e-9), absrow).astype(np.int64)
+        rlo = np.where(np.isfinite(row_lower), np.ceil(row_lower - 1e-9), -absrow).astype(np.int64)
+        rhi = np.where(np.isfinite(row_upper), np.floor(row_upper + 1e-9), absrow).astype(np.int64)
         ip, ix, dv = A.indptr, A.indices, np.round(A.data).astype(np.int64)
         for i in range(A.shape[0]):
             lin = proto.constraints.add().linear

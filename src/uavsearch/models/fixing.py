@@ -1,0 +1,95 @@
+"""Bound-based state fixing: a problem-specific presolve that needs an incumbent.
+
+For every (state, step) pair the longest-path bound run forward and backward
+(:class:`~uavsearch.problem.bounds.ThroughBounds`) bounds the coverage of any
+walk through it.  Given an incumbent of value ``z*``, a pair whose bound is
+below ``z*`` lies on no walk better than the incumbent, so its variable is
+removed; the objective cutoff row
+
+    (cutoff)   sum_e w_e z_e >= z* - eps          (eps = 1e-9 of the total mass)
+
+keeps the solver from exploring below the incumbent.  Every optimal walk
+survives: each of its pairs has a bound at least the optimum, which is at
+least ``z*``.  The incumbent itself survives too (its pairs' bounds are at
+least its value), so it is a valid MIP start.
+
+The incumbent is the best of the DP's argmax walks, a pilot-method rollout
+and the walks of a subgradient method on the root bound (``"auto"``), or a
+walk the caller passes (e.g. a short ``bnb`` run or the greedy walk), or
+both.  Its time is part of the model-build time, and the formulation is its
+own column in every comparison: the work is done by the presolve, not by the
+MILP solver, and the report says so.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import InputError
+from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.bounds import ThroughBounds
+from ..problem.walk import Walk, walk_objective
+from .spec import BILPSpec, ConstraintFamily, inf_array
+
+#: relative tolerance (of the total mass) below the incumbent that a pair's bound may fall and still be kept
+FIX_TOLERANCE = 1e-9
+
+
+def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_TURNS):
+    """``(keep, info)``: the (K, num_states) pairs that can lie on a walk at least as good as the incumbent.
+
+    ``incumbent`` is ``"auto"`` (the bound's own heuristics), a :class:`Walk`, or a
+    ``(Walk, "source")`` pair; ``None`` is refused, because fixing needs a value to fix against.
+    """
+    if incumbent is None:
+        raise InputError("incumbent", None, "bound-based state fixing needs an incumbent walk (or 'auto')")
+    t0 = time.perf_counter()
+    tb = ThroughBounds(problem, turns)
+    value, source, walk = tb.walk_value, "dp-heuristics", tb.walk
+    given = incumbent
+    if isinstance(incumbent, tuple):
+        given, label = incumbent
+    else:
+        label = "given walk"
+    if isinstance(given, Walk):
+        v = walk_objective(problem, given)
+        if v > value:
+            value, source, walk = v, label, [(k, problem.index_of(n)) for k, n in zip(given.steps, given.nodes)]
+    elif given != "auto":
+        raise InputError("incumbent", given, "must be 'auto' or a Walk")
+    if walk is None:
+        raise InputError("incumbent", incumbent, "no feasible walk found to fix against")
+    keep = tb.keep(value, FIX_TOLERANCE)
+    alive = problem.structure.alive.reshape(keep.shape) if turns == problem.structure.turns else None
+    info = {
+        "incumbent_value": value, "incumbent_source": source, "incumbent_path": walk,
+        "root_bound": tb.root_bound, "plain_root_bound": tb.plain_root_bound,
+        "pairs_kept": int(keep.sum()), "pairs_alive": int(alive.sum()) if alive is not None else None,
+        "fixing_seconds": time.perf_counter() - t0,
+        "cutoff": value - FIX_TOLERANCE * max(tb.total, 1e-300),
+    }
+    return keep.reshape(problem.K, -1), info
+
+
+def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
+    """Add the objective cutoff row and the fixing's record to ``spec``."""
+    obj = sp.csr_matrix(spec.objective[None, :])
+    obj.eliminate_zeros()
+    fam = ConstraintFamily("objective_cutoff", "(cutoff)", obj, np.full(1, info["cutoff"] - spec.objective_offset),
+                           inf_array(1), "no walk worse than the incumbent (a valid cut: bound-based fixing)",
+                           kind="cut")
+    spec.families = spec.families + (fam,)
+    kept = info["pairs_kept"]
+    of = f" of {info['pairs_alive']}" if info["pairs_alive"] is not None else ""
+    spec.notes = spec.notes + (
+        f"state fixing against incumbent {info['incumbent_value']:.6g} ({info['incumbent_source']}): "
+        f"{kept}{of} (state, step) pairs kept, root bound {info['root_bound']:.6g}, "
+        f"{info['fixing_seconds']:.3f} s",)
+    spec.meta = {**spec.meta, "fixing": {k: v for k, v in info.items() if k != "incumbent_path"},
+                 "incumbent_path": info["incumbent_path"]}
+    for key in ("A", "row_lower", "row_upper"):
+        spec.__dict__.pop(key, None)
+    return spec

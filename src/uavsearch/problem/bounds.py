@@ -1,0 +1,386 @@
+"""Longest-path upper bounds on the coverage still to be won (for branch and bound).
+
+Given the elements not covered yet (weights ``u``), the best walk from a state
+onwards is bounded by a longest path in the time-expanded state graph (a DAG)
+whose arc into ``(k+1, v')`` earns the uncovered mass ``v'`` sees at step
+``k+1``.  Summing these ignores double coverage, in the spirit of the MEAN and
+DMEAN bounds the paper cites (Sect. 6).
+
+``pairwise`` (the default) tightens it: the arc ``(k, v) -> (k+1, v')`` earns
+only the mass seen at ``k+1`` that was *not* seen at ``k`` from ``v``.  Still an
+upper bound, since the union of the covered sets is at most the sum of these
+increments.  For the paper's geometry (l = 4, FOV radius 2.5, drift one cell per
+step) a fixed wing cannot see a cell at both ``k`` and ``k + j`` for
+``2 <= j <= 6``, so the bound is exact unless a walk loops back on itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..graphs.reduced import FIXED_WING_TURNS
+from .kinematics import NO_HEADING, WalkStructure
+from . import _dp_kernels
+
+NEG = -np.inf
+
+
+class StateBound:
+    """Precomputed operators; :meth:`value_to_go` runs the DP for a vector of uncovered weights."""
+
+    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
+                 compiled: bool | None = None) -> None:
+        self.compiled = _dp_kernels.HAVE_NUMBA if compiled is None else (compiled and _dp_kernels.HAVE_NUMBA)
+        self.K, self.n = problem.K, problem.n
+        self.fixed = problem.fixed_wing
+        self.turns = tuple(sorted({t % 6 for t in turns}))
+        L = problem.elements.location
+        self.w = problem.elements.weights
+        self.E = self.w.size
+        nbr = problem.structure.neighbours
+        if not self.fixed:
+            nbr = np.hstack([nbr, np.arange(self.n)[:, None]])  # slot 6: hover
+        self.nbr = nbr
+        self.H = nbr.shape[1]
+        self.Hs = 7 if self.fixed else 1
+        self.valid = nbr >= 0
+        self.nbr0 = np.where(self.valid, nbr, 0)
+        # r[k-1, v] = uncovered mass seen from v at step k: one stacked matvec for all steps
+        self.reward_op = sp.vstack([Lk.T for Lk in L], format="csr")
+        self.pairwise = pairwise and self.K >= 2
+        if self.pairwise:
+            src = np.repeat(np.arange(self.n), self.H)[self.valid.ravel()]
+            dst = nbr.ravel()[self.valid.ravel()]
+            slots = np.flatnonzero(self.valid.ravel())
+            blocks = []
+            for k in range(self.K - 1):
+                both = L[k][:, src].multiply(L[k + 1][:, dst]).tocsc()  # E x arcs: seen at k from v and at k+1 from v'
+                blocks.append(_scatter_columns(both, slots, self.n * self.H).T)
+            self.overlap_op = sp.vstack(blocks, format="csr")
+            # one matvec gives the rewards and the overlaps
+            self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
+        structure = problem.structure
+        if self.turns != tuple(sorted({t % 6 for t in structure.turns})):
+            structure = WalkStructure(structure.neighbours, structure.reach, structure.fixed_wing, structure.start,
+                                      tuple(turns))
+        self.alive = structure.alive.reshape(self.K, self.n, self.Hs)
+        # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
+        self.alive_pen = np.where(self.alive, 0.0, NEG)
+        self.move_pen = np.where(self.valid, 0.0, NEG)
+        heads = np.arange(6)[None, :] if self.fixed else np.zeros((1, self.H), dtype=np.int64)
+        self.flat_next = (self.nbr0 * self.Hs + heads).ravel()
+        self.flat_node = self.nbr0.ravel()
+        self.columns = [Lk.tocsc() for Lk in L]
+        # heading-in -> allowed heading-out table for fixed wing
+        if self.fixed:
+            self.turn_cols = [np.array([(h + t) % 6 for h in range(6)]) for t in self.turns]
+        self.turns_arr = np.array(self.turns, dtype=np.int64)
+        self._moves = self._move_table()
+
+    def rewards(self, u: np.ndarray) -> np.ndarray:
+        return (self.reward_op @ u).reshape(self.K, self.n)
+
+    def value_to_go(self, u: np.ndarray, k_from: int):
+        """``(V, r)``: ``V[k]`` is ``(n, Hs)``, the bound on what steps ``k+1..K`` can still add from a state at ``k``.
+
+        ``V`` is indexed by step ``k`` (``k_from - 1 .. K``); ``r[k-1, v]`` is the gain of ``v`` at step ``k``.
+        """
+        K, n = self.K, self.n
+        if self.pairwise:
+            both = self.joint_op @ u
+            r = both[:K * n].reshape(K, n)
+            ov = both[K * n:].reshape(K - 1, n, self.H)
+        else:
+            r, ov = self.rewards(u), None
+        k_lo = max(k_from - 1, 0)
+        if self.compiled:
+            ov_arr = ov if ov is not None else np.zeros((max(K - 1, 1), n, self.H))
+            if self.fixed:
+                V = _dp_kernels.kernel("dp_fixed_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                                                        self.turns_arr, k_lo, K)
+            else:
+                V = _dp_kernels.kernel("dp_rotary_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                                                         k_lo, K)
+            return V, r
+        V = {K: self.alive_pen[K - 1].copy()}
+        for k in range(K - 1, max(k_from - 1, 0) - 1, -1):
+            if k == 0:
+                # step 0 exists only for a start state; no reward is counted at step 0
+                V[0] = self._step(r[0], None, V[1], None)
+                continue
+            V[k] = self._step(r[k], None if ov is None else ov[k - 1], V[k + 1], self.alive_pen[k - 1])
+        return V, r
+
+    def _step(self, r_next, ov, V_next, alive_pen):
+        """One backward DP step: best over the moves out of every state at step k."""
+        G = (np.take(r_next, self.flat_node) + np.take(V_next, self.flat_next)).reshape(self.n, self.H)
+        G += self.move_pen
+        if ov is not None:
+            G -= ov
+        if self.fixed:
+            Vk = np.empty((self.n, 7))
+            c0, c1, *rest = self.turn_cols
+            np.maximum(G[:, c0], G[:, c1], out=Vk[:, :6])
+            for cols in rest:
+                np.maximum(Vk[:, :6], G[:, cols], out=Vk[:, :6])
+            Vk[:, NO_HEADING] = G.max(axis=1)
+        else:
+            Vk = G.max(axis=1, keepdims=True)
+        if alive_pen is not None:
+            Vk += alive_pen
+        return Vk
+
+    def moves(self, v: int, h: int) -> list[tuple[int, int]]:
+        """Successor (node, heading) pairs; for a rotary wing the heading slot is 0."""
+        return self._moves[v][h if self.fixed else 0]
+
+    def _move_table(self) -> list[list[list[tuple[int, int]]]]:
+        nbr, valid = self.nbr.tolist(), self.valid.tolist()
+        table = []
+        for v in range(self.n):
+            if not self.fixed:
+                table.append([[(nbr[v][j], 0) for j in range(self.H) if valid[v][j]]])
+                continue
+            row = []
+            for h in range(7):
+                hs = range(6) if h == NO_HEADING else sorted({(h + t) % 6 for t in self.turns})
+                row.append([(nbr[v][j], j) for j in hs if valid[v][j]])
+            table.append(row)
+        return table
+
+    def seen(self, k: int, v: int) -> np.ndarray:
+        c = self.columns[k - 1]
+        return c.indices[c.indptr[v]:c.indptr[v + 1]]
+
+
+def _scatter_columns(M: sp.csc_matrix, cols: np.ndarray, ncols: int) -> sp.csc_matrix:
+    """Place the columns of ``M`` at positions ``cols`` of a wider zero matrix."""
+    M = M.tocsc()
+    counts = np.zeros(ncols, dtype=np.int64)
+    counts[cols] = np.diff(M.indptr)
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    return sp.csc_matrix((M.data, M.indices, indptr), shape=(M.shape[0], ncols))
+
+
+# -- bounds through a (state, step) pair: the basis of bound-based state fixing -----------------------------------
+
+class ThroughBounds:
+    """Upper bounds on the coverage of every walk through each (state, step) pair, and the DP's best walk.
+
+    ``bound[k-1, v, h]`` bounds ``sum_e w_e [walk covers e]`` over the feasible walks that are in
+    state ``(v, h)`` at step ``k`` (``-inf`` where no walk is).  It is the forward longest path
+    ``F`` (steps ``k0..k``, ending in the state) plus the backward one ``V`` (steps ``k+1..K``),
+    both with the pairwise-overlap rewards of :class:`StateBound`::
+
+        bound_k(s) = F_k(s) + V_k(s),   F_k(s') = max( max_{s -> s'} F_{k-1}(s) + r_k(v') - ov_{k-1}(v, s'),
+                                                       r_k(v') if a walk may begin in s' at k )
+
+    Valid because a walk's coverage is at most the sum of its pairwise increments, and that sum
+    splits at step ``k`` into a prefix ending in ``s`` and a suffix leaving it.  With Lagrangian
+    prices ``0 <= lam <= w`` the same holds for ``sum_e (w_e - lam_e) + bound[lam]``; the reported
+    bound is the smaller of the plain and the priced one, the prices coming from a subgradient
+    method on the root bound (``iterations``), whose argmax walks double as incumbents.
+    """
+
+    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, iterations: int = 40,
+                 traced_roots: int = 32, rollouts: int = 4) -> None:
+        bm = StateBound(problem, turns, pairwise=True)
+        self.bm, self.problem = bm, problem
+        K, n, H = bm.K, bm.n, bm.H
+        self.total = float(bm.w.sum())
+        self.start_state = problem.start_nodes is not None
+        # arcs (u, slot) -> (v, h_out): slot is the neighbour column of u (6 = hover for a rotary wing)
+        src_node = np.repeat(np.arange(n), H)
+        slot = np.tile(np.arange(H), n)
+        ok = bm.valid.ravel()
+        src_node, slot, dst_node = src_node[ok], slot[ok], bm.nbr.ravel()[ok]
+        if bm.fixed:
+            allowed = np.zeros((7, 6), dtype=bool)
+            for hin in range(6):
+                allowed[hin, [(hin + t) % 6 for t in bm.turns]] = True
+            allowed[NO_HEADING] = True
+            hin = np.repeat(np.arange(7), src_node.size)
+            src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
+            keep = allowed[hin, slot]
+            src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
+            self._arcs = (src_node * 7 + hin, slot, src_node, slot, dst_node)
+        else:
+            self._arcs = (src_node, slot, src_node, slot, dst_node)
+        self.walk, self.walk_value = None, NEG
+        w = bm.w
+        V, r, ov = self._dp(w)
+        plain = self._forward(r, ov) + self._stack(V)
+        self.plain_root_bound = float(plain.max(initial=NEG))
+        self._offer(self._trace(V, r, ov, traced_roots))
+        for root in self._roots(V, r)[:rollouts]:
+            self._offer(self._rollout(root))
+        lam = self._prices(w, iterations)
+        B = plain
+        if lam is not None:
+            V, r, ov = self._dp(lam)
+            priced = float((w - lam).sum()) + self._forward(r, ov) + self._stack(V)
+            B = np.minimum(plain, priced)
+        B[~np.isfinite(B)] = NEG
+        self.bound = B.reshape(K, n, bm.Hs)
+        self.root_bound = float(B.max(initial=NEG))
+
+    # -- the two passes ---------------------------------------------------------------------------------------
+    def _dp(self, u):
+        bm = self.bm
+        V, r = bm.value_to_go(u, 0 if self.start_state else 1)
+        if bm.pairwise:
+            ov = (bm.overlap_op @ u).reshape(bm.K - 1, bm.n, bm.H)
+        else:
+            ov = np.zeros((max(bm.K - 1, 1), bm.n, bm.H))
+        return V, r, ov
+
+    def _stack(self, V) -> np.ndarray:
+        bm = self.bm
+        return np.stack([np.asarray(V[k]).reshape(bm.n * bm.Hs) for k in range(1, bm.K + 1)])
+
+    def _forward(self, r, ov) -> np.ndarray:
+        """``F[k-1, s]``: the best pairwise gain of a walk prefix that ends in state ``s`` at step ``k``."""
+        bm, p = self.bm, self.problem
+        K, n, Hs = bm.K, bm.n, bm.Hs
+        src, _, src_node, slot, dst_node = self._arcs
+        dst = dst_node * Hs + (slot if bm.fixed else 0)
+        alive_pen = bm.alive_pen.reshape(K, n * Hs)
+        begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
+        latest = K - 1 if K >= 2 else 1
+        F = np.full((K, n * Hs), NEG)
+        if self.start_state:
+            s0 = p.start_nodes[1] * Hs + (p.structure.start[1] if bm.fixed else 0)
+            at = src == s0
+            np.maximum.at(F[0], dst[at], r[0, dst_node[at]])
+        else:
+            F[0, begin] = r[0]
+        F[0] += alive_pen[0]
+        for k0 in range(1, K):
+            cand = F[k0 - 1][src] + r[k0, dst_node] - (ov[k0 - 1, src_node, slot] if bm.pairwise else 0.0)
+            np.maximum.at(F[k0], dst, cand)
+            if not self.start_state and k0 + 1 <= latest:
+                F[k0, begin] = np.maximum(F[k0, begin], r[k0])
+            F[k0] += alive_pen[k0]
+        return F
+
+    # -- incumbents and prices --------------------------------------------------------------------------------
+    def _roots(self, V, r):
+        bm, p, K = self.bm, self.problem, self.bm.K
+        if self.start_state:
+            return [(0.0, 0, p.start_nodes[1], p.structure.start[1] if bm.fixed else 0)]
+        h = NO_HEADING if bm.fixed else 0
+        latest = K - 1 if K >= 2 else 1
+        roots = []
+        for k in range(1, latest + 1):
+            col = np.asarray(V[k])[:, h]
+            for v in np.flatnonzero(np.isfinite(col)):
+                roots.append((float(r[k - 1, v] + col[v]), k, int(v), h))
+        roots.sort(reverse=True)
+        return roots
+
+    def _trace(self, V, r, ov, m, roots=None):
+        """The DP's argmax walks from the ``m`` best roots; returns the best by exact coverage."""
+        bm, K = self.bm, self.bm.K
+        roots = self._roots(V, r) if roots is None else roots
+        best, best_val = None, NEG
+        for _, k, v, h in roots[:m]:
+            path = [(k, v)] if k > 0 else []
+            while k < K:
+                cand = NEG, None
+                for v2, h2 in bm.moves(v, h):
+                    val = V[k + 1][v2, h2 if bm.fixed else 0]
+                    if val == NEG:
+                        continue
+                    if k >= 1 and bm.pairwise:
+                        val -= ov[k - 1, v, h2 if bm.fixed else int(np.flatnonzero(bm.nbr[v] == v2)[0])]
+                    val += r[k, v2]
+                    if val > cand[0]:
+                        cand = val, (v2, h2)
+                if cand[1] is None:
+                    path = None
+                    break
+                k, (v, h) = k + 1, cand[1]
+                path.append((k, v))
+            if path:
+                val = self.value(path)
+                if val > best_val:
+                    best, best_val = path, val
+        return best
+
+    def _rollout(self, root):
+        """Pilot method: from ``root``, step to the move whose exact new mass plus the DP bound on the
+        mass still uncovered is largest, re-running the DP after every step."""
+        bm, K = self.bm, self.bm.K
+        _, k, v, h = root
+        path = [(k, v)] if k > 0 else []
+        u = bm.w.copy()
+        if k > 0:
+            u[bm.seen(k, v)] = 0.0
+        while k < K:
+            V, r = bm.value_to_go(u, k + 1)
+            cand = NEG, None
+            for v2, h2 in bm.moves(v, h):
+                rest = V[k + 1][v2, h2 if bm.fixed else 0]
+                if rest == NEG:
+                    continue
+                val = float(u[bm.seen(k + 1, v2)].sum()) + rest
+                if val > cand[0]:
+                    cand = val, (v2, h2)
+            if cand[1] is None:
+                return None
+            k, (v, h) = k + 1, cand[1]
+            path.append((k, v))
+            u[bm.seen(k, v)] = 0.0
+        return path
+
+    def value(self, path) -> float:
+        """Exact coverage of a walk given as ``(k, node)`` pairs."""
+        cells = np.unique(np.concatenate([self.bm.seen(k, v) for k, v in path]))
+        return float(self.bm.w[cells].sum())
+
+    def _offer(self, path) -> None:
+        if path:
+            val = self.value(path)
+            if val > self.walk_value:
+                self.walk, self.walk_value = list(path), val
+
+    def _runs(self, path) -> np.ndarray:
+        runs = np.zeros(self.bm.E)
+        prev_k, prev = None, np.empty(0, dtype=np.int64)
+        for k, v in path:
+            cur = self.bm.seen(k, v)
+            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
+            runs[new] += 1
+            prev_k, prev = k, cur
+        return runs
+
+    def _prices(self, w, iterations):
+        """Subgradient steps on the root bound ``sum(w - lam) + max_root DP_lam`` (Polyak step)."""
+        if iterations <= 0:
+            return None
+        lam, best_lam, best_b, theta = w.copy(), None, np.inf, 1.0
+        for _ in range(iterations):
+            V, r, ov = self._dp(lam)
+            roots = self._roots(V, r)
+            if not roots:
+                break
+            b = float((w - lam).sum()) + roots[0][0]
+            if b < best_b - 1e-15 * max(self.total, 1e-300):
+                best_b, best_lam = b, lam.copy()
+            else:
+                theta *= 0.7
+            path = self._trace(V, r, ov, 4, roots)
+            if path is None:
+                break
+            self._offer(path)
+            g = self._runs(path) - 1.0
+            norm = float(g @ g)
+            if norm == 0 or b - self.walk_value <= 1e-12 * max(self.total, 1e-300):
+                break
+            lam = np.clip(lam - theta * (b - self.walk_value) / norm * g, 0.0, w)
+        return best_lam
+
+    def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
+        """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
+        return self.bound >= incumbent - rel_tol * max(self.total, 1e-300)
