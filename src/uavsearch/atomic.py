@@ -1,40 +1,121 @@
-"""Whole-or-nothing file writes: a reader never sees half a result."""
+"""Whole-or-nothing file writes, one helper for every writer of the package.
+
+:func:`write_atomic` lets a producer write a temporary file beside the target,
+checks it (``verify``), flushes it to disk, gives it the mode a normal ``open``
+would (``0o666`` less the umask, not ``mkstemp``'s 0600) and renames it into
+place, so a reader never sees half a result and a failed write (a full disk,
+a writer that reports success on a truncated file) never replaces a good
+file.  Targets that are not regular files are handled as users expect:
+
+* a symbolic link is followed: the file it points to is replaced, the link stays;
+* a character device or FIFO (``-o /dev/stdout``, a named pipe) is written
+  *through*: the finished temporary file is copied into it;
+* a directory, or a place that cannot be written, is an
+  :class:`~uavsearch.errors.InputError` naming the output field and the path.
+
+Shared by the packages that write files (models' export, scenario files,
+bench reports, planning figures); it serves them all, so it stays at the root
+of the package (docs/decisions.md).
+"""
 
 from __future__ import annotations
 
 import os
+import shutil
+import stat
 import tempfile
 from pathlib import Path
+from typing import Callable
+
+from .errors import InputError
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to a temporary file beside ``path`` and rename it into place."""
+def _umask_mode() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def check_output_path(path: str | os.PathLike, field: str = "output", suffixes: tuple[str, ...] = ()) -> Path:
+    """Refuse, before any work is done, an output path that cannot be written (exit 2, not a traceback)."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    if suffixes and target.suffix.lower() not in suffixes:
+        raise InputError(field, str(path), f"needs one of the suffixes {', '.join(suffixes)}")
+    if target.is_symlink():
+        target = target.resolve()
+    if target.is_dir():
+        raise InputError(field, str(path), "is a directory")
+    if target.exists() and not target.is_file():
+        mode = target.stat().st_mode
+        if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+            if not os.access(target, os.W_OK):
+                raise InputError(field, str(path), "cannot be written")
+            return target
+        raise InputError(field, str(path), "is not a regular file, a character device or a FIFO")
+    parent = target.parent
+    existing = parent
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(field, str(path), f"its folder {existing} cannot be written")
+    if target.exists() and not os.access(target, os.W_OK):
+        raise InputError(field, str(path), "cannot be written")
     return target
 
 
-def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
-    """Save a matplotlib figure beside ``path`` and rename it into place; closes the figure."""
+def write_atomic(path: str | os.PathLike, produce: Callable[[Path], None],
+                 verify: Callable[[Path], None] | None = None, field: str = "output") -> Path:
+    """Have ``produce(tmp)`` write the content to ``tmp``; ``verify(tmp)`` may raise; then put it in place."""
+    target = check_output_path(path, field)
+    through = target.exists() and not target.is_file()
+    try:
+        if through:
+            tmpdir = tempfile.mkdtemp(prefix="uavsearch-")
+            tmp = Path(tmpdir) / f"out{target.suffix}"
+        else:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent)
+            os.close(fd)
+            tmp = Path(name)
+    except OSError as exc:
+        raise InputError(field, str(path), f"cannot be written ({exc.strerror or exc})") from None
+    try:
+        produce(tmp)
+        if verify is not None:
+            verify(tmp)
+        if through:
+            with open(tmp, "rb") as src, open(target, "wb") as dst:
+                shutil.copyfileobj(src, dst)
+            return target
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, _umask_mode())
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise InputError(field, str(path), f"writing failed ({exc.strerror or exc}); nothing was replaced") from None
+    finally:
+        if through:
+            shutil.rmtree(tmp.parent, ignore_errors=True)
+        else:
+            tmp.unlink(missing_ok=True)
+    return target
+
+
+def write_text_atomic(path: str | os.PathLike, text: str, field: str = "output") -> Path:
+    """Write ``text`` (UTF-8) whole or not at all."""
+    return write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"), field=field)
+
+
+def write_bytes_atomic(path: str | os.PathLike, data: bytes, field: str = "output") -> Path:
+    return write_atomic(path, lambda tmp: tmp.write_bytes(data), field=field)
+
+
+def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110, field: str = "plot") -> Path:
+    """Save a matplotlib figure whole or not at all; closes the figure."""
     import matplotlib.pyplot as plt
 
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.stem}.tmp{target.suffix}")
     try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, target)
+        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".") or None),
+                            field=field)
     finally:
         plt.close(fig)
-        tmp.unlink(missing_ok=True)
-    return target

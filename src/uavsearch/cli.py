@@ -15,6 +15,8 @@ from pathlib import Path
 from .errors import InputError, SolverNotAvailable, UavsearchError
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+#: largest lookahead the command line accepts (the model grows linearly in K; bnb's search much faster)
+MAX_K = 200
 
 
 class _Parser(argparse.ArgumentParser):
@@ -97,6 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the planned runs and the worst-case time (every run at its limit); run nothing")
     w.add_argument("--budget", type=float, default=None,
                    help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
+    lb = sub.add_parser("library", help="write the Table 1 instances as .mps.gz files with a MIPLIB-style .solu file")
+    lb.add_argument("-o", "--output", required=True, help="folder to write (created if missing)")
+    lb.add_argument("--formulation", action="append", default=None,
+                    help="formulation to write (repeatable; default: paper-corrected and flow)")
+    lb.add_argument("--instances", default="dense,scattered")
+    lb.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
+    lb.add_argument("--K", default="6,8,10,12,14", help="comma-separated lookaheads")
+    lb.add_argument("--time-limit", type=float, default=60.0,
+                    help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
+    lb.add_argument("--no-progress", action="store_true")
     rp = sub.add_parser("report", help="tables and plots from a results database and/or pytest-benchmark JSON")
     rp.add_argument("--db", default=None)
     rp.add_argument("--bench-json", default=None)
@@ -437,6 +449,35 @@ def cmd_experiment(args) -> int:
     return EXIT_OK
 
 
+def cmd_library(args) -> int:
+    from .bench.library import write_library
+    from .models import FORMULATIONS
+    from .scenario import GENERATORS
+
+    forms = args.formulation or ["paper-corrected", "flow"]
+    for f in forms:
+        if f not in FORMULATIONS:
+            raise InputError("formulation", f, f"unknown; choose among {', '.join(FORMULATIONS)}")
+    instances = _csv(args.instances, "instances")
+    for i in instances:
+        if i not in GENERATORS:
+            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
+    Ks = _csv(args.K, "K", int)
+    if min(Ks) < 1 or max(Ks) > MAX_K:
+        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
+    if not 1 <= args.seeds <= 10_000:
+        raise InputError("seeds", args.seeds, "must lie in 1..10000")
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError("output", args.output, "exists and is not a folder")
+    entries = write_library(out, instances, range(args.seeds), Ks, forms, args.time_limit,
+                            progress=not args.no_progress)
+    proved = sum(e.proved for e in entries)
+    print(f"library: {len(entries)} files in {out} ({proved} with =opt=, {len(entries) - proved} with =best=); "
+          f"values in {out / 'uavsearch.solu'}, sizes in {out / 'index.csv'}")
+    return EXIT_OK
+
+
 def cmd_solvers(args) -> int:
     from .solvers.base import _REGISTRY, _load_all
 
@@ -458,7 +499,7 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
+COMMANDS = {"library": cmd_library, "solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
             "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 

@@ -184,7 +184,7 @@ class BILPSpec:
         for b in self.blocks:
             grids = np.meshgrid(*[np.char.replace(lab.astype(str), "-", "m") for lab in b.labels], indexing="ij")
             flat = [g.ravel() for g in grids]
-            names += [f"{b.name}_{'_'.join(t)}" for t in zip(*flat)]
+            names += [_SAFE.sub("_", f"{b.name}_{'_'.join(t)}") for t in zip(*flat)]
         return names
 
     def row_names(self) -> list[str]:
@@ -243,31 +243,57 @@ class BILPSpec:
             lp.row_names_ = self.row_names()
         return lp
 
-    def write(self, path: str | os.PathLike, fmt: str | None = None) -> Path:
-        """Export to MPS or LP (by HiGHS's writer), atomically.  ``fmt`` defaults to the suffix."""
-        import tempfile
+    def write(self, path: str | os.PathLike, fmt: str | None = None, name: str | None = None) -> Path:
+        """Export to MPS or LP (by HiGHS's writer), whole or not at all; ``.gz`` compresses.
+
+        ``fmt`` defaults to the suffix (``model.mps``, ``model.mps.gz``, ``model.lp``); ``name``
+        goes on the MPS ``NAME`` line (default: the spec's name).  The written file is checked to
+        end as its format requires, so a writer that reports success on a full disk is caught.
+        """
+        import gzip
+        import shutil
 
         import highspy
 
         from .._highs import new_highs
+        from ..atomic import write_atomic
 
         target = Path(path)
-        fmt = (fmt or target.suffix.lstrip(".")).lower()
+        suffixes = [s.lower() for s in target.suffixes]
+        gz = bool(suffixes) and suffixes[-1] == ".gz"
+        if fmt is None:
+            inner = suffixes[-2] if gz and len(suffixes) >= 2 else (suffixes[-1] if suffixes else "")
+            fmt = inner.lstrip(".")
+        fmt = fmt.lower()
         if fmt not in ("mps", "lp"):
-            raise InputError("format", fmt, "must be mps or lp")
-        h = new_highs()
-        h.passModel(self.to_highs_lp(names=True))
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".{fmt}", dir=target.parent)
-        os.close(fd)
-        try:
-            status = h.writeModel(tmp)
-            if status != highspy.HighsStatus.kOk:
-                raise OSError(f"HiGHS could not write {target} ({status})")
-            os.replace(tmp, target)
-        finally:
-            Path(tmp).unlink(missing_ok=True)
-        return target
+            raise InputError("format", fmt, "must be mps or lp (from --format or the suffix .mps, .lp, .mps.gz, .lp.gz)")
+        lp = self.to_highs_lp(names=True)
+        lp.model_name_ = re.sub(r"[^A-Za-z0-9_.\-]", "_", name or self.name or "uavsearch")
+
+        def produce(tmp: Path) -> None:
+            plain = tmp.with_name(tmp.name + f".{fmt}")
+            try:
+                h = new_highs()
+                h.passModel(lp)
+                if h.writeModel(str(plain)) != highspy.HighsStatus.kOk:
+                    raise OSError(f"HiGHS could not write the {fmt.upper()} file")
+                with open(plain, "rb") as fh:
+                    fh.seek(max(0, plain.stat().st_size - 64))
+                    tail = fh.read().decode("ascii", "replace").strip().lower()
+                if not tail.endswith("endata" if fmt == "mps" else "end"):
+                    raise OSError(f"the {fmt.upper()} file came out truncated (disk full?)")
+                if gz:
+                    with open(plain, "rb") as src, gzip.GzipFile(tmp, "wb", mtime=0) as dst:
+                        shutil.copyfileobj(src, dst)
+                else:
+                    os.replace(plain, tmp)
+            finally:
+                plain.unlink(missing_ok=True)
+
+        return write_atomic(target, produce)
+
+
+_SAFE = re.compile(r"[^A-Za-z0-9_.]")
 
 
 def inf_array(n: int, sign: float = 1.0) -> np.ndarray:

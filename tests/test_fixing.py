@@ -1,0 +1,146 @@
+"""Bound-based state fixing (flow-fixed, paper-fixed): the bounds are bounds, the optimum survives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cases import CASES
+from uavsearch.errors import InputError
+from uavsearch.models import build_spec
+from uavsearch.problem import NO_HEADING, build_problem, walk_objective
+from uavsearch.problem.bounds import ThroughBounds
+from uavsearch.scenario import dense_instance, scattered_instance
+from uavsearch.solvers import SolveOptions, Status, solve
+from uavsearch.solvers.bnb import greedy_walk
+
+SMALL = [c for c in CASES if c.K <= 5][:6]
+
+
+def _all_walks(problem):
+    """Every feasible walk as a list of (k, node, state) by DFS over the walk structure's moves."""
+    S = problem.structure
+    K, Hs = problem.K, S.headings_per_node
+    alive = S.alive
+    out = []
+
+    def extend(path, k, v, h):
+        if k == K:
+            out.append(list(path))
+            return
+        for v2, h2 in S.moves(v, h):
+            s2 = S.state(v2, h2 if S.fixed_wing else 0)
+            if alive[k, s2]:
+                path.append((k + 1, v2, s2))
+                extend(path, k + 1, v2, h2 if S.fixed_wing else 0)
+                path.pop()
+
+    if problem.start_nodes is not None:
+        v0, h0 = S.start
+        extend([], 0, v0, h0 if S.fixed_wing else 0)
+    else:
+        first = NO_HEADING if S.fixed_wing else 0
+        for k in range(1, (K - 1 if K >= 2 else 1) + 1):
+            for v in range(problem.n):
+                s = S.state(v, first)
+                if alive[k - 1, s]:
+                    extend([(k, v, s)], k, v, first)
+    return out
+
+
+def _coverage(problem, path):
+    L = problem.elements.location
+    seen = np.zeros(problem.elements.num_elements, dtype=bool)
+    for k, v, _ in path:
+        seen[L[k - 1][:, v].nonzero()[0]] = True
+    return float(problem.elements.weights[seen].sum())
+
+
+@pytest.mark.parametrize("case", SMALL, ids=lambda c: c.id)
+def test_through_bounds_bound_every_walk_through_every_pair(case, problems):
+    problem = problems(case)
+    tb = ThroughBounds(problem)
+    best = np.full(tb.bound.reshape(problem.K, -1).shape, -np.inf)
+    walks = _all_walks(problem)
+    assert walks
+    for path in walks:
+        value = _coverage(problem, path)
+        for k, _, s in path:
+            best[k - 1, s] = max(best[k - 1, s], value)
+    B = tb.bound.reshape(problem.K, -1)
+    seen = np.isfinite(best)
+    assert np.all(B[seen] >= best[seen] - 1e-12)
+    assert tb.root_bound >= best.max() - 1e-12
+    assert tb.walk_value <= best.max() + 1e-12          # the incumbent is a real walk's value
+    keep = tb.keep(tb.walk_value)
+    assert keep.reshape(problem.K, -1)[best >= best.max() - 1e-12].all()   # optimal walks survive
+
+
+@pytest.mark.parametrize("make, K", [(dense_instance, 8), (scattered_instance, 10)])
+@pytest.mark.parametrize("seed", range(4))
+def test_fixing_keeps_the_optimal_walk_on_paper_instances(make, K, seed):
+    problem = build_problem(make(seed), K)
+    opt = solve(problem, "bnb")
+    assert opt.status == Status.OPTIMAL
+    tb = ThroughBounds(problem)
+    keep = tb.keep(tb.walk_value)
+    S = problem.structure
+    state = None
+    for k, node in zip(opt.walk.steps, opt.walk.nodes):
+        v = problem.index_of(node)
+        if state is None:
+            h = NO_HEADING
+        else:
+            h = next(j for j in range(6) if S.neighbours[state, j] == v)
+        state = v
+        assert keep[k - 1, v, h if S.fixed_wing else 0]
+    assert tb.root_bound >= opt.objective - 1e-12
+    assert tb.walk_value <= opt.objective + 1e-12
+
+
+def test_fixed_formulation_solves_to_the_same_optimum_as_bnb():
+    problem = build_problem(scattered_instance(3), 10)
+    ref = solve(problem, "bnb")
+    for form in ("flow-fixed", "paper-fixed"):
+        r = solve(problem, "highs", form, SolveOptions(time_limit=60))
+        assert r.status == Status.OPTIMAL
+        assert r.objective == pytest.approx(ref.objective, abs=1e-9)
+        spec = build_spec(problem, form)
+        assert spec.families[-1].name == "objective_cutoff" and spec.families[-1].kind == "cut"
+        assert spec.meta["fixing"]["pairs_kept"] < spec.meta["fixing"]["pairs_alive"]
+
+
+def test_a_fixing_formulation_without_incumbent_says_so():
+    problem = build_problem(scattered_instance(0), 4)
+    with pytest.raises(InputError, match="incumbent"):
+        build_spec(problem, "flow-fixed", incumbent=None)
+    with pytest.raises(InputError, match="incumbent"):
+        build_spec(problem, "paper-fixed", incumbent="best")
+
+
+def test_a_given_incumbent_is_used_when_it_is_better():
+    problem = build_problem(dense_instance(0), 8)
+    opt = solve(problem, "bnb")
+    spec = build_spec(problem, "flow-fixed", incumbent=(opt.walk, "bnb"))
+    assert spec.meta["fixing"]["incumbent_source"] == "bnb"
+    assert spec.meta["fixing"]["incumbent_value"] == pytest.approx(walk_objective(problem, opt.walk))
+    auto = build_spec(problem, "flow-fixed")
+    assert spec.size().variables <= auto.size().variables
+    g = greedy_walk(problem)
+    r = solve(problem, "highs", "flow-fixed", SolveOptions(time_limit=60), spec=spec)
+    assert r.status == Status.OPTIMAL and r.objective == pytest.approx(opt.objective, abs=1e-9)
+    assert r.objective >= walk_objective(problem, g) - 1e-12
+
+
+def test_cpsat_relaxes_the_fractional_cutoff_soundly():
+    from uavsearch.solvers.cpsat import integer_rows
+
+    problem = build_problem(scattered_instance(3), 6)
+    spec = build_spec(problem, "flow-fixed")
+    A, lo, up = integer_rows(spec, np.ones(spec.num_vars))
+    assert np.allclose(A.data, np.round(A.data))
+    x = spec.encode(solve(problem, "bnb").walk)
+    ax = A @ x
+    assert np.all(ax >= lo - 1e-9) and np.all(ax <= up + 1e-9)       # the optimum stays feasible
+    bad = spec.families[0]
+    assert bad.kind == "model"

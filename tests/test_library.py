@@ -1,0 +1,63 @@
+"""The instance library: compressed MPS files that other solvers read, and a .solu file of proved values."""
+
+from __future__ import annotations
+
+import gzip
+
+import highspy
+import pytest
+
+from uavsearch.bench.library import read_solu, write_library
+from uavsearch.cli import main
+from uavsearch.problem import build_problem
+from uavsearch.scenario import generate
+from uavsearch.solvers import solve
+from uavsearch.solvers.enumeration import enumerate_optimum
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    out = tmp_path_factory.mktemp("library")
+    entries = write_library(out, ("scattered",), range(2), (4,), ("paper-corrected", "flow"), progress=False)
+    return out, entries
+
+
+def test_a_library_file_solves_in_highs_to_its_solu_value(library):
+    out, entries = library
+    solu = read_solu(out / "uavsearch.solu")
+    e = entries[0]
+    with gzip.open(out / e.path, "rt") as fh:
+        head = fh.read(200)
+    assert head.startswith(f"NAME        {e.name}") and "OBJSENSE" in head and "MAX" in head
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve_rule_off", 1 << 16)     # HiGHS presolve bug, tests/test_solver_bugs.py
+    assert h.readModel(str(out / e.path)) == highspy.HighsStatus.kOk
+    assert h.getLp().sense_ == highspy.ObjSense.kMaximize
+    h.run()
+    assert h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+    tag, value = solu[e.name]
+    assert tag == "=opt="
+    assert h.getInfo().objective_function_value == pytest.approx(value, abs=1e-7)
+    names = h.getLp().col_names_
+    assert names[0].startswith("z_v_")
+
+
+def test_every_solu_value_is_the_optimum_of_its_instance(library):
+    out, entries = library
+    solu = read_solu(out / "uavsearch.solu")
+    assert set(solu) == {e.name for e in entries}
+    for e in entries:
+        problem = build_problem(generate(e.instance, e.seed), e.K)
+        assert solu[e.name][1] == pytest.approx(solve(problem, "bnb").objective, abs=1e-12)
+        assert solu[e.name][1] == pytest.approx(enumerate_optimum(problem)[0], abs=1e-9)
+    rows = (out / "index.csv").read_text().splitlines()
+    assert rows[0].startswith("name,file,") and len(rows) == len(entries) + 1
+
+
+def test_library_command_refuses_bad_input(tmp_path, capsys):
+    assert main(["library", "-o", str(tmp_path / "x"), "--formulation", "nope", "--no-progress"]) == 2
+    assert "formulation='nope'" in capsys.readouterr().err
+    f = tmp_path / "file"
+    f.write_text("")
+    assert main(["library", "-o", str(f), "--no-progress"]) == 2
