@@ -39,7 +39,7 @@ def _problem(cache, kind, seed, K, start="free"):
             lat = hex_lattice(w, h, sc.platform.spacing)
             v, _ = lat.nearest(w / 2, 0.3 * h)
             st = StartState(float(lat.x[v]), float(lat.y[v]), 0.0)
-        cache[key] = build_problem(sc, K, st)
+        cache[key] = build_problem(sc, K, st, dilated=False)   # the paper's reduced graph
     return cache[key]
 
 

@@ -72,7 +72,19 @@ def _cases() -> list[Case]:
                 out.append(Case(f"{kind}-{map_kind}-l{spacing:g}-state-s{s}", kind, "state", K_state,
                                 lambda s=s, kind=kind, mk=map_kind, sp=spacing, d=d, sh=shape, K=K_state:
                                 _state_problem(_scenario(s, kind, mk, sh, sp, d), K, 60 * (s % 6))))
+    # maps of small total mass (late stages of a mission): every backend must stay exact at any scale
+    for scale, s in ((1e-3, 21), (1e-6, 22)):
+        out.append(Case(f"fixed-wing-dense-l4-free-scaled{scale:g}-s{s}", "fixed-wing", "free", 6,
+                        lambda s=s, scale=scale: build_problem(_scaled(_scenario(s, "fixed-wing", "dense", (16, 20)),
+                                                                       scale), 6, FreeStart(), tau=0.0)))
+        out.append(Case(f"rotary-wing-scattered-l4-state-scaled{scale:g}-s{s}", "rotary-wing", "state", 5,
+                        lambda s=s, scale=scale: _state_problem(
+                            _scaled(_scenario(s, "rotary-wing", "scattered", (16, 20)), scale), 5, 0.0)))
     return out
+
+
+def _scaled(sc: Scenario, scale: float) -> Scenario:
+    return sc.replace(prior=sc.prior * scale, name=f"{sc.name}-x{scale:g}")
 
 
 def _state_problem(sc: Scenario, K: int, heading: float):

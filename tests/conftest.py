@@ -1,12 +1,12 @@
 import pytest
 
 from uavsearch.solvers import backend_names
-from uavsearch.solvers.base import _REGISTRY
+from uavsearch.solvers import get_backend_class
 
 #: Every MILP backend of the conformance suite (the oracle is not under test).
-MILP_BACKENDS = [n for n in backend_names() if not _REGISTRY[n].native]
+MILP_BACKENDS = [n for n in backend_names() if not get_backend_class(n).native]
 #: Native exact solvers under test (the enumerator is the oracle, not a subject).
-NATIVE_BACKENDS = [n for n in backend_names() if _REGISTRY[n].native and n != "enumerate"]
+NATIVE_BACKENDS = [n for n in backend_names() if get_backend_class(n).native and n != "enumerate"]
 
 
 @pytest.fixture(scope="session")

@@ -33,12 +33,18 @@ CORNERS = [next(c for c in CASES if (c.kind, c.start) == corner)
            for corner in sorted({(c.kind, c.start) for c in CASES})]
 
 
+def _tol(problem) -> float:
+    """TOL relative to the map's mass: a map scaled by 1e-6 is checked as strictly as one of mass 1."""
+    return TOL * float(problem.scenario.prior.sum())
+
+
 def _check(problem, r, best, sized=True):
+    tol = _tol(problem)
     assert r.status == Status.OPTIMAL, r.message
-    assert r.objective == pytest.approx(best, abs=TOL)
+    assert r.objective == pytest.approx(best, abs=tol)
     assert check_walk(problem, r.walk) == []
-    assert recomputed_coverage(problem, r.walk) == pytest.approx(r.objective, abs=1e-12)
-    assert r.bound is not None and best - TOL <= r.bound <= best + 1e-6
+    assert recomputed_coverage(problem, r.walk) == pytest.approx(r.objective, abs=1e-12 * problem.scenario.prior.sum())
+    assert r.bound is not None and best - tol <= r.bound <= best + 10 * tol
     assert r.gap is not None and r.gap <= 1e-6
     if sized:
         assert r.size.variables > 0 and r.size.nonzeros > 0
@@ -79,7 +85,7 @@ def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, 
     best, _, _ = oracle(case.id, problem, PRINTED_14_TURNS)
     r = solve(problem, backend, "paper", EXACT)
     assert r.status == Status.OPTIMAL, r.message
-    assert r.objective == pytest.approx(best, abs=TOL)
+    assert r.objective == pytest.approx(best, abs=_tol(problem))
     assert check_walk(problem, r.walk, PRINTED_14_TURNS) == []
 
 

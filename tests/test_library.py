@@ -48,7 +48,7 @@ def test_every_solu_value_is_the_optimum_of_its_instance(library):
     solu = read_solu(out / "uavsearch.solu")
     assert set(solu) == {e.name for e in entries}
     for e in entries:
-        problem = build_problem(generate(e.instance, e.seed), e.K)
+        problem = build_problem(generate(e.instance, e.seed), e.K, dilated=False)
         assert solu[e.name][1] == pytest.approx(solve(problem, "bnb").objective, abs=1e-12)
         assert solu[e.name][1] == pytest.approx(enumerate_optimum(problem)[0], abs=1e-9)
     rows = (out / "index.csv").read_text().splitlines()

@@ -138,7 +138,7 @@ def test_simulate_cli_writes_pictures(tmp_path, capsys):
 def test_mission_through_relocation_and_an_emptied_map():
     """Regression: after a relocation the last two waypoints are not neighbours (this mission crashed)."""
     sc = scattered_instance(2)          # 36 cells wide: all mass drifts off the grid by about step 36
-    planner = BILPPlanner(8)
+    planner = BILPPlanner(8, dilated=False)   # the paper's reduced graph: walks end at its border, forcing relocation
     r = simulate(sc, planner, steps=60)
     assert r.steps == 60
     assert any(g["relocated"] for g in planner.log)

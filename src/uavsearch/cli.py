@@ -46,7 +46,11 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
                    help="free (s_reloc = M, the paper's setting) | X,Y (relocate from a point) | "
                         "X,Y,HEADING (start state: connecting constraints)")
     g.add_argument("--relocation-speed", type=_positive_float, help="s_reloc for --start X,Y (default: instance's)")
-    g.add_argument("--tau", type=float, default=None, help="reduced-graph threshold (default 1e-4)")
+    g.add_argument("--tau", type=float, default=None,
+                   help="reduced-graph threshold, relative to the map's mass (default 1e-4; 0 keeps the whole lattice)")
+    g.add_argument("--reduction", choices=["exact", "paper"], default="exact",
+                   help="exact: grow the kept nodes by K-1 moves so no walk between islands of mass is cut; "
+                        "paper: Sect. 3.2's threshold alone (may cut walks; said when it might have)")
     g.add_argument("--fov-radius", type=_positive_float, help="sensor FOV radius (default 2.5, W derived at eta)")
     g.add_argument("--sensor-w", type=_positive_float, help="sensor quality W (the paper prints 0.735)")
     g.add_argument("--eta", type=float, default=None, help="FOV threshold eta (default 0.5)")
@@ -63,27 +67,35 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
     g.add_argument("--threads", type=int, default=1)
     g.add_argument("--gap", type=float, default=1e-6, help="relative optimality gap")
-    g.add_argument("--verbose", action="store_true", help="show the solver's log")
+    g.add_argument("--verbose", action="store_true", help="show the solver's log (on stderr)")
+    g.add_argument("--solver-seed", type=int, default=0, help="the solver's own random seed (--seed is the instance's)")
+    g.add_argument("--solver-option", action="append", default=[], metavar="KEY=VALUE",
+                   help="an option passed to the solver as it is (repeatable), e.g. mip_heuristic_effort=0.1")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="uavsearch", description=__doc__.splitlines()[0])
+    from . import __version__
+
+    parser = _Parser(prog="uavsearch", description=__doc__.splitlines()[0],
+                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"uavsearch {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    s = sub.add_parser("solve", help="solve one planning stage and print the walk")
+    _defaults = {"formatter_class": argparse.ArgumentDefaultsHelpFormatter}
+    s = sub.add_parser("solve", **_defaults, help="solve one planning stage and print the walk")
     _add_instance_args(s)
     _add_solver_args(s)
     s.add_argument("--json", action="store_true", help="print the whole result as one JSON object")
-    e = sub.add_parser("export", help="write the BILP of an instance as MPS or LP")
+    e = sub.add_parser("export", **_defaults, help="write the BILP of an instance as MPS or LP")
     _add_instance_args(e)
     e.add_argument("--formulation", default=None)
     e.add_argument("--format", choices=["mps", "lp"], default=None, help="default: the output file's suffix")
     e.add_argument("-o", "--output", required=True)
-    i = sub.add_parser("instance", help="generate an instance and save it as JSON")
+    i = sub.add_parser("instance", **_defaults, help="generate an instance and save it as JSON")
     i.add_argument("--instance", default="dense", choices=["dense", "scattered"])
     i.add_argument("--seed", type=int, default=0)
     i.add_argument("--platform", choices=["fixed-wing", "rotary-wing"])
     i.add_argument("-o", "--output", required=True)
-    w = sub.add_parser("sweep", help="run the paper's Table 1 design into a results database (resumable)")
+    w = sub.add_parser("sweep", **_defaults, help="run the paper's Table 1 design into a results database (resumable)")
     w.add_argument("--db", required=True, help="SQLite results database (created if missing)")
     w.add_argument("--instances", default="dense,scattered")
     w.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
@@ -99,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the planned runs and the worst-case time (every run at its limit); run nothing")
     w.add_argument("--budget", type=float, default=None,
                    help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
-    lb = sub.add_parser("library", help="write the Table 1 instances as .mps.gz files with a MIPLIB-style .solu file")
+    lb = sub.add_parser("library", **_defaults, help="write the Table 1 instances as .mps.gz files with a MIPLIB-style .solu file")
     lb.add_argument("-o", "--output", required=True, help="folder to write (created if missing)")
     lb.add_argument("--formulation", action="append", default=None,
                     help="formulation to write (repeatable; default: paper-corrected and flow)")
@@ -109,13 +121,16 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("--time-limit", type=float, default=60.0,
                     help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
     lb.add_argument("--no-progress", action="store_true")
-    rp = sub.add_parser("report", help="tables and plots from a results database and/or pytest-benchmark JSON")
-    rp.add_argument("--db", default=None)
+    rp = sub.add_parser("report", **_defaults, help="tables and plots from a results database and/or pytest-benchmark JSON")
+    rp.add_argument("--db", default=None, help="SQLite results database (read only)")
+    rp.add_argument("--csv", default=None, help="a CSV export of a results database (as --export-csv writes)")
+    rp.add_argument("--export-csv", default=None, help="also write the runs as CSV (small; commit it beside the report)")
     rp.add_argument("--bench-json", default=None)
-    rp.add_argument("-o", "--out", default="docs/benchmarks.md")
+    rp.add_argument("-o", "--output", dest="out", default="results/benchmarks.md",
+                    help="the report's markdown file (its plots go to img/ beside it)")
     rp.add_argument("--generated-by", default=None, help="the command to name in the report's header")
     rp.add_argument("--note", default="", help="a line on the design, printed under the header")
-    m = sub.add_parser("simulate", help="fly a search mission: plan, observe, update, replan (Sect. 4)")
+    m = sub.add_parser("simulate", **_defaults, help="fly a search mission: plan, observe, update, replan (Sect. 4)")
     _add_instance_args(m)
     m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | sweep | square")
     m.add_argument("--solver", default="bnb", help="the BILP planner's backend")
@@ -128,7 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--gif", default=None, help="animated GIF of the mission")
     m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
     m.add_argument("--json", action="store_true")
-    x = sub.add_parser("experiment", help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
+    x = sub.add_parser("experiment", **_defaults, help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
     x.add_argument("-o", "--out", default="results/experiment.json")
     x.add_argument("--seeds", type=int, default=20)
     x.add_argument("--K", default="6,8,10,12,14")
@@ -137,8 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--solver", default="bnb")
     x.add_argument("--figure", default=None, help="PNG like Figs. 10-11")
     x.add_argument("--no-progress", action="store_true")
-    sub.add_parser("solvers", help="list the backends, whether they are installed, and what they support")
-    sub.add_parser("formulations", help="list the formulations")
+    sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
+    sub.add_parser("formulations", **_defaults, help="list the formulations")
     return parser
 
 
@@ -179,7 +194,10 @@ def build_from_args(args):
 
     sc = load_instance(args)
     tau = DEFAULT_TAU if args.tau is None else args.tau
-    return sc, build_problem(sc, args.K, parse_start(args.start), tau)
+    if not (math.isfinite(tau) and tau >= 0):
+        raise InputError("tau", tau, "must be a finite number >= 0")
+    return sc, build_problem(sc, args.K, parse_start(args.start), tau,
+                             dilated=getattr(args, "reduction", "exact") == "exact")
 
 
 def _formulations(args) -> list[str]:
@@ -193,13 +211,37 @@ def _formulations(args) -> list[str]:
     return [name]
 
 
+def _solver_options(args) -> dict:
+    out = {}
+    for item in getattr(args, "solver_option", []) or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError("solver_option", item, "must be KEY=VALUE")
+        v: object = value
+        for conv in (int, float):
+            try:
+                v = conv(value)
+                break
+            except ValueError:
+                continue
+        if value.lower() in ("true", "false"):
+            v = value.lower() == "true"
+        out[key.strip()] = v
+    return out
+
+
 def _solvers(args) -> list[str]:
     from .solvers import available_backends, backend_names
 
     if args.solver == "all":
+        from .solvers.registry import INSTALL_HINT, missing_backends
+
         names = available_backends()
         if not names:
             raise SolverNotAvailable("all", "highspy")
+        for m in missing_backends():
+            print(f"uavsearch: note: backend {m} is not installed and is skipped ({INSTALL_HINT[m]})",
+                  file=sys.stderr)
         return names
     if args.solver not in backend_names():
         raise InputError("solver", args.solver, f"unknown; choose one of {', '.join(backend_names())}, all")
@@ -207,36 +249,19 @@ def _solvers(args) -> list[str]:
 
 
 def cmd_solve(args) -> int:
-    from .compare import disagreements
-    from .models import build_spec
-    from .report_table import results_table
-    from .solvers import SolveOptions, solve
-
-    from .solvers import get_backend
+    from .solvers import SolveOptions
     from .solvers.bnb import greedy_walk
-    from .solvers.lp_bound import root_lp_bound
+    from .solvers.compare import compare, disagreements
+    from .solvers.table import results_table
 
     forms, solvers = _formulations(args), _solvers(args)
     sc, problem = build_from_args(args)
     warm = greedy_walk(problem) if args.warm_start else None
     options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
-                           warm_start=warm)
+                           warm_start=warm, seed=args.solver_seed, solver_options=_solver_options(args))
     want_root = args.root_lp or args.formulation == "all"
-    results, specs, roots = [], {}, {}
-    for form in forms:
-        spec = None
-        for solver in solvers:
-            backend = get_backend(solver)
-            if backend.native and len(forms) > 1 and form != forms[0]:
-                continue  # a native solver ignores the formulation: run it once
-            if not backend.native and spec is None:
-                spec = specs[form] = build_spec(problem, form)
-                if want_root:
-                    roots[form] = root_lp_bound(spec, time_limit=args.time_limit)[0]
-            r = solve(problem, solver, form, options, spec=None if backend.native else spec)
-            if not backend.native and want_root:
-                r.extra["root_lp_bound"] = roots[form]
-            results.append(r)
+    results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
+                                    progress=not args.json and sys.stderr.isatty())
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -262,6 +287,11 @@ def cmd_solve(args) -> int:
             print(best.walk.format())
         for msg in issues:
             print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
+    best_value = max((r.objective for r in results if r.objective is not None), default=None)
+    if problem.reduction_may_cut(best_value):
+        print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction "
+              f"{getattr(args, 'reduction', 'exact')}) may have cut a better walk; re-run with --tau 0 "
+              "or --reduction exact to be sure", file=sys.stderr)
     return EXIT_FAIL if issues else EXIT_OK
 
 
@@ -376,21 +406,28 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .bench import ResultStore
+    from .atomic import check_output_path, write_text_atomic
     from .bench.report import load_bench_json, summarize, table_markdown, write_report
+    from .bench.store import read_rows, rows_from_csv, rows_to_csv
 
-    if not args.db and not args.bench_json:
-        raise InputError("db", None, "give --db and/or --bench-json")
+    if not args.db and not args.bench_json and not args.csv:
+        raise InputError("db", None, "give --db, --csv and/or --bench-json")
+    check_output_path(args.out, "output", (".md",))
     rows = []
     if args.db:
-        if not Path(args.db).exists():
-            raise InputError("db", args.db, "does not exist")
-        store = ResultStore(args.db)
-        rows = list(store.rows())
-        store.close()
+        if not Path(args.db).is_file():
+            raise InputError("db", args.db, "does not exist or is not a file")
+        rows = read_rows(args.db)
+    if args.csv:
+        if not Path(args.csv).is_file():
+            raise InputError("csv", args.csv, "does not exist or is not a file")
+        rows += rows_from_csv(args.csv)
     bench = load_bench_json(args.bench_json) if args.bench_json else None
     command = args.generated_by or ("uavsearch " + " ".join(sys.argv[1:]))
     path = write_report(rows, args.out, command, bench, note=args.note)
+    if args.export_csv:
+        write_text_atomic(args.export_csv, rows_to_csv(rows), field="export_csv")
+        print(f"wrote {args.export_csv} ({len(rows)} runs)")
     if rows:
         print(table_markdown(summarize(rows)))
     print(f"wrote {path}")
@@ -479,15 +516,14 @@ def cmd_library(args) -> int:
 
 
 def cmd_solvers(args) -> int:
-    from .solvers.base import _REGISTRY, _load_all
+    from .solvers.registry import INSTALL_HINT, backend_classes
 
-    _load_all()
     print("| solver | installed | version | package | supports | description |")
     print("|---|---|---|---|---|---|")
-    for name, cls in _REGISTRY.items():
+    for name, cls in backend_classes().items():
         ok = cls.available()
-        print(f"| {name} | {'yes' if ok else 'no'} | {cls.version() if ok else '-'} | {cls.package} | "
-              f"{', '.join(sorted(cls.supports)) or '-'} | {cls.description} |")
+        print(f"| {name} | {'yes' if ok else 'no: ' + INSTALL_HINT[name]} | {cls.version() if ok else '-'} | "
+              f"{cls.package} | {', '.join(sorted(cls.supports)) or '-'} | {cls.description} |")
     return EXIT_OK
 
 
@@ -503,7 +539,39 @@ COMMANDS = {"library": cmd_library, "solve": cmd_solve, "export": cmd_export, "i
             "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 
+def _negative_values(argv: list[str]) -> list[str]:
+    """``--start -2.0,-2.0`` -> ``--start=-2.0,-2.0``: a leading minus of a value is not an option."""
+    out, it = [], iter(argv)
+    for a in it:
+        if a in ("--start",):
+            nxt = next(it, None)
+            if nxt is not None and nxt.startswith("-") and len(nxt) > 1 and (nxt[1].isdigit() or nxt[1] == "."):
+                out.append(f"{a}={nxt}")
+                continue
+            out.append(a)
+            if nxt is not None:
+                out.append(nxt)
+            continue
+        out.append(a)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = _negative_values(list(sys.argv[1:] if argv is None else argv))
+    try:
+        return _main(argv)
+    except BrokenPipeError:           # `uavsearch ... | head`: the reader went away; not an error of ours
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return EXIT_OK
+    except KeyboardInterrupt:
+        print("uavsearch: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str]) -> int:
     args = build_parser().parse_args(argv)
     if getattr(args, "time_limit", None) is not None and not (math.isfinite(args.time_limit) and args.time_limit > 0):
         print(f"uavsearch: error: time_limit={args.time_limit}: must be a number of seconds > 0", file=sys.stderr)

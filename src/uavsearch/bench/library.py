@@ -58,7 +58,7 @@ def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=r
     entries: list[LibraryEntry] = []
     jobs = [(i, s, K) for i in instances for K in Ks for s in seeds]
     for inst, seed, K in tqdm(jobs, disable=not progress, unit="instance", desc="library"):
-        problem = build_problem(generate(inst, seed), K)
+        problem = build_problem(generate(inst, seed), K, dilated=False)   # the paper's reduced graph (Table 1)
         r = solve(problem, "bnb", options=SolveOptions(time_limit=time_limit))
         if r.objective is None:
             raise RuntimeError(f"bnb found no walk for {inst} seed {seed} K={K}")

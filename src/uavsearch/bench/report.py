@@ -26,6 +26,12 @@ PAPER_TABLE1 = {6: (120.0, 0.40, 0.69, 0.03, 0.06), 8: (160.0, 0.94, 2.35, 0.19,
 SHIFT = 10.0
 
 
+#: A second, small shift for the sub-second solvers (a 10 s shift hides differences below a second).
+SMALL_SHIFT = 0.01
+#: Two objectives agree when they differ by at most this, relative to the larger (plus an absolute floor).
+AGREE_RTOL = 1e-6
+
+
 def run_time(row: dict) -> float:
     total = (row.get("build_seconds") or 0.0) + (row.get("solve_seconds") or 0.0)
     if row.get("status") != "optimal":
@@ -42,33 +48,100 @@ def solver_label(row: dict) -> str:
     return row["backend"] if row["formulation"] == "native" else f"{row['backend']}/{row['formulation']}"
 
 
+def _instance_key(r: dict) -> tuple:
+    return (r["instance"], r["seed"], r["K"], r.get("platform"), r.get("start"))
+
+
+def reference_optima(rows: list[dict]) -> dict:
+    """bnb's proved optimum per instance (the reference of the correctness check)."""
+    return {_instance_key(r): r["objective"] for r in rows
+            if r["backend"] == "bnb" and r["status"] == "optimal" and r["objective"] is not None}
+
+
+def _agree(a: float, b: float) -> bool:
+    return abs(a - b) <= AGREE_RTOL * max(abs(a), abs(b)) + 1e-12
+
+
+def correctness(rows: list[dict]) -> tuple[dict, list[dict]]:
+    """``(per-solver counts, problems)``: every optimum against bnb's, every walk and bound against it too.
+
+    A problem is an "optimal" objective that differs from bnb's proved optimum, an incumbent above it
+    (bnb's optimum is then wrong), or a reported bound below it (then it is no bound).
+    """
+    ref = reference_optima(rows)
+    counts: dict[str, list[int]] = defaultdict(lambda: [0, 0])   # label -> [optimal results checked, agreeing]
+    problems = []
+    for r in rows:
+        z = ref.get(_instance_key(r))
+        if z is None or r["backend"] == "bnb":
+            continue
+        label = solver_label(r)
+        what = None
+        if r["status"] == "optimal" and r["objective"] is not None:
+            counts[label][0] += 1
+            if _agree(r["objective"], z):
+                counts[label][1] += 1
+            else:
+                what = "optimal value differs from bnb's"
+        if what is None and r["objective"] is not None and r["objective"] > z and not _agree(r["objective"], z):
+            what = "walk better than bnb's optimum"
+        if what is None and r["bound"] is not None and r["bound"] < z and not _agree(r["bound"], z):
+            what = "reported bound below the optimum"
+        if what:
+            problems.append({"instance": f"{r['instance']}-{r['seed']}", "K": r["K"], "solver": label, "what": what,
+                             "status": r["status"], "objective": r["objective"], "bound": r["bound"], "bnb": z})
+    return dict(counts), problems
+
+
 def summarize(rows: list[dict], by_instance: bool = False) -> list[dict]:
     groups = defaultdict(list)
     for r in rows:
         key = (r["instance"] if by_instance else "all", r["K"], solver_label(r))
         groups[key].append(r)
+    checks, _ = correctness(rows)
     out = []
-    for (inst, K, label), rs in sorted(groups.items()):
+    for (inst, K, label), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1], _label_order(kv[0][2]))):
         times = [run_time(r) for r in rs]
-        gaps = [0.0 if r["status"] == "optimal" else r["gap"] for r in rs if r["status"] == "optimal" or r["gap"] is not None]
+        unsolved_gaps = [r["gap"] for r in rs if r["status"] != "optimal" and r["gap"] is not None
+                         and math.isfinite(r["gap"])]
         out.append({"instance": inst, "K": K, "solver": label, "runs": len(rs),
                     "solved": sum(r["status"] == "optimal" for r in rs), "avg": float(np.mean(times)),
                     "max": float(np.max(times)), "sgm": shifted_geomean(times),
-                    "mean_gap": float(np.mean(gaps)) if gaps else math.nan,
+                    "sgm_small": shifted_geomean(times, SMALL_SHIFT),
+                    "unsolved": sum(r["status"] != "optimal" for r in rs),
+                    "mean_gap": float(np.mean(unsolved_gaps)) if unsolved_gaps else None,
+                    "no_bound": sum(r["status"] != "optimal" and r["gap"] is None for r in rs),
                     "errors": sum(r["status"] == "error" for r in rs)})
     return out
 
 
+_BACKEND_ORDER = ("bnb", "highs", "scip", "cpsat", "cvxpy")
+
+
+def _label_order(label: str):
+    b, _, f = label.partition("/")
+    return (_BACKEND_ORDER.index(b) if b in _BACKEND_ORDER else 99, f)
+
+
+def _gap(s: dict) -> str:
+    if s["unsolved"] == 0:
+        return "-"
+    text = "-" if s["mean_gap"] is None else f"{100 * s['mean_gap']:.2f} %"
+    if s["no_bound"]:
+        text += f" ({s['no_bound']} without bound)"
+    return text
+
+
 def table_markdown(summary: list[dict], with_paper: bool = True) -> str:
-    head = "| type | K | solver | runs | solved | avg s | max s | sgm10 s | mean gap |"
-    sep = "|---|---:|---|---:|---:|---:|---:|---:|---:|"
+    head = f"| type | K | solver | runs | solved | avg s | max s | sgm10 s | sgm{SMALL_SHIFT:g} s | mean gap of unsolved |"
+    sep = "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"
     if with_paper:
         head += " paper avail. s | paper BILP avg s | paper BILP max s |"
         sep += "---:|---:|---:|"
     lines = [head, sep]
     for s in summary:
         line = (f"| {s['instance']} | {s['K']} | {s['solver']} | {s['runs']} | {s['solved']} | {s['avg']:.3f} | "
-                f"{s['max']:.3f} | {s['sgm']:.3f} | {s['mean_gap']:.2e} |")
+                f"{s['max']:.3f} | {s['sgm']:.3f} | {s['sgm_small']:.4f} | {_gap(s)} |")
         if with_paper:
             p = PAPER_TABLE1.get(s["K"])
             line += f" {p[0]:.0f} | {p[1]:.2f} | {p[2]:.2f} |" if p else " - | - | - |"
@@ -76,12 +149,53 @@ def table_markdown(summary: list[dict], with_paper: bool = True) -> str:
     return "\n".join(lines)
 
 
+def solved_matrix(rows: list[dict]) -> str:
+    """solved/runs per solver (rows) and K (columns): the overview."""
+    Ks = sorted({r["K"] for r in rows})
+    cells = defaultdict(lambda: [0, 0])
+    for r in rows:
+        c = cells[(solver_label(r), r["K"])]
+        c[0] += r["status"] == "optimal"
+        c[1] += 1
+    labels = sorted({solver_label(r) for r in rows}, key=_label_order)
+    lines = ["| solver | " + " | ".join(f"K={K}" for K in Ks) + " | all |", "|---|" + "---:|" * (len(Ks) + 1)]
+    for lab in labels:
+        tot = [sum(cells[(lab, K)][i] for K in Ks) for i in (0, 1)]
+        lines.append(f"| {lab} | " + " | ".join(f"{cells[(lab, K)][0]}/{cells[(lab, K)][1]}" for K in Ks)
+                     + f" | {tot[0]}/{tot[1]} |")
+    return "\n".join(lines)
+
+
+def speedups(rows: list[dict], base: str = "paper-corrected") -> str:
+    """Per backend: sgm10 time of ``base`` over sgm10 of each formulation, on the instances both ran."""
+    by = defaultdict(dict)
+    for r in rows:
+        if r["formulation"] != "native":
+            by[(r["backend"], r["formulation"])][_instance_key(r)] = run_time(r)
+    backends = sorted({b for b, _ in by}, key=lambda b: _label_order(b))
+    forms = sorted({f for _, f in by if f != base})
+    lines = [f"| backend | " + " | ".join(f"{f} vs {base}" for f in forms) + " |", "|---|" + "---:|" * len(forms)]
+    for b in backends:
+        ref = by.get((b, base), {})
+        cells = []
+        for f in forms:
+            cur = by.get((b, f), {})
+            shared = sorted(set(ref) & set(cur))
+            if not shared:
+                cells.append("-")
+                continue
+            ratio = shifted_geomean([ref[k] for k in shared]) / shifted_geomean([cur[k] for k in shared])
+            cells.append(f"{ratio:.1f}x ({len(shared)} runs)")
+        lines.append(f"| {b} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def profile_ratios(rows: list[dict]) -> tuple[list[str], dict[str, list[float]], int]:
     """Per solver, the time ratio to the fastest on each instance that every solver ran (inf: unsolved)."""
     inst = defaultdict(dict)
     for r in rows:
-        inst[(r["instance"], r["seed"], r["K"])][solver_label(r)] = run_time(r) if r["status"] == "optimal" else math.inf
-    solvers = sorted({solver_label(r) for r in rows})
+        inst[_instance_key(r)][solver_label(r)] = run_time(r) if r["status"] == "optimal" else math.inf
+    solvers = sorted({solver_label(r) for r in rows}, key=_label_order)
     ratios = {s: [] for s in solvers}
     shared = [times for times in inst.values() if len(times) == len(solvers)]  # instances every solver ran
     for times in shared:
@@ -92,53 +206,86 @@ def profile_ratios(rows: list[dict]) -> tuple[list[str], dict[str, list[float]],
     return solvers, ratios, len(shared)
 
 
+_STYLES = ("-", "--", "-.", ":")
+_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*")
+
+
+def _style(label: str, i: int) -> dict:
+    """Colour by backend, line style by formulation, a marker each: curves that can be told apart."""
+    import matplotlib.pyplot as plt
+
+    b, _, f = label.partition("/")
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    ci = _BACKEND_ORDER.index(b) if b in _BACKEND_ORDER else 5 + i
+    fi = {"": 0, "paper-corrected": 1, "flow": 2, "flow-fixed": 0, "paper-fixed": 3}.get(f, i)
+    return {"color": colours[ci % len(colours)], "linestyle": _STYLES[fi % len(_STYLES)],
+            "marker": _MARKERS[i % len(_MARKERS)], "markevery": 0.1, "markersize": 4, "linewidth": 1.4}
+
+
 def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
-    """Dolan-More profile: share of instances a solver solves within a factor tau of the best."""
+    """Dolan-More profile on a log2 axis: share of instances a solver solves within a factor tau of the best."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     solvers, ratios, n_shared = profile_ratios(rows)
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
     finite = [x for v in ratios.values() for x in v if math.isfinite(x)]
     tau_max = max(2.0, max(finite) * 1.5) if finite else 10.0
-    taus = np.logspace(0, math.log10(tau_max), 200)
-    for s in solvers:
+    taus = np.logspace(0, math.log2(tau_max), 400, base=2.0)
+    for i, s in enumerate(solvers):
         r = np.array(ratios[s])
-        ax.step(taus, [(r <= t).mean() for t in taus], where="post", label=s)
-    ax.set_xscale("log")
-    ax.set_xlabel("time ratio to the fastest solver (tau)")
-    ax.set_ylabel("share of instances solved within tau")
+        ax.step(taus, [(r <= t).mean() for t in taus], where="post", label=s, **_style(s, i))
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("time ratio to the fastest solver on the instance (tau, log2)")
+    ax.set_ylabel("share of instances proved within tau")
     ax.set_ylim(0, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.set_xlim(1, tau_max)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2, loc="lower right")
     ax.set_title(f"Performance profile (Dolan-More), {n_shared} instances every solver ran", fontsize=10)
     fig.tight_layout()
     return save_figure_atomic(fig, path)
 
 
 def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
+    """One panel per backend: shifted geometric mean time against K, one line per formulation."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    by = defaultdict(lambda: defaultdict(list))
+    by = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
+    limits = {}
     for r in rows:
-        by[solver_label(r)][r["K"]].append(run_time(r))
-    for label, d in sorted(by.items()):
-        Ks = sorted(d)
-        ax.plot(Ks, [np.median(d[k]) for k in Ks], marker="o", label=f"{label} (median)")
-    Ks = sorted(PAPER_TABLE1)
-    ax.plot(Ks, [PAPER_TABLE1[k][1] for k in Ks], "k--", marker="s", label="paper: Gurobi avg (Table 1)")
-    ax.plot(Ks, [PAPER_TABLE1[k][0] for k in Ks], ":", color="grey", label="available time K x 20 s")
-    ax.set_yscale("log")
-    ax.set_xlabel("K (lookahead steps)")
-    ax.set_ylabel("time to proved optimum, s (limit if unsolved)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+        by[r["backend"]][r["formulation"]][r["K"]].append(run_time(r))
+        limits.setdefault(r["K"], r.get("time_limit"))
+    backends = sorted(by, key=_label_order)
+    cols = min(3, len(backends))
+    nrows = math.ceil(len(backends) / cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 3.3 * nrows), sharey=True, squeeze=False)
+    Kp = sorted(PAPER_TABLE1)
+    for ax, b in zip(axes.ravel(), backends):
+        for i, (f, d) in enumerate(sorted(by[b].items())):
+            Ks = sorted(d)
+            lab = b if f == "native" else f"{b}/{f}"
+            ax.plot(Ks, [shifted_geomean(d[k], SMALL_SHIFT) for k in Ks], label=f if f != "native" else "bnb",
+                    **{**_style(lab, i), "markevery": 1})
+        ax.plot(Kp, [PAPER_TABLE1[k][1] for k in Kp], "k--", marker="s", markersize=3, linewidth=0.8,
+                label="paper: Gurobi avg")
+        lim = sorted((k, v) for k, v in limits.items() if v)
+        if lim:
+            ax.plot([k for k, _ in lim], [v for _, v in lim], ":", color="grey", linewidth=0.8, label="time limit")
+        ax.set_title(b, fontsize=10)
+        ax.set_yscale("log")
+        ax.set_xlabel("K")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    for ax in axes.ravel()[len(backends):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(f"sgm{SMALL_SHIFT:g} time, s (limit if unsolved)")
     fig.tight_layout()
     return save_figure_atomic(fig, path)
 
@@ -184,14 +331,47 @@ def bench_table(bench: dict) -> str:
     return "\n".join(lines)
 
 
-def machine_header(command: str) -> str:
-    from ..solvers.base import _REGISTRY, _load_all
+def machine_header(command: str, rows: list[dict] | None = None) -> str:
+    """The machine and versions the runs were measured with (stored with each run), else this machine's."""
+    envs = {json.dumps(r["environment"], sort_keys=True) for r in rows or [] if r.get("environment")}
+    if envs:
+        lines = []
+        for e in sorted(envs):
+            env = json.loads(e)
+            vers = ", ".join(f"{k} {v}" for k, v in sorted((env.get("versions") or {}).items()) if v)
+            lines.append(f"- {env.get('cores')} cores, {env.get('processor') or env.get('machine') or '?'}, "
+                         f"Python {env.get('python')}; {vers}")
+        head = "Measured on (stored with every run):\n\n" + "\n".join(lines)
+    else:
+        from ..solvers.registry import available_backends, get_backend_class
 
-    _load_all()
-    versions = ", ".join(f"{n} {c.version()}" for n, c in _REGISTRY.items() if c.available() and not c.native)
-    return (f"Machine: {os.cpu_count()} cores, {platform.machine()}, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}; solvers: {versions}; native solvers: bnb (uavsearch).\n\n"
-            f"Generated by: `{command}`")
+        versions = ", ".join(f"{n} {get_backend_class(n).version()}" for n in available_backends()
+                             if not get_backend_class(n).native)
+        head = (f"Machine: {os.cpu_count()} cores, {platform.machine()}, {platform.system()} {platform.release()}, "
+                f"Python {platform.python_version()}; solvers: {versions}; native solvers: bnb (uavsearch).")
+    return f"{head}\n\nGenerated by: `{command}`"
+
+
+def correctness_markdown(rows: list[dict]) -> str:
+    counts, problems = correctness(rows)
+    ref = reference_optima(rows)
+    lines = [f"Reference: bnb's proved optimum on {len(ref)} instances. Every result below is checked against it: "
+             "an \"optimal\" value must equal it (relative tolerance 1e-6), no walk may exceed it and no reported "
+             "bound may fall below it.", "",
+             "| solver | optimal results checked | agree with bnb |", "|---|---:|---:|"]
+    for label in sorted(counts, key=_label_order):
+        c = counts[label]
+        lines.append(f"| {label} | {c[0]} | {c[1]} |")
+    lines.append("")
+    if problems:
+        lines += ["Disagreements:", "", "| instance | K | solver | what | status | objective | bound | bnb |",
+                  "|---|---:|---|---|---|---:|---:|---:|"]
+        for p in problems:
+            lines.append(f"| {p['instance']} | {p['K']} | {p['solver']} | {p['what']} | {p['status']} | "
+                         f"{_f(p['objective'], '.9g')} | {_f(p['bound'], '.9g')} | {p['bnb']:.9g} |")
+    else:
+        lines.append("Disagreements: none.")
+    return "\n".join(lines)
 
 
 def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: dict | None = None,
@@ -202,18 +382,25 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
     prof = performance_profile(rows, img / "performance-profile.png") if rows else None
     tk = time_vs_K(rows, img / "time-vs-K.png") if rows else None
     gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
-    parts = ["# Benchmarks", "", machine_header(command), ""] + ([note, ""] if note else [])
+    parts = ["# Benchmarks", "", machine_header(command, rows), ""] + ([note, ""] if note else [])
     if rows:
-        parts += ["## Table 1: time to a proved optimum per K (all instances)", "",
+        parts += ["## Proved optima per solver and K (solved / runs)", "", solved_matrix(rows), "",
+                  "## Correctness", "", correctness_markdown(rows), "",
+                  "## Table 1: time to a proved optimum per K (all instances)", "",
                   table_markdown(summarize(rows)), "",
-                  "## Per instance type", "", table_markdown(summarize(rows, by_instance=True), with_paper=False), ""]
+                  "## Per instance type", "", table_markdown(summarize(rows, by_instance=True), with_paper=False), "",
+                  "## Speed-up of each formulation over paper-corrected, per backend (sgm10 ratio)", "",
+                  speedups(rows), ""]
     for title, p in (("Performance profile", prof), ("Time against K", tk), ("Time against grid size", gs)):
         if p is not None:
             parts += [f"## {title}", "", f"![{title}](img/{p.name})", ""]
     if bench:
         parts += ["## pytest-benchmark runs", "", bench_table(bench), ""]
-    parts += ["Times: build + solve wall seconds (build includes preprocessing). A run not proved optimal "
-              "counts at its time limit and as unsolved. sgm10: shifted geometric mean, shift 10 s. "
+    parts += ["Times: build + solve wall seconds (build includes preprocessing and, for the -fixed formulations, "
+              "the bound-based state fixing with its incumbent search). A run not proved optimal counts at its "
+              f"time limit and as unsolved. sgm10 / sgm{SMALL_SHIFT:g}: shifted geometric means with shifts of 10 s "
+              f"and {SMALL_SHIFT:g} s (the small shift separates the sub-second solvers). Gaps are "
+              "(bound - objective) / objective of the unsolved runs; \"-\" where there is none or no bound. "
               "Paper columns: Table 1 of the paper (Gurobi, i7-4810MQ), same K, over its 40 instances per K."]
     return write_text_atomic(out, "\n".join(parts) + "\n")
 

@@ -64,4 +64,79 @@ class ResultStore:
         return int(self.db.execute("SELECT COUNT(*) FROM runs").fetchone()[0])
 
     def close(self) -> None:
+        """Close, folding the write-ahead log into the database file (no rows left only in ``-wal``)."""
+        try:
+            self.db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        except sqlite3.Error:
+            pass
         self.db.close()
+
+
+def read_rows(path: str | os.PathLike, with_environment: bool = True) -> list[dict]:
+    """The rows of a results database, opened read-only (a report needs no write access)."""
+    p = Path(path).resolve()
+    try:
+        db = sqlite3.connect(f"file:{p}?mode=ro", uri=True, timeout=60)
+        db.execute("SELECT 1 FROM runs LIMIT 1")
+    except sqlite3.Error:
+        db = sqlite3.connect(f"file:{p}?immutable=1", uri=True)
+    try:
+        cur = db.execute(f"SELECT key, {', '.join(COLUMNS)}, result FROM runs")
+        names = ["key", *COLUMNS]
+        out = []
+        for rec in cur:
+            row = dict(zip(names, rec[:-1]))
+            if with_environment:
+                try:
+                    env = (json.loads(rec[-1]) or {}).get("environment")
+                except (TypeError, ValueError):
+                    env = None
+                row["environment"] = env
+            out.append(row)
+        return out
+    finally:
+        db.close()
+
+
+CSV_COLUMNS = ("key", *COLUMNS, "cores", "processor", "python", "versions")
+
+
+def rows_to_csv(rows: list[dict]) -> str:
+    """A small, diff-friendly export of the runs (no walks), enough to rebuild every report table."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for r in sorted(rows, key=lambda r: (r["instance"], r["K"], r["seed"], r["backend"], r["formulation"])):
+        env = r.get("environment") or {}
+        msg = (r.get("message") or "").replace("\n", " ")[:200]
+        w.writerow([r.get("key"), *[msg if c == "message" else r.get(c) for c in COLUMNS], env.get("cores"),
+                    env.get("processor"), env.get("python"), json.dumps(env.get("versions"), sort_keys=True)])
+    return buf.getvalue()
+
+
+def rows_from_csv(path: str | os.PathLike) -> list[dict]:
+    import csv
+
+    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores"}
+    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds"}
+    out = []
+    with open(path, newline="", encoding="utf-8") as fh:
+        for rec in csv.DictReader(fh):
+            row: dict = {}
+            for k, v in rec.items():
+                if v in ("", None):
+                    row[k] = None
+                elif k in ints:
+                    row[k] = int(float(v))
+                elif k in floats:
+                    row[k] = float(v)
+                else:
+                    row[k] = v
+            versions = json.loads(row.pop("versions") or "null")
+            row["environment"] = {"cores": row.pop("cores"), "processor": row.pop("processor"),
+                                  "python": row.pop("python"), "versions": versions}
+            out.append(row)
+    return out

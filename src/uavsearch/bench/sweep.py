@@ -32,6 +32,10 @@ class RunSpec:
     platform: str = "fixed-wing"
     start: str = "free"
     rel_gap: float = 1e-6
+    #: "paper": Sect. 3.2's reduced graph, as the paper's Table 1 solved it (the benchmark's default);
+    #: "exact": grown by K - 1 moves (the planner's default).  Kept out of the key when "paper", so the
+    #: runs stored before the field existed still count.
+    reduction: str = "paper"
 
     @property
     def options(self) -> str:
@@ -39,7 +43,10 @@ class RunSpec:
 
     @property
     def key(self) -> str:
-        text = json.dumps({**asdict(self), "options": self.options, "version": __version__}, sort_keys=True)
+        fields = asdict(self)
+        if fields["reduction"] == "paper":
+            del fields["reduction"]
+        text = json.dumps({**fields, "options": self.options, "version": __version__}, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()
 
 
@@ -52,16 +59,15 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     The default time limit is the paper's available time, ``K x 20 s`` (Table 1).
     A native backend is run once per instance (it ignores the formulation).
     """
-    from ..solvers.base import _REGISTRY, _load_all
+    from ..solvers.registry import get_backend_class
 
-    _load_all()
     plan = []
     for inst in instances:
         for K in Ks:
             for seed in seeds:
                 limit = time_limit if time_limit is not None else K * time_limit_per_step
                 for b in backends:
-                    forms = [NATIVE] if _REGISTRY[b].native else list(formulations)
+                    forms = [NATIVE] if get_backend_class(b).native else list(formulations)
                     for f in forms:
                         plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform))
     return plan
@@ -76,7 +82,7 @@ def run_one(spec: RunSpec) -> dict:
     t0 = time.perf_counter()
     try:
         sc = generate(spec.instance, spec.seed, platform=Platform(kind=spec.platform))
-        problem = build_problem(sc, spec.K)
+        problem = build_problem(sc, spec.K, dilated=spec.reduction == "exact")
         form = "paper-corrected" if spec.formulation == NATIVE else spec.formulation
         r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
         d = {**r.to_dict(), "environment": environment()}

@@ -31,6 +31,21 @@ def reduced_node_set(rewards: np.ndarray, tau: float) -> np.ndarray:
     return np.flatnonzero(rewards.max(axis=0) >= tau)
 
 
+def dilate(lattice: HexLattice, nodes: np.ndarray, steps: int) -> np.ndarray:
+    """Lattice ids within ``steps`` lattice moves of ``nodes`` (multi-source breadth-first growth)."""
+    member = np.zeros(lattice.num_nodes, dtype=bool)
+    member[np.asarray(nodes, dtype=np.int64)] = True
+    nbr = lattice.neighbours()
+    valid = nbr >= 0
+    safe = np.where(valid, nbr, 0)
+    for _ in range(max(0, int(steps))):
+        grown = member | (member[safe] & valid).any(axis=1)
+        if grown.sum() == member.sum():
+            break
+        member = grown
+    return np.flatnonzero(member)
+
+
 def platform_graph(lattice: HexLattice, nodes: np.ndarray, rotary: bool) -> nx.DiGraph:
     """Directed graph on ``nodes``: an arc to each lattice neighbour in ``nodes``.
 
@@ -87,5 +102,5 @@ def turn_allowed(h_in: int, h_out: int, turns: tuple[int, ...] = FIXED_WING_TURN
 
 __all__ = [
     "DIRECTIONS", "FIXED_WING_TURNS", "PRINTED_14_TURNS", "adjacency_matrix", "fixed_wing_line_graph",
-    "platform_graph", "reduced_node_set", "turn_allowed",
+    "dilate", "platform_graph", "reduced_node_set", "turn_allowed",
 ]

@@ -216,6 +216,28 @@ class BILPSpec:
 
         return self.encode_walk(walk.steps, model_path(self.problem, walk))
 
+    # -- numerics -----------------------------------------------------------------------------------------
+    def objective_scale(self) -> float:
+        """A power of two ``s`` with ``s * sum|c|`` about 1: solvers' absolute tolerances (1e-6 to 1e-9)
+        then mean the same on a map of mass 1e-6 as on one of mass 1 (exact to undo: a power of two)."""
+        total = float(np.abs(self.objective).sum())
+        if not math.isfinite(total) or total <= 0:
+            return 1.0
+        return float(2.0 ** round(-math.log2(total)))
+
+    def scaled(self, s: float) -> "BILPSpec":
+        """The same model with objective (and the objective cutoff row) multiplied by ``s``."""
+        if s == 1.0:
+            return self
+        fams = tuple(ConstraintFamily(f.name, f.equation, (f.A * s).tocsr(), f.lower * s, f.upper * s, f.description,
+                                      f.kind) if f.equation == "(cutoff)" else f for f in self.families)
+        return BILPSpec(
+            name=self.name, formulation=self.formulation, blocks=self.blocks, families=fams,
+            objective=self.objective * s, col_lower=self.col_lower, col_upper=self.col_upper,
+            integrality=self.integrality, decode_path=self.decode_path, encode_walk=self.encode_walk,
+            problem=self.problem, implied_integer=self.implied_integer, objective_offset=self.objective_offset * s,
+            sense=self.sense, notes=self.notes, meta={**self.meta, "objective_scale": s})
+
     # -- export -------------------------------------------------------------------------------------------
     def to_highs_lp(self, names: bool = False):
         """The whole model as one ``highspy.HighsLp`` (column-wise, as HiGHS stores it)."""

@@ -15,8 +15,10 @@ from __future__ import annotations
 import math
 
 from ..errors import InputError
-from ..problem import FreeStart, Relocation, StartState, build_problem
-from ..solvers import SolveOptions, solve
+from ..models import formulation_turns
+from ..problem import FreeStart, Relocation, StartState, build_problem, walk_objective
+from ..solvers import SolveOptions, Status, solve
+from ..solvers.bnb import greedy_walk
 from .state import MissionState
 
 
@@ -24,11 +26,13 @@ class BILPPlanner:
     name = "bilp"
 
     def __init__(self, K: int, solver: str = "bnb", formulation: str = "paper-corrected",
-                 seconds_per_step: float = 20.0, tau: float = 1e-4, launch: tuple[float, float] | None = None) -> None:
+                 seconds_per_step: float = 20.0, tau: float = 1e-4, launch: tuple[float, float] | None = None,
+                 dilated: bool = True) -> None:
         if isinstance(K, bool) or not isinstance(K, int) or K < 1:
             raise InputError("K", K, "the lookahead must be an integer >= 1")
         self.K, self.solver, self.formulation = K, solver, formulation
         self.seconds_per_step, self.tau, self.launch = seconds_per_step, tau, launch
+        self.dilated = dilated
         self.log: list[dict] = []
 
     def _start(self, state: MissionState):
@@ -48,7 +52,7 @@ class BILPPlanner:
         start = self._start(state)
         relocated = False
         try:
-            problem = build_problem(state.scenario, self.K, start, self.tau)
+            problem = build_problem(state.scenario, self.K, start, self.tau, self.dilated)
         except InputError:
             if state.cur is None:
                 return None
@@ -58,13 +62,22 @@ class BILPPlanner:
                 start = FreeStart()
             relocated = True
             try:
-                problem = build_problem(state.scenario, self.K, start, self.tau)
+                problem = build_problem(state.scenario, self.K, start, self.tau, self.dilated)
             except InputError:
                 return None
         budget = self.K * self.seconds_per_step
         r = solve(problem, self.solver, self.formulation, SolveOptions(time_limit=budget))
+        walk, value, source = r.walk, r.objective, "solver optimum" if r.status == Status.OPTIMAL else "solver incumbent"
+        if r.status != Status.OPTIMAL:
+            # not proved: fly the better of the solver's walk and the greedy walk, and say which it is
+            g = greedy_walk(problem, formulation_turns(self.formulation))
+            if g is not None:
+                gv = walk_objective(problem, g)
+                if walk is None or value is None or gv > value:
+                    walk, value, source = g, gv, "greedy (better than the solver's walk)"
         self.log.append({"t": state.t, "start": start.describe(), "relocated": relocated, "status": r.status.value,
-                         "objective": r.objective, "solve_seconds": r.solve_seconds})
-        if r.walk is None:
+                         "termination": r.termination.value, "objective": value, "solver_objective": r.objective,
+                         "plan_source": source, "solve_seconds": r.solve_seconds})
+        if walk is None:
             return None
-        return [(problem.time_offset + w.k, w.node) for w in r.walk.waypoints]
+        return [(problem.time_offset + w.k, w.node) for w in walk.waypoints]

@@ -19,14 +19,18 @@ from ..errors import InputError
 from ..graphs.footprint import fov_matrix, node_rewards
 from ..graphs.lattice import DIRECTIONS, HexLattice, hex_lattice
 from ..graphs.reachability import reachability_matrix, relocation_steps
-from ..graphs.reduced import adjacency_matrix, platform_graph, reduced_node_set
+from ..graphs.reduced import adjacency_matrix, dilate, platform_graph, reduced_node_set
 from ..scenario.scenario import Scenario
 from .elements import Elements, build_elements
 from .kinematics import WalkStructure
 from .start import FreeStart, Relocation, Start, StartState
 
-#: Default reduced-graph threshold: a node is kept if its FOV holds at least
-#: this much (unnormalised) probability at some step of the horizon.
+#: Default reduced-graph threshold, relative to the map's total mass: a node "sees mass" if its FOV
+#: holds at least ``tau * total mass`` at some step of the horizon.  The kept set is then grown by
+#: ``K - 1`` lattice moves (``dilate``), so every walk through a node that sees mass survives: the
+#: reduction is exact whenever the optimum is at least ``K * tau * total mass`` (any walk worth more
+#: passes a node that sees mass, and all its nodes lie within ``K - 1`` moves of it); below that,
+#: ``SearchProblem.reduction_may_cut`` says so.  ``tau = 0`` keeps the whole lattice.
 DEFAULT_TAU = 1e-4
 
 
@@ -47,6 +51,12 @@ class SearchProblem:
     start_nodes: tuple[int, int] | None  # model indices (v_{-1}, v_0); v_{-1} = -1 for a rotary wing
     structure: WalkStructure
     timings: dict = field(default_factory=dict)
+    #: the reduction keeps every walk worth at least this (0: nothing removed; inf: no guarantee)
+    exact_above: float = 0.0
+
+    def reduction_may_cut(self, value: float | None) -> bool:
+        """True when a walk better than ``value`` might use a node the reduced graph removed."""
+        return value is None or value < self.exact_above
 
     @property
     def n(self) -> int:
@@ -76,11 +86,16 @@ class SearchProblem:
             "K": self.K, "platform": self.scenario.platform.kind, "start": self.start.describe(),
             "tau": self.tau, "lattice_nodes": self.lattice.num_nodes, "reduced_nodes": self.n,
             "elements": self.elements.num_elements, "time_offset": self.time_offset,
+            "exact_above": self.exact_above,
         }
 
 
-def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: float = DEFAULT_TAU) -> SearchProblem:
+def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: float = DEFAULT_TAU,
+                  dilated: bool = True) -> SearchProblem:
     """Build the K-step problem of one planning stage.
+
+    ``tau`` is relative to the map's total mass; ``dilated=False`` is the paper's (lossy) reduction:
+    nodes that see too little mass are dropped even where a walk needs them to connect two islands.
 
     >>> from uavsearch.scenario import scattered_instance
     >>> p = build_problem(scattered_instance(0), K=4)
@@ -127,7 +142,13 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
     fov_all = fov_matrix(lattice.xy, scenario.shape, scenario.cell_size, scenario.sensor)
     maps = np.stack([scenario.map_at(time_offset + k) for k in range(1, K + 1)])
     rewards = node_rewards(fov_all, maps)
-    kept = reduced_node_set(rewards, tau)
+    mass = float(scenario.prior.sum())
+    if tau == 0:
+        kept = np.arange(lattice.num_nodes)
+    else:
+        kept = reduced_node_set(rewards, tau * mass)
+        if dilated and kept.size:
+            kept = dilate(lattice, kept, K - 1)
     t1 = time.perf_counter()
     extra = [v for v in (start_nodes or ()) if v >= 0]
     nodes = np.unique(np.concatenate([kept, np.asarray(extra, dtype=np.int64)])).astype(np.int64)
@@ -157,8 +178,10 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
     t2 = time.perf_counter()
     elements = build_elements(scenario.prior, scenario.drift, fov_all[:, nodes], K, time_offset)
     t3 = time.perf_counter()
+    full = nodes.size == lattice.num_nodes
     return SearchProblem(
         scenario=scenario, K=K, start=start, tau=float(tau), lattice=lattice, nodes=nodes, graph=graph,
         reach=reach, time_offset=time_offset, elements=elements, start_nodes=model_start, structure=structure,
         timings={"graph_seconds": t1 - t0 + (t2 - t1), "elements_seconds": t3 - t2, "total_seconds": t3 - t0},
+        exact_above=0.0 if full else (K * tau * mass if dilated else math.inf),
     )

@@ -8,8 +8,21 @@ from dataclasses import replace
 from ..errors import InputError, UavsearchError
 from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
 from ..problem.walk import check_walk, make_walk
-from .base import get_backend
-from .result import SolveOptions, SolveResult, Status
+from .registry import get_backend
+from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap
+
+
+def enforce_supports(backend, options: SolveOptions) -> None:
+    """Refuse an option the backend cannot act on instead of ignoring it (its ``supports`` says which)."""
+    sup = backend.supports
+    if options.threads > 1 and "threads" not in sup:
+        raise InputError("threads", options.threads, f"{backend.name} runs on one thread; use --threads 1")
+    if options.solver_options and "solver_options" not in sup:
+        raise InputError("solver_option", ",".join(options.solver_options), f"{backend.name} takes no solver options")
+    if options.seed and "seed" not in sup:
+        raise InputError("solver_seed", options.seed, f"{backend.name} has no random seed to set")
+    if options.time_limit is not None and "time_limit" not in sup:
+        raise InputError("time_limit", options.time_limit, f"{backend.name} cannot stop at a time limit")
 
 
 def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION,
@@ -31,6 +44,7 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
     if formulation not in FORMULATIONS:
         raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
     backend = get_backend(solver)
+    enforce_supports(backend, options)
     if backend.native:
         return backend.solve_problem(problem, options, formulation)
     t0 = time.perf_counter()
@@ -42,8 +56,14 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
         options = replace(options, warm_start=make_walk(problem, [k for k, _ in path], [v for _, v in path]))
     size = spec.size()
     version = backend.version()
+    scale = spec.objective_scale()
     try:
-        raw = backend.solve_spec(spec, options)
+        raw = backend.solve_spec(spec.scaled(scale), options)
+        if scale != 1.0:
+            # undo the objective scaling: bounds and objectives back in probability units
+            raw.bound = None if raw.bound is None else raw.bound / scale
+            raw.solver_objective = None if raw.solver_objective is None else raw.solver_objective / scale
+            raw.extra = {**raw.extra, "objective_scale": scale}
     except UavsearchError:
         raise
     except Exception as exc:  # noqa: BLE001 - report, do not crash, on a solver's own failure
@@ -51,33 +71,54 @@ def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION
                            version, f"{type(exc).__name__}: {exc}")
     walk = objective = None
     status, message = raw.status, raw.message
+    termination = raw.termination or {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
+                                      Status.ERROR: Termination.ERROR}.get(status, Termination.TIME_LIMIT)
+    primal = Primal.NONE
     if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
         walk = spec.decode(raw.x)
         problems = check_walk(problem, walk, formulation_turns(formulation)) if len(walk) else ["empty walk"]
         if problems:
             status, message = Status.ERROR, "solver returned an infeasible walk: " + "; ".join(problems)
-            walk = None
+            termination, walk = Termination.ERROR, None
         else:
             objective = spec.objective_value(spec.encode(walk))
+            primal = Primal.INCUMBENT
     if status == Status.INFEASIBLE and problem.structure.has_walk:
         # build_problem proved a feasible walk exists: an "infeasible" verdict is a solver bug.
         status, message = Status.ERROR, f"solver claims infeasibility of a feasible model ({message})"
+        termination = Termination.ERROR
     bound = raw.bound
-    if status == Status.OPTIMAL and bound is None:
+    if objective is not None and (bound is None and status == Status.OPTIMAL or
+                                  bound is not None and bound < objective):
+        # A bound below a walk's exact value is a tolerance artefact of the solver (it evaluated its
+        # incumbent with 1e-6-fractional z_e); the walk proves the optimum is at least its value.
         bound = objective
+    if status == Status.OPTIMAL:
+        gap = relative_gap(objective, bound)
+        if gap is not None and gap > PROOF_GAP:
+            # stopped at the (looser) gap the caller asked for: a good walk and a bound, not a proof
+            status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
+        else:
+            primal = Primal.OPTIMUM
+    if termination == Termination.GAP_LIMIT and status == Status.OPTIMAL:
+        status = Status.FEASIBLE
+    if termination == Termination.INTERRUPTED:
+        raise KeyboardInterrupt   # SCIP and CP-SAT catch Ctrl-C themselves; pass it on
     if walk is None and status == Status.NO_SOLUTION:
-        # Anytime: a limit without an incumbent still returns a walk (the warm start, else greedy).
+        # Anytime: a limit without an incumbent still returns a walk (the warm start, else greedy),
+        # marked as a fallback: it is not the solver's.
         from .bnb import greedy_walk
 
         fallback = options.warm_start if options.warm_start is not None else greedy_walk(problem)
         if fallback is not None:
-            walk, status = fallback, Status.FEASIBLE
+            walk, status, primal = fallback, Status.FEASIBLE, Primal.FALLBACK
             objective = spec.objective_value(spec.encode(walk))
             message += "; no incumbent at the limit: returned the " + (
-                "warm start" if options.warm_start is not None else "greedy walk")
+                "warm start" if options.warm_start is not None else "greedy walk") + " (fallback, not the solver's)"
     return SolveResult(
         solver=solver, formulation=formulation, status=status, objective=objective, bound=bound,
         build_seconds=t_spec + raw.load_seconds, solve_seconds=raw.solve_seconds, nodes=raw.nodes, walk=walk,
         size=size, solver_version=version, message=message, warm_start_used=raw.warm_start_used,
         extra={**raw.extra, "solver_objective": raw.solver_objective, "spec_seconds": t_spec},
+        termination=termination, primal=primal, raw_status=raw.raw_status or raw.message,
     )

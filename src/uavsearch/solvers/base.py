@@ -1,4 +1,4 @@
-"""Backends: each declares what it supports; the registry finds them by name.
+"""Backends: each declares what it supports; :mod:`.registry` finds them by name.
 
 A *spec backend* compiles a :class:`~uavsearch.models.BILPSpec` into its
 solver in one call and solves it.  A *native* backend works on the
@@ -62,45 +62,10 @@ class NativeBackend(Backend):
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult: ...
 
 
-_REGISTRY: dict[str, type[Backend]] = {}
-#: Listing order (tables, ``--solver all``), independent of import order.
-ORDER = ("highs", "scip", "cpsat", "cvxpy", "bnb", "enumerate")
-
-
-def _ordered(names):
-    return sorted(names, key=lambda n: ORDER.index(n) if n in ORDER else len(ORDER))
-
-
 def register(cls: type[Backend]) -> type[Backend]:
-    _REGISTRY[cls.name] = cls
+    """Check that a backend class is the one :mod:`uavsearch.solvers.registry` names (no import-time side effect)."""
+    from .registry import BACKENDS
+
+    if cls.name not in BACKENDS or not BACKENDS[cls.name].endswith(f":{cls.__name__}"):
+        raise TypeError(f"backend {cls.name!r} ({cls.__name__}) is missing from solvers.registry.BACKENDS")
     return cls
-
-
-def backend_names() -> list[str]:
-    _load_all()
-    return _ordered(_REGISTRY)
-
-
-def get_backend(name: str) -> Backend:
-    """An instance of the named backend; clear errors for unknown or uninstalled ones."""
-    _load_all()
-    if name not in _REGISTRY:
-        raise InputError("solver", name, f"unknown; choose one of {', '.join(_REGISTRY)}")
-    cls = _REGISTRY[name]
-    cls.require()
-    return cls()
-
-
-def available_backends(include_oracle: bool = False) -> list[str]:
-    _load_all()
-    return _ordered(n for n, c in _REGISTRY.items() if c.available() and (include_oracle or n != "enumerate"))
-
-
-def _load_all() -> None:
-    # Importing the modules registers them, in this order; none imports its solver package at import time.
-    from . import highs  # noqa: F401
-    from . import scip  # noqa: F401
-    from . import cpsat  # noqa: F401
-    from . import cvxpy_backend  # noqa: F401
-    from . import bnb  # noqa: F401
-    from . import enumeration  # noqa: F401

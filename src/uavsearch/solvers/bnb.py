@@ -31,7 +31,7 @@ from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from ..problem.bounds import NEG, StateBound
-from .result import SolveOptions, SolveResult, Status
+from .result import PROOF_GAP, SolveOptions, SolveResult, Status, Termination
 
 
 #: Greedy incumbents are run from this many best-bounded starts.
@@ -54,6 +54,8 @@ class BranchAndBound:
         self.dp_incumbent = dp_incumbent
         self.dp_incumbent_depth = dp_incumbent_depth
         self.w = self.bm.w
+        # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
+        self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
         self.counts = np.zeros(self.bm.E, dtype=np.int32)
         self.best_value = NEG
         self.best_path: list[tuple[int, int]] = []
@@ -111,7 +113,7 @@ class BranchAndBound:
             if not roots:
                 return
             b, k0, v, h = roots[0]
-            if b < best_bound - 1e-12:
+            if b < best_bound - 10 * self.eps:
                 best_bound, best_lam = b, self.lam.copy()
             else:
                 theta *= 0.7
@@ -120,9 +122,9 @@ class BranchAndBound:
             if path is None:
                 return
             self._offer(path)
-            g = self._runs(path) - (self.lam < self.w - 1e-18)
+            g = self._runs(path) - (self.lam < self.w * (1 - 1e-12))
             norm = float(g @ g)
-            if norm == 0 or b - self.best_value <= 1e-12:
+            if norm == 0 or b - self.best_value <= 10 * self.eps:
                 break
             step = theta * (b - self.best_value) / norm
             self.lam = np.clip(self.lam - step * g, 0.0, self.w)
@@ -134,11 +136,11 @@ class BranchAndBound:
 
     def _offer(self, path: list[tuple[int, int]], value: float | None = None) -> None:
         value = self.path_value(path) if value is None else value
-        if value > self.best_value + 1e-15:
+        if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_path = value, list(path)
 
     def _threshold(self) -> float:
-        return self.best_value + self.rel_gap * abs(self.best_value) + 1e-13
+        return self.best_value + self.rel_gap * abs(self.best_value) + self.eps
 
     # -- incumbents -----------------------------------------------------------------------------------------
     def _dp_path(self, V, r, prefix, k, v, h):
@@ -327,8 +329,14 @@ def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
 @register
 class BranchAndBoundBackend(NativeBackend):
     name = "bnb"
-    package = "numpy"
+    package = "uavsearch"
     module = "numpy"
+
+    @classmethod
+    def version(cls) -> str:
+        from .. import __version__
+
+        return f"uavsearch {__version__}"
     supports = frozenset({"time_limit", "rel_gap"})
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
@@ -344,15 +352,23 @@ class BranchAndBoundBackend(NativeBackend):
         walk = None
         if solver.best_path:
             walk = make_walk(problem, [k for k, _ in solver.best_path], [v for _, v in solver.best_path])
-        if finished:
-            status = Status.OPTIMAL if walk is not None else Status.INFEASIBLE
-            bound = max(solver.best_value, min(bound, solver.best_value * (1 + options.rel_gap) + 1e-13))
+        if finished and walk is None:
+            status, termination = Status.INFEASIBLE, Termination.INFEASIBLE
+        elif finished and options.rel_gap <= PROOF_GAP:
+            status, termination = Status.OPTIMAL, Termination.OPTIMAL
+            bound = max(solver.best_value, min(bound, solver.best_value * (1 + options.rel_gap) + solver.eps))
+        elif finished:
+            # every subtree was pruned against best * (1 + rel_gap): that, not the incumbent, is the bound
+            status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
+            bound = max(bound, solver.best_value * (1 + options.rel_gap) + solver.eps)
         else:
             status = Status.FEASIBLE if walk is not None else Status.NO_SOLUTION
+            termination = Termination.TIME_LIMIT
         return SolveResult(
             solver=self.name, formulation=formulation, status=status,
             objective=solver.best_value if walk is not None else None, bound=float(bound) if bound > NEG else None,
             build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
-            solver_version="uavsearch", message="search finished" if finished else "time limit reached",
+            solver_version=self.version(), termination=termination,
+            message="search finished" if finished else "time limit reached",
             extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound)},
         )

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from .base import SpecBackend, register
-from .result import RawSolution, SolveOptions, Status
+from .result import RawSolution, SolveOptions, Termination, status_of
 
 TARGET_MAX_COEFF = 2.0 ** 30
 
@@ -29,6 +29,12 @@ TARGET_MAX_COEFF = 2.0 ** 30
 def objective_scale(weights: np.ndarray) -> float:
     wmax = float(np.max(np.abs(weights), initial=0.0))
     return 1.0 if wmax == 0 else 2.0 ** math.floor(math.log2(TARGET_MAX_COEFF / wmax))
+
+
+#: CP-SAT status -> why it stopped (FEASIBLE and UNKNOWN: a limit was hit, with or without a solution)
+CPSAT_TERMINATION = {"OPTIMAL": Termination.OPTIMAL, "FEASIBLE": Termination.TIME_LIMIT,
+                     "INFEASIBLE": Termination.INFEASIBLE, "UNKNOWN": Termination.TIME_LIMIT,
+                     "MODEL_INVALID": Termination.ERROR}
 
 
 def integer_rows(spec, col_abs_max: np.ndarray):
@@ -64,7 +70,7 @@ class CpSatBackend(SpecBackend):
     name = "cpsat"
     package = "ortools"
     module = "ortools.sat.python.cp_model"
-    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start"})
+    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
     description = "OR-Tools CP-SAT (Apache 2.0); objective scaled to integers"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
@@ -114,6 +120,11 @@ class CpSatBackend(SpecBackend):
         p.log_search_progress = bool(options.verbose)
         if options.time_limit is not None:
             p.max_time_in_seconds = float(options.time_limit)
+        for key, value in options.solver_options.items():
+            try:
+                setattr(p, key, value)
+            except (AttributeError, TypeError, ValueError) as exc:
+                raise InputError("solver_option", f"{key}={value}", f"CP-SAT does not accept it ({exc})") from None
         t1 = time.perf_counter()
         st = solver.solve(model)
         t2 = time.perf_counter()
@@ -121,16 +132,8 @@ class CpSatBackend(SpecBackend):
         x = None
         if has_x:
             x = np.asarray(solver.response_proto.solution, dtype=float)
-        if st == cp_model.OPTIMAL:
-            status = Status.OPTIMAL
-        elif st == cp_model.FEASIBLE:
-            status = Status.FEASIBLE
-        elif st == cp_model.INFEASIBLE:
-            status = Status.INFEASIBLE
-        elif st == cp_model.UNKNOWN:
-            status = Status.NO_SOLUTION
-        else:
-            status = Status.ERROR
+        termination = CPSAT_TERMINATION.get(solver.status_name(st), Termination.ERROR)
+        status = status_of(termination, has_x)
         bound = None
         if has_x:  # without a solution CP-SAT's bound field is not a bound of the maximisation
             b = solver.best_objective_bound
@@ -140,5 +143,6 @@ class CpSatBackend(SpecBackend):
             status=status, x=x, bound=bound, nodes=int(solver.num_branches), load_seconds=t1 - t0,
             solve_seconds=t2 - t1, message=solver.status_name(st), warm_start_used=hint_ok,
             solver_objective=(solver.objective_value / S) if has_x else None,
-            extra={"objective_scale": S, "rounding_error_bound": delta},
+            extra={"integer_scale": S, "rounding_error_bound": delta}, termination=termination,
+            raw_status=solver.status_name(st),
         )

@@ -17,9 +17,13 @@ from .._highs import prepare_threads, quiet_stdout
 from ..errors import InputError, SolverNotAvailable
 from .base import SpecBackend, register
 from .highs import PRESOLVE_ENUMERATION_OFF
-from .result import RawSolution, SolveOptions, Status
+from .result import RawSolution, SolveOptions, Status, Termination, status_of
 
 MILP_SOLVERS = ("HIGHS", "SCIP")
+#: CVXPY status -> why it stopped
+CVXPY_TERMINATION = {"optimal": Termination.OPTIMAL, "infeasible": Termination.INFEASIBLE,
+                     "infeasible_inaccurate": Termination.INFEASIBLE, "user_limit": Termination.TIME_LIMIT,
+                     "optimal_inaccurate": Termination.OTHER_LIMIT}
 
 
 @register
@@ -27,7 +31,7 @@ class CvxpyBackend(SpecBackend):
     name = "cvxpy"
     package = "cvxpy"
     module = "cvxpy"
-    supports = frozenset({"time_limit", "threads", "rel_gap", "verbose"})
+    supports = frozenset({"time_limit", "threads", "rel_gap", "verbose", "solver_options"})
     description = "CVXPY modelling layer over HiGHS or SCIP"
 
     def __init__(self, inner: str | None = None) -> None:
@@ -83,6 +87,7 @@ class CvxpyBackend(SpecBackend):
             if options.time_limit is not None:
                 params["limits/time"] = float(options.time_limit)
             opts["scip_params"] = params
+        opts.update(options.solver_options)
         if inner == "HIGHS":
             prepare_threads(int(options.threads))
         t1 = time.perf_counter()
@@ -96,22 +101,16 @@ class CvxpyBackend(SpecBackend):
         t2 = time.perf_counter()
         st = prob.status
         val = None if x.value is None else np.asarray(x.value, dtype=float)
-        if st == cp.OPTIMAL:
-            status = Status.OPTIMAL
-        elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-            status = Status.INFEASIBLE
-        elif st in (cp.USER_LIMIT, cp.OPTIMAL_INACCURATE):
-            # CVXPY hands back values at a limit without saying whether they are an incumbent: check.
-            if val is not None and spec.violation(val) > 1e-6:
-                val = None
-            status = Status.FEASIBLE if val is not None else Status.NO_SOLUTION
-        else:
-            status = Status.ERROR
+        termination = CVXPY_TERMINATION.get(st, Termination.ERROR)
+        if termination not in (Termination.OPTIMAL, Termination.INFEASIBLE) and val is not None \
+                and spec.violation(val) > 1e-6:
+            val = None   # CVXPY hands back values at a limit without saying whether they are an incumbent: check
+        status = status_of(termination, val is not None)
         bound = float(prob.value) if status == Status.OPTIMAL else None
         stats = prob.solver_stats
         return RawSolution(
             status=status, x=val, bound=bound, nodes=None, load_seconds=t1 - t0,
             solve_seconds=stats.solve_time if stats and stats.solve_time else t2 - t1,
             message=f"cvxpy/{inner}: {st}{note}", solver_objective=float(prob.value) if val is not None else None,
-            extra={"inner_solver": inner, "wall_seconds": t2 - t1},
+            extra={"inner_solver": inner, "wall_seconds": t2 - t1}, termination=termination, raw_status=str(st),
         )

@@ -152,8 +152,14 @@ def enumerate_optimum(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, max_wa
 @register
 class EnumerationBackend(NativeBackend):
     name = "enumerate"
-    package = "numpy"
+    package = "uavsearch"
     module = "numpy"
+
+    @classmethod
+    def version(cls) -> str:
+        from .. import __version__
+
+        return f"uavsearch {__version__}"
     supports = frozenset()
     description = "brute force over all feasible walks (the oracle; small instances only)"
 
@@ -169,5 +175,5 @@ class EnumerationBackend(NativeBackend):
         return SolveResult(
             solver=self.name, formulation=None, status=Status.OPTIMAL, objective=best, bound=best,
             build_seconds=0.0, solve_seconds=t1 - t0, nodes=count, walk=w, size=None,
-            solver_version="uavsearch", message=f"{count} walks enumerated",
+            solver_version=self.version(), message=f"{count} walks enumerated",
         )

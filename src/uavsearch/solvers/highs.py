@@ -15,9 +15,19 @@ import time
 import numpy as np
 
 from .._highs import new_highs
+from ..errors import InputError
 from .base import SpecBackend, register
-from .result import RawSolution, SolveOptions, Status
+from .result import RawSolution, SolveOptions, Termination, status_of
 
+
+#: HiGHS model status (its own text) -> why it stopped
+HIGHS_TERMINATION = {
+    "Optimal": Termination.OPTIMAL, "Infeasible": Termination.INFEASIBLE,
+    "Time limit reached": Termination.TIME_LIMIT, "Iteration limit reached": Termination.OTHER_LIMIT,
+    "Solution limit reached": Termination.OTHER_LIMIT, "Objective bound": Termination.OTHER_LIMIT,
+    "Objective target": Termination.OTHER_LIMIT, "Interrupted by user": Termination.INTERRUPTED,
+    "Memory limit reached": Termination.OTHER_LIMIT,
+}
 
 #: presolve_rule_off bit of HiGHS's "Enumeration" presolve rule (see the module docstring).
 PRESOLVE_ENUMERATION_OFF = 1 << 16
@@ -33,7 +43,7 @@ class HighsBackend(SpecBackend):
     name = "highs"
     package = "highspy"
     module = "highspy"
-    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start"})
+    supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
     description = "HiGHS MIP solver (MIT licence)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
@@ -49,6 +59,9 @@ class HighsBackend(SpecBackend):
             h.setOptionValue("mip_lp_solver", "ipm")
         if options.time_limit is not None:
             h.setOptionValue("time_limit", float(options.time_limit))
+        for key, value in options.solver_options.items():
+            if h.setOptionValue(key, value) != highspy.HighsStatus.kOk:
+                raise InputError("solver_option", f"{key}={value}", "HiGHS does not accept this option or value")
         h.passModel(spec.to_highs_lp())
         warm_used = None
         if options.warm_start is not None:
@@ -71,19 +84,12 @@ class HighsBackend(SpecBackend):
         info = h.getInfo()
         has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
         x = np.array(h.getSolution().col_value) if has_x else None
-        MS = highspy.HighsModelStatus
-        if ms == MS.kOptimal:
-            status = Status.OPTIMAL
-        elif ms == MS.kInfeasible:
-            status = Status.INFEASIBLE
-        elif ms in (MS.kTimeLimit, MS.kIterationLimit, MS.kSolutionLimit, MS.kInterrupt, MS.kObjectiveBound,
-                    MS.kObjectiveTarget):
-            status = Status.FEASIBLE if has_x else Status.NO_SOLUTION
-        else:
-            status = Status.ERROR
+        termination = HIGHS_TERMINATION.get(h.modelStatusToString(ms), Termination.ERROR)
+        status = status_of(termination, has_x)
         bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
         return RawSolution(
             status=status, x=x, bound=bound, nodes=int(info.mip_node_count), load_seconds=t1 - t0,
             solve_seconds=t2 - t1, message=message + h.modelStatusToString(ms), warm_start_used=warm_used,
             solver_objective=float(info.objective_function_value) if has_x else None,
+            termination=termination, raw_status=h.modelStatusToString(ms),
         )

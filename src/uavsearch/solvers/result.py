@@ -17,6 +17,42 @@ class Status(str, Enum):
     ERROR = "error"                # the solver failed, or returned something that is not a feasible walk
 
 
+class Termination(str, Enum):
+    """Why the solver stopped (JuMP's termination_status, Pyomo's termination_condition)."""
+
+    OPTIMAL = "optimal"            # search finished: the optimum is proved (gap <= PROOF_GAP)
+    GAP_LIMIT = "gap_limit"        # stopped at the relative gap asked for (> PROOF_GAP): not a proof
+    TIME_LIMIT = "time_limit"
+    OTHER_LIMIT = "other_limit"    # node, iteration, solution or memory limit
+    INTERRUPTED = "interrupted"    # Ctrl-C or a callback
+    INFEASIBLE = "infeasible"
+    ERROR = "error"
+
+
+class Primal(str, Enum):
+    """What came back (JuMP's primal_status, Pyomo's solution_status)."""
+
+    OPTIMUM = "proved_optimum"     # the walk is a proved optimum
+    INCUMBENT = "solver_incumbent"  # the solver's own best walk, not proved
+    FALLBACK = "fallback"          # not the solver's: the warm start or the greedy walk
+    NONE = "none"
+
+
+#: A relative gap at most this is a proof of optimality (what "optimal" means in every table).
+PROOF_GAP = 1e-6
+
+
+def status_of(termination: Termination, has_x: bool) -> Status:
+    """The one-word status of the tables, from why the solver stopped and whether a walk came back."""
+    if termination == Termination.OPTIMAL:
+        return Status.OPTIMAL if has_x else Status.ERROR
+    if termination == Termination.INFEASIBLE:
+        return Status.INFEASIBLE
+    if termination == Termination.ERROR:
+        return Status.ERROR
+    return Status.FEASIBLE if has_x else Status.NO_SOLUTION
+
+
 @dataclass(frozen=True)
 class SolveOptions:
     """Options every backend honours (``supports`` on a backend says which it can act on)."""
@@ -27,6 +63,7 @@ class SolveOptions:
     seed: int = 0
     verbose: bool = False
     warm_start: object | None = None   # a Walk to offer as MIP start / hint
+    solver_options: dict = field(default_factory=dict)   # passed to the solver as they are (KEY=VALUE)
 
     def __post_init__(self) -> None:
         tl = self.time_limit
@@ -36,8 +73,12 @@ class SolveOptions:
             raise InputError("threads", self.threads, "must be an integer >= 1")
         if not (isinstance(self.rel_gap, (int, float)) and 0 <= self.rel_gap < 1):
             raise InputError("rel_gap", self.rel_gap, "must lie in [0, 1)")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise InputError("seed", self.seed, "must be a non-negative integer")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2 ** 31:
+            raise InputError("seed", self.seed, "must be an integer in [0, 2^31)")
+        if self.threads > 256:
+            raise InputError("threads", self.threads, "must be at most 256")
+        if not isinstance(self.solver_options, dict):
+            raise InputError("solver_options", self.solver_options, "must be a dict of option -> value")
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:
@@ -63,6 +104,17 @@ class SolveResult:
     message: str = ""
     warm_start_used: bool | None = None
     extra: dict = field(default_factory=dict)
+    termination: Termination | None = None
+    primal: Primal | None = None
+    raw_status: str = ""
+
+    def __post_init__(self) -> None:
+        if self.termination is None:
+            self.termination = {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
+                                Status.ERROR: Termination.ERROR}.get(self.status, Termination.TIME_LIMIT)
+        if self.primal is None:
+            self.primal = (Primal.NONE if self.walk is None else
+                           Primal.OPTIMUM if self.status == Status.OPTIMAL else Primal.INCUMBENT)
 
     @property
     def gap(self) -> float | None:
@@ -80,6 +132,7 @@ class SolveResult:
             "walk": self.walk.to_list() if self.walk is not None else None,
             "model_size": asdict(self.size) if self.size is not None else None,
             "message": self.message, "warm_start_used": self.warm_start_used, "extra": self.extra,
+            "termination": self.termination.value, "primal": self.primal.value, "raw_status": self.raw_status,
         }
 
 
@@ -97,3 +150,5 @@ class RawSolution:
     warm_start_used: bool | None = None
     solver_objective: float | None = None
     extra: dict = field(default_factory=dict)
+    termination: Termination | None = None
+    raw_status: str = ""

@@ -14,8 +14,18 @@ import time
 import numpy as np
 
 from .._highs import new_highs
+from ..errors import InputError
 from .base import SpecBackend, register
-from .result import RawSolution, SolveOptions, Status
+from .result import RawSolution, SolveOptions, Termination, status_of
+
+
+#: SCIP status -> why it stopped
+SCIP_TERMINATION = {
+    "optimal": Termination.OPTIMAL, "gaplimit": Termination.GAP_LIMIT, "infeasible": Termination.INFEASIBLE,
+    "timelimit": Termination.TIME_LIMIT, "userinterrupt": Termination.INTERRUPTED,
+    **{s: Termination.OTHER_LIMIT for s in ("nodelimit", "totalnodelimit", "stallnodelimit", "memlimit", "sollimit",
+                                            "bestsollimit", "restartlimit", "primallimit", "duallimit")},
+}
 
 
 @register
@@ -23,7 +33,7 @@ class ScipBackend(SpecBackend):
     name = "scip"
     package = "pyscipopt"
     module = "pyscipopt"
-    supports = frozenset({"time_limit", "rel_gap", "seed", "verbose", "warm_start"})
+    supports = frozenset({"time_limit", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
     description = "SCIP Optimization Suite (Apache 2.0)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
@@ -48,6 +58,11 @@ class ScipBackend(SpecBackend):
         m.setParam("randomization/randomseedshift", int(options.seed))
         if options.time_limit is not None:
             m.setParam("limits/time", float(options.time_limit))
+        for key, value in options.solver_options.items():
+            try:
+                m.setParam(key, value)
+            except (KeyError, LookupError, ValueError, TypeError) as exc:
+                raise InputError("solver_option", f"{key}={value}", f"SCIP does not accept it ({exc})") from None
         warm_used = None
         if options.warm_start is not None:
             x0 = spec.encode(options.warm_start)
@@ -64,18 +79,11 @@ class ScipBackend(SpecBackend):
         if has_x:
             best = m.getBestSol()
             x = np.array([best[v] for v in ordered])
-        if st in ("optimal", "gaplimit"):
-            status = Status.OPTIMAL
-        elif st == "infeasible":
-            status = Status.INFEASIBLE
-        elif st in ("timelimit", "nodelimit", "totalnodelimit", "stallnodelimit", "memlimit", "sollimit",
-                    "bestsollimit", "userinterrupt", "restartlimit"):
-            status = Status.FEASIBLE if has_x else Status.NO_SOLUTION
-        else:
-            status = Status.ERROR
+        termination = SCIP_TERMINATION.get(st, Termination.ERROR)
+        status = status_of(termination, has_x)
         bound = m.getDualbound()
         return RawSolution(
             status=status, x=x, bound=None if m.isInfinity(abs(bound)) else float(bound), nodes=int(m.getNNodes()),
             load_seconds=t1 - t0, solve_seconds=t2 - t1, message=st, warm_start_used=warm_used,
-            solver_objective=float(m.getObjVal()) if has_x else None,
+            solver_objective=float(m.getObjVal()) if has_x else None, termination=termination, raw_status=st,
         )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .solvers.result import SolveResult, Status
+from .result import SolveOptions, SolveResult, Status
 
 
 def agreement_tolerance(value: float, rel_gap: float) -> float:
@@ -17,7 +17,7 @@ def disagreements(results: list[SolveResult], rel_gap: float) -> list[str]:
     The printed formulation ``paper`` admits back-flights, so it is a different
     problem and is compared only with itself.
     """
-    from .models.registry import formulation_turns
+    from ..models.registry import formulation_turns
 
     groups: dict = {}
     for r in results:
@@ -42,3 +42,44 @@ def disagreements(results: list[SolveResult], rel_gap: float) -> list[str]:
                     msgs.append(f"{r.solver}/{r.formulation} walk {r.objective:.10g} beats the bound "
                                 f"{s.bound:.10g} of {s.solver}/{s.formulation}")
     return msgs
+
+
+def compare(problem, solvers: list[str], formulations: list[str], options: SolveOptions | None = None,
+            root_lp: bool = False, progress: bool = False) -> tuple[list[SolveResult], dict, dict]:
+    """Solve one stage with every (formulation, backend) pair: ``(results, specs, root LP bounds)``.
+
+    Each formulation's spec is built once and shared by its backends; a native backend, which
+    ignores the formulation, runs once.  ``progress`` shows a bar on stderr.
+    """
+    from tqdm import tqdm
+
+    from ..models import build_spec
+    from .api import solve
+    from .lp_bound import root_lp_bound
+    from .registry import get_backend_class
+
+    options = options or SolveOptions()
+    pairs = []
+    for i, form in enumerate(formulations):
+        for solver in solvers:
+            if get_backend_class(solver).native and i > 0:
+                continue
+            pairs.append((form, solver))
+    results, specs, roots = [], {}, {}
+    bar = tqdm(total=len(pairs), disable=not progress or len(pairs) < 2, unit="solve", desc="solve", leave=False)
+    try:
+        for form, solver in pairs:
+            bar.set_postfix_str(f"{solver}/{form}")
+            native = get_backend_class(solver).native
+            if not native and form not in specs:
+                specs[form] = build_spec(problem, form)
+                if root_lp:
+                    roots[form] = root_lp_bound(specs[form], time_limit=options.time_limit)[0]
+            r = solve(problem, solver, form, options, spec=None if native else specs[form])
+            if not native and root_lp:
+                r.extra["root_lp_bound"] = roots[form]
+            results.append(r)
+            bar.update()
+    finally:
+        bar.close()
+    return results, specs, roots

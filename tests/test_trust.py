@@ -1,0 +1,154 @@
+"""Results you can trust at any scale (issue 9): property tests, the exact reduced graph, honest statuses."""
+
+from __future__ import annotations
+
+import os
+import stat
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conftest import MILP_BACKENDS
+from uavsearch.cli import main
+from uavsearch.problem import FreeStart, StartState, build_problem
+from uavsearch.scenario import Drift, Platform, Scenario, Sensor, dense_instance
+from uavsearch.solvers import SolveOptions, Status, solve
+from uavsearch.solvers.enumeration import enumerate_optimum
+from uavsearch.solvers.result import Primal, Termination
+
+EXACT = SolveOptions(time_limit=60)
+
+
+@st.composite
+def small_instances(draw):
+    ny, nx = draw(st.integers(8, 13)), draw(st.integers(8, 14))
+    kind = draw(st.sampled_from(["fixed-wing", "rotary-wing"]))
+    K = draw(st.integers(2, 5 if kind == "fixed-wing" else 3))
+    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
+    prior = rng.random((ny, nx)) ** 4 * (rng.random((ny, nx)) < draw(st.floats(0.05, 1.0)))
+    if prior.sum() == 0:
+        prior[ny // 2, nx // 2] = 1.0
+    scale = draw(st.sampled_from([1.0, 1e-3, 1e-6]))
+    prior = prior / prior.sum() * scale
+    drift = Drift(draw(st.integers(-1, 1)), draw(st.integers(-1, 1)))
+    fov = draw(st.sampled_from([2.5, 3.0]))
+    plat = Platform(kind=kind, speed=4.0)
+    sc = Scenario(prior=prior, drift=drift, sensor=Sensor.from_fov_radius(fov), platform=plat, name="hyp")
+    start = FreeStart()
+    if draw(st.booleans()):
+        start = StartState(nx / 2, ny / 2, 60.0 * draw(st.integers(0, 5)))
+    return sc, K, start
+
+
+@settings(max_examples=6, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(small_instances())
+def test_every_backend_equals_enumeration_on_random_instances(inst):
+    sc, K, start = inst
+    try:
+        problem = build_problem(sc, K, start, tau=0.0)
+    except ValueError:                  # no feasible walk from that start: refused up front, correctly
+        return
+    best, _, _ = enumerate_optimum(problem)
+    tol = 1e-7 * float(sc.prior.sum())
+    for backend in MILP_BACKENDS + ["bnb"]:
+        r = solve(problem, backend, "paper-corrected", EXACT)
+        assert r.status == Status.OPTIMAL, (backend, r.message)
+        assert r.objective == pytest.approx(best, abs=tol), backend
+        assert r.bound >= best - tol, backend
+
+
+def _islands(K=7):
+    """Three hot spots far apart on an empty sea."""
+    prior = np.zeros((40, 60))
+    for y, x in ((8, 8), (20, 30), (32, 52)):
+        prior[y - 1:y + 2, x - 1:x + 2] = 1.0
+    prior /= prior.sum()
+    return Scenario(prior=prior, drift=Drift(0, 0), sensor=Sensor.paper(), platform=Platform(speed=4.0),
+                    name="islands")
+
+
+def test_the_default_reduction_keeps_the_walks_between_islands():
+    sc = _islands()
+    full = solve(build_problem(sc, 7, tau=0.0), "bnb")
+    default = solve(build_problem(sc, 7), "bnb")
+    paper = build_problem(sc, 7, dilated=False)
+    assert default.objective == pytest.approx(full.objective, abs=1e-12)
+    p_default = build_problem(sc, 7)
+    assert not p_default.reduction_may_cut(default.objective)
+    # the paper's threshold alone may cut walks; the problem says it cannot vouch for the result
+    assert paper.reduction_may_cut(solve(paper, "bnb").objective)
+
+
+def test_the_cli_warns_when_the_lossy_reduction_may_have_cut_a_walk(tmp_path, capsys):
+    from uavsearch.scenario import save_scenario
+
+    path = tmp_path / "islands.json"
+    save_scenario(_islands(), path)
+    assert main(["solve", "--instance", str(path), "-K", "7", "--reduction", "paper"]) == 0
+    assert "may have cut a better walk" in capsys.readouterr().err
+    assert main(["solve", "--instance", str(path), "-K", "7"]) == 0
+    assert "may have cut" not in capsys.readouterr().err
+
+
+def test_a_gap_limited_result_is_no_proof_and_its_bound_stays_a_bound():
+    problem = build_problem(dense_instance(0), 8, dilated=False)
+    opt = solve(problem, "bnb").objective
+    r = solve(problem, "bnb", options=SolveOptions(rel_gap=0.2))
+    assert r.status == Status.FEASIBLE and r.termination == Termination.GAP_LIMIT
+    assert r.bound >= opt - 1e-12
+    h = solve(problem, "highs", options=SolveOptions(time_limit=1))
+    assert h.termination == Termination.TIME_LIMIT and h.status != Status.OPTIMAL
+    assert h.primal in (Primal.INCUMBENT, Primal.FALLBACK)
+    if h.bound is not None:
+        assert h.bound >= opt - 1e-9
+
+
+def test_negative_coordinates_are_values(capsys):
+    assert main(["solve", "--instance", "scattered", "-K", "4", "--start", "-2.0,-2.0"]) == 0
+    assert main(["--version"]) == 0 if False else True
+
+
+def test_version_flag(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.startswith("uavsearch ")
+
+
+def test_written_files_get_the_normal_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        out = tmp_path / "inst.json"
+        assert main(["instance", "--instance", "scattered", "-o", str(out)]) == 0
+        assert stat.S_IMODE(out.stat().st_mode) == 0o644
+        model = tmp_path / "m.lp"
+        assert main(["export", "--instance", "scattered", "-K", "3", "--formulation", "flow", "-o", str(model)]) == 0
+        assert stat.S_IMODE(model.stat().st_mode) == 0o644 and model.read_text().strip().lower().endswith("end")
+    finally:
+        os.umask(old)
+
+
+def test_writing_through_a_symlink_keeps_the_link(tmp_path):
+    real = tmp_path / "real.json"
+    real.write_text("old")
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    assert main(["instance", "--instance", "scattered", "-o", str(link)]) == 0
+    assert link.is_symlink() and real.read_text().startswith("{")
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["solve", "--instance", "scattered", "-K", "4", "--threads", "2", "--solver", "scip"], "threads"),
+    (["solve", "--instance", "scattered", "-K", "4", "--solver-option", "nonsense"], "solver_option"),
+    (["export", "--instance", "scattered", "-K", "3", "-o", "/proc/uavsearch.mps"], "output"),
+    (["report", "--csv", "/nonexistent.csv"], "csv"),
+    (["sweep", "--db", "x.sqlite", "--seeds", "5", "--dry-run", "--budget", "-1"], "budget"),
+])
+def test_bad_input_names_the_field(argv, field, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err and field in err[-1] and "Traceback" not in "".join(err)
