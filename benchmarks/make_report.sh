@@ -1,19 +1,25 @@
 #!/usr/bin/env bash
-# Regenerate docs/benchmarks.md and docs/img/*.png on this machine: bash benchmarks/make_report.sh
-# (about 30 minutes on 2 cores; every step resumes where an interrupted run stopped).
+# Regenerate docs/benchmarks.md, docs/img/*.png and docs/results/*.csv on this machine:
+#   bash benchmarks/make_report.sh            (about 2.5 hours on 2 cores; every step resumes after Ctrl-C)
+#   bash benchmarks/make_report.sh --report   (only the report, from the committed CSV: no solving)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-DB=results/table1.sqlite
-# 1. The paper's Table 1 design for the native solver: 20 seeds x K in {6..14} x dense/scattered, limit K x 20 s.
-uavsearch sweep --db "$DB" --solvers bnb --workers 1
-# 2. MILP (HiGHS) on the paper's formulation and on the flow formulation: a reduced design (2 seeds, K <= 10,
-#    60 s), since a full MILP sweep at the paper's limits takes many hours on 2 cores.
-uavsearch sweep --db "$DB" --solvers highs --formulations paper-corrected,flow --seeds 2 --K 6,8,10 \
-    --time-limit 60 --workers 1
-# 3. pytest-benchmark: preprocessing against grid size and the native solver's bound variants.
-python -m pytest benchmarks --benchmark-only -q -p no:cacheprovider -k "preprocessing or bound_variants" \
-    --benchmark-json results/bench.json
-# 4. The report.
-uavsearch report --db "$DB" --bench-json results/bench.json -o docs/benchmarks.md \
-    --generated-by "bash benchmarks/make_report.sh" \
-    --note "Design: bnb on all 200 Table-1 instances at the paper's limits (K x 20 s); HiGHS on seeds 0-1, K <= 10, 60 s limit."
+DB=results/comparison.sqlite
+CSV=docs/results/comparison.csv
+if [ "${1:-}" != "--report" ]; then
+  # 1. The comparison: 5 seeds x K in {6..14} x dense/scattered; bnb and every MILP backend on
+  #    paper-corrected, flow and flow-fixed; a 10 s limit per run (the paper's available time K x 20 s
+  #    would take days for the formulations that do not finish).
+  uavsearch sweep --db "$DB" --seeds 5 --K 6,8,10,12,14 --formulations paper-corrected,flow,flow-fixed \
+      --solvers highs,scip,cpsat,cvxpy,bnb --time-limit 10 --workers 2 --budget 1.5
+  # 2. The targets: flow-fixed on all 20 seeds, HiGHS at the paper's available time (K x 20 s),
+  #    SCIP and CP-SAT at 60 s for K <= 10 on seeds 0-9.
+  uavsearch sweep --db "$DB" --seeds 20 --K 6,8,10,12,14 --formulations flow-fixed --solvers highs,bnb --workers 2
+  uavsearch sweep --db "$DB" --seeds 10 --K 6,8,10 --formulations flow-fixed --solvers scip,cpsat --time-limit 60 \
+      --workers 2
+fi
+# 3. The report, from the database if there is one, else from the committed CSV export.
+SRC=(--csv "$CSV")
+[ -f "$DB" ] && SRC=(--db "$DB" --export-csv "$CSV")
+uavsearch report "${SRC[@]}" -o docs/benchmarks.md --generated-by "bash benchmarks/make_report.sh" \
+    --note "$(cat benchmarks/report_note.md)"

@@ -50,14 +50,30 @@ def _check(problem, r, best, sized=True):
         assert r.size.variables > 0 and r.size.nonzeros > 0
 
 
+#: The quick run: every formulation on two corners, paper-corrected and flow-fixed on all six, and the
+#: scaled maps; the whole product (every formulation x backend x case) runs with -m slow in CI.
+SCALED = [c for c in CASES if "scaled" in c.id]
+
+
+def _quick(f, c) -> bool:
+    if c in SCALED:
+        return f in ("paper-corrected", "flow-fixed")
+    if f in ("paper-corrected", "flow-fixed"):
+        return c in CORNERS
+    return c in CORNERS[1:2]     # a rotary-wing corner: quick; fixed-wing corners of the others run with -m slow
+
+
 def _matrix():
-    """(backend, formulation, case, marks): paper-corrected on every case, the others on the corners."""
+    """(backend, formulation, case, marks): a quick selection, the rest marked slow."""
     out = []
     for f in FORMULATIONS:
         for c in CASES:
-            quick = f == "paper-corrected" or c in CORNERS
-            out.append(pytest.param(f, c, id=f"{f}-{c.id}", marks=() if quick else pytest.mark.slow))
+            out.append(pytest.param(f, c, id=f"{f}-{c.id}", marks=() if _quick(f, c) else pytest.mark.slow))
     return out
+
+
+def _cases(quick):
+    return [pytest.param(c, id=c.id, marks=() if c in quick else pytest.mark.slow) for c in CASES]
 
 
 @pytest.mark.parametrize("backend", MILP_BACKENDS)
@@ -70,7 +86,7 @@ def test_backend_equals_enumeration(backend, formulation, case, problems, oracle
 
 
 @pytest.mark.parametrize("backend", NATIVE_BACKENDS)
-@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+@pytest.mark.parametrize("case", _cases(CASES))
 def test_native_solver_equals_enumeration(backend, case, problems, oracle):
     problem = problems(case)
     best, _, _ = oracle(case.id, problem, FIXED_WING_TURNS)
@@ -78,7 +94,8 @@ def test_native_solver_equals_enumeration(backend, case, problems, oracle):
 
 
 @pytest.mark.parametrize("backend", MILP_BACKENDS + NATIVE_BACKENDS)
-@pytest.mark.parametrize("case", [c for c in CASES if c.kind == "fixed-wing"], ids=lambda c: c.id)
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=() if c in CORNERS[:1] else pytest.mark.slow)
+                                  for c in CASES if c.kind == "fixed-wing"])
 def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):
     """The printed (14) is a different problem: the turns -60/0/+60 and 180 degrees."""
     problem = problems(case)

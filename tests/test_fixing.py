@@ -20,7 +20,7 @@ SMALL = [c for c in CASES if c.K <= 5][:6]
 def _all_walks(problem):
     """Every feasible walk as a list of (k, node, state) by DFS over the walk structure's moves."""
     S = problem.structure
-    K, Hs = problem.K, S.headings_per_node
+    K = problem.K
     alive = S.alive
     out = []
 

@@ -25,7 +25,7 @@ import shutil
 import stat
 import tempfile
 from pathlib import Path
-from typing import Callable
+from collections.abc import Callable
 
 from .errors import InputError
 

@@ -132,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--note", default="", help="a line on the design, printed under the header")
     m = sub.add_parser("simulate", **_defaults, help="fly a search mission: plan, observe, update, replan (Sect. 4)")
     _add_instance_args(m)
-    m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | sweep | square")
+    m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | parallel | square")
     m.add_argument("--solver", default="bnb", help="the BILP planner's backend")
     m.add_argument("--steps", type=int, default=60, help="mission length in time steps")
     m.add_argument("--mode", choices=["expected", "sampled"], default="expected")
@@ -189,10 +189,37 @@ def load_instance(args):
     return sc.replace(platform=plat, sensor=sensor)
 
 
+#: refuse, with the estimate, what would take minutes or exhaust memory: target cells and (state, step) pairs
+MAX_CELLS = 4_000_000
+MAX_STATE_STEPS = 20_000_000
+
+
+def guard_size(sc, K: int) -> None:
+    """Estimate the problem's size before building it and refuse (exit 2) what cannot be solved here."""
+    ny, nx = sc.shape
+    if ny * nx > MAX_CELLS:
+        raise InputError("instance", f"{nx}x{ny} grid", f"has {ny * nx:,} cells; at most {MAX_CELLS:,} are supported")
+    spacing, r = sc.platform.spacing, sc.sensor.fov_radius
+    w, h = sc.extent
+    nodes = (w / spacing + 2) * (h / (spacing * 0.866) + 2)
+    if nodes > 2_000_000 or not math.isfinite(nodes):
+        raise InputError("platform.speed", sc.platform.speed, f"gives a lattice of about {nodes:,.0f} nodes; too fine")
+    cells_per_fov = math.pi * (r / sc.cell_size) ** 2
+    if cells_per_fov * min(nodes, ny * nx) > 2e9:
+        raise InputError("sensor.fov_radius", r, f"covers about {cells_per_fov:,.0f} cells per footprint; too large")
+    states = nodes * (7 if sc.platform.is_fixed_wing else 1) * K
+    if states > MAX_STATE_STEPS:
+        raise InputError("K", K, f"with {nodes:,.0f} lattice nodes gives about {states:,.0f} (state, step) pairs; "
+                         f"at most {MAX_STATE_STEPS:,} are supported")
+
+
 def build_from_args(args):
     from .problem import DEFAULT_TAU, build_problem, parse_start
 
+    if not 1 <= args.K <= MAX_K:
+        raise InputError("K", args.K, f"the lookahead must lie in 1..{MAX_K}")
     sc = load_instance(args)
+    guard_size(sc, args.K)
     tau = DEFAULT_TAU if args.tau is None else args.tau
     if not (math.isfinite(tau) and tau >= 0):
         raise InputError("tau", tau, "must be a finite number >= 0")
@@ -364,8 +391,8 @@ def cmd_sweep(args) -> int:
     for b in solvers:
         if b not in backend_names():
             raise InputError("solvers", b, f"unknown; choose among {', '.join(backend_names())}")
-    if args.seeds < 1:
-        raise InputError("seeds", args.seeds, "must be >= 1")
+    if not 1 <= args.seeds <= 10_000:
+        raise InputError("seeds", args.seeds, "must lie in 1..10000")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
     plan = plan_table1(instances, range(args.seeds), Ks, forms, solvers, time_limit=args.time_limit,
@@ -438,17 +465,30 @@ def cmd_simulate(args) -> int:
     from .planning import make_planner, simulate
     from .planning import plots
 
-    if args.steps < 1:
-        raise InputError("steps", args.steps, "the mission length must be an integer >= 1")
+    if not 1 <= args.steps <= 10_000:
+        raise InputError("steps", args.steps, "the mission length must be an integer in 1..10000")
     if not args.seconds_per_step > 0:
         raise InputError("seconds_per_step", args.seconds_per_step, "must be > 0")
     if args.K < 1:
         raise InputError("K", args.K, "the lookahead must be an integer >= 1")
+    from .atomic import check_output_path
+    from .problem import DEFAULT_TAU, FreeStart, Relocation, parse_start
+
+    for field, path, suffixes in (("plot", args.plot, (".png", ".pdf", ".svg")), ("gif", args.gif, (".gif",)),
+                                  ("pod_plot", args.pod_plot, (".png", ".pdf", ".svg"))):
+        if path:
+            check_output_path(path, field, suffixes)    # before the mission is flown, not after
     names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
     sc = load_instance(args)
+    start = parse_start(args.start)
+    if not isinstance(start, (FreeStart, Relocation)):
+        raise InputError("start", args.start, "a mission starts free or from a launch point X,Y (no heading)")
+    launch = (start.x, start.y) if isinstance(start, Relocation) else None
+    tau = DEFAULT_TAU if args.tau is None else args.tau
     results = []
     for name in names:
-        planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step)
+        planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step, tau=tau,
+                               launch=launch, dilated=args.reduction == "exact")
         results.append(simulate(sc, planner, args.steps, args.mode, seed=args.seed, keep_maps=True,
                                 sensor_range=args.sensor_range))
     main_r = results[0]
@@ -465,7 +505,10 @@ def cmd_simulate(args) -> int:
     else:
         print(f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, mode {args.mode}")
         for r in results:
-            extra = f", detected at step {r.detected_at}" if args.mode == "sampled" else ""
+            extra = ""
+            if args.mode == "sampled":
+                extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
+                         else ", target not detected")
             fb = sum("fallback" in s for s in r.sources)
             print(f"{r.planner:8s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
         for p in (args.plot, args.gif, args.pod_plot):

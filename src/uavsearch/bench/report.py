@@ -174,7 +174,7 @@ def speedups(rows: list[dict], base: str = "paper-corrected") -> str:
             by[(r["backend"], r["formulation"])][_instance_key(r)] = run_time(r)
     backends = sorted({b for b, _ in by}, key=lambda b: _label_order(b))
     forms = sorted({f for _, f in by if f != base})
-    lines = [f"| backend | " + " | ".join(f"{f} vs {base}" for f in forms) + " |", "|---|" + "---:|" * len(forms)]
+    lines = ["| backend | " + " | ".join(f"{f} vs {base}" for f in forms) + " |", "|---|" + "---:|" * len(forms)]
     for b in backends:
         ref = by.get((b, base), {})
         cells = []

@@ -27,7 +27,7 @@ class HexLattice:
 
     >>> lat = hex_lattice(20.0, 20.0, 4.0)
     >>> lat.num_nodes, int((lat.neighbours() >= 0).sum(axis=1).max())
-    (30, 6)
+    (33, 6)
     """
 
     spacing: float

@@ -8,7 +8,7 @@ or refuse ``None``) and count the fixing in their build time.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 from ..errors import InputError
 from ..graphs.reduced import FIXED_WING_TURNS, PRINTED_14_TURNS

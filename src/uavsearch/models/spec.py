@@ -24,7 +24,7 @@ import re
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -225,7 +225,7 @@ class BILPSpec:
             return 1.0
         return float(2.0 ** round(-math.log2(total)))
 
-    def scaled(self, s: float) -> "BILPSpec":
+    def scaled(self, s: float) -> BILPSpec:
         """The same model with objective (and the objective cutoff row) multiplied by ``s``."""
         if s == 1.0:
             return self

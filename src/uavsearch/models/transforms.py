@@ -15,7 +15,7 @@ def merge_identical_rows(C: sp.csr_matrix, weights: np.ndarray) -> tuple[sp.csr_
     >>> C = sp.csr_matrix(np.array([[1, 0, 1], [1, 0, 1], [0, 1, 0], [0, 0, 0]]))
     >>> M, w, g = merge_identical_rows(C, np.array([0.1, 0.2, 0.3, 0.4]))
     >>> M.toarray().tolist(), w.tolist(), g.tolist()
-    ([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0]], [0.30000000000000004, 0.3], [0, 0, 1, -1])
+    ([[1, 0, 1], [0, 1, 0]], [0.30000000000000004, 0.3], [0, 0, 1, -1])
     """
     C = C.tocsr()
     C.sort_indices()

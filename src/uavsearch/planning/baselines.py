@@ -77,7 +77,7 @@ class PatternPlanner:
         if kind not in ("parallel", "square"):
             raise ValueError(kind)
         self.kind = kind
-        self.name = "sweep" if kind == "parallel" else "square"
+        self.name = "parallel" if kind == "parallel" else "square"
         self.points: list[tuple[float, float]] | None = None
         self.i = 0
 

@@ -29,26 +29,33 @@ def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=
                    progress: bool = True) -> list[dict]:
     from tqdm import tqdm
 
+    from .. import __version__
+
     out = Path(out)
     rows = json.loads(out.read_text())["runs"] if out.exists() else []
-    done = {(r["instance"], r["K"], r["seed"]) for r in rows}
+    options = {"steps": steps, "solver": solver, "seconds_per_step": seconds_per_step, "version": __version__}
+
+    def key(r):    # a stored run counts only if every option it was flown with is the same
+        return (r["instance"], r["K"], r["seed"], *(r.get(k) for k in options))
+
+    done = {key(r) for r in rows}
     plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
-    bar = tqdm(total=len(plan), initial=sum(p in done for p in plan), disable=not progress, unit="instance",
+    todo = [p for p in plan if key({"instance": p[0], "K": p[1], "seed": p[2], **options}) not in done]
+    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), disable=not progress, unit="instance",
                desc="experiment")
-    for inst, K, seed in plan:
-        if (inst, K, seed) in done:
-            continue
+    for inst, K, seed in todo:
         sc = generate(inst, seed)
         bilp = simulate(sc, BILPPlanner(K, solver=solver, seconds_per_step=seconds_per_step), steps)
         apf = simulate(sc, APFPlanner(), steps)
-        rows.append({"instance": inst, "K": K, "seed": seed, "steps": steps, "pod_bilp": bilp.pod, "pod_apf": apf.pod,
+        rows.append({"instance": inst, "K": K, "seed": seed, **options, "pod_bilp": bilp.pod, "pod_apf": apf.pod,
                      "improvement_pct": 100.0 * (bilp.pod - apf.pod) / apf.pod if apf.pod > 0 else None,
                      "fallbacks": sum("fallback" in s for s in bilp.sources),
                      "stage_seconds_max": max((g["solve_seconds"] for g in bilp.stage_log), default=0.0)})
         write_text_atomic(out, json.dumps({"steps": steps, "solver": solver, "runs": rows}, indent=1))
         bar.update(1)
     bar.close()
-    return rows
+    wanted = {key({"instance": i, "K": K, "seed": sd, **options}) for i, K, sd in plan}
+    return [r for r in rows if key(r) in wanted]     # never another option set's (stale) results
 
 
 def summary_table(rows: list[dict]) -> str:

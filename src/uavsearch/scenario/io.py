@@ -54,6 +54,10 @@ def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
     }
 
 
+#: An instance file larger than this is refused before it is read (a 2000 x 2000 map is about 80 MiB).
+MAX_INSTANCE_BYTES = 256 * 2**20
+
+
 def save_scenario(sc: Scenario, path: str | os.PathLike) -> Path:
     """Write ``sc`` as JSON, atomically."""
     return write_text_atomic(path, json.dumps(scenario_to_dict(sc)))
@@ -63,13 +67,23 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read and validate an instance file."""
     p = Path(path)
     try:
+        if not p.is_file():
+            raise InputError("instance", str(p), "is not a regular file (dense | scattered | a JSON instance file)")
+        size = p.stat().st_size
+        if size > MAX_INSTANCE_BYTES:
+            raise InputError("instance", str(p), f"is {size / 2**20:.0f} MiB; instance files are at most "
+                             f"{MAX_INSTANCE_BYTES / 2**20:.0f} MiB")
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError("instance", str(p), f"cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError("instance", str(p), f"is not UTF-8 text (byte {exc.start})") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError("instance", str(p), f"is not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except RecursionError:
+        raise InputError("instance", str(p), "is nested too deeply to be an instance file") from None
     return scenario_from_dict(data)
 
 

@@ -30,7 +30,7 @@ def validate_prior(prior: Any, field_name: str = "prior") -> np.ndarray:
     >>> validate_prior([[0.7, 0.7]])
     Traceback (most recent call last):
     ...
-    uavsearch.errors.InputError: prior=<2x1 map>: total mass 1.4 exceeds 1
+    uavsearch.errors.InputError: prior='<2x1 map>': total mass 1.4 exceeds 1
     """
     try:
         arr = np.array(prior, dtype=float)
@@ -85,7 +85,7 @@ class Scenario:
         """The prior drifted ``steps`` steps with no observation (eq. 1)."""
         return self.drift.advance(self.prior, steps)
 
-    def replace(self, **changes: Any) -> "Scenario":
+    def replace(self, **changes: Any) -> Scenario:
         values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta")}
         values.update(changes)
         return Scenario(**values)

@@ -49,7 +49,7 @@ class Sensor:
             raise InputError("sensor.eta", self.eta, "must lie strictly between 0 and 1")
 
     @classmethod
-    def from_fov_radius(cls, radius: float, eta: float = 0.5) -> "Sensor":
+    def from_fov_radius(cls, radius: float, eta: float = 0.5) -> Sensor:
         """The sensor whose FOV at threshold ``eta`` has the given radius."""
         if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
             raise InputError("sensor.fov_radius", radius, "must be a finite number > 0")
@@ -58,12 +58,12 @@ class Sensor:
         return cls(W=float(radius) * -math.log1p(-eta), eta=float(eta))
 
     @classmethod
-    def paper(cls) -> "Sensor":
+    def paper(cls) -> Sensor:
         """Our reading of Sect. 5.1: FOV radius 2.5 at ``eta = 0.5`` (``W = 1.733``)."""
         return cls.from_fov_radius(2.5, 0.5)
 
     @classmethod
-    def paper_printed(cls) -> "Sensor":
+    def paper_printed(cls) -> Sensor:
         """The printed numbers ``W = 0.735, eta = 0.5`` (FOV radius 1.06)."""
         return cls(W=0.735, eta=0.5)
 

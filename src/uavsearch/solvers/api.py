@@ -25,7 +25,7 @@ def enforce_supports(backend, options: SolveOptions) -> None:
         raise InputError("time_limit", options.time_limit, f"{backend.name} cannot stop at a time limit")
 
 
-def solve(problem, solver: str = "highs", formulation: str = DEFAULT_FORMULATION,
+def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
           options: SolveOptions | None = None, spec=None) -> SolveResult:
     """Solve one planning stage.
 

@@ -12,7 +12,7 @@ import importlib.metadata
 from abc import ABC, abstractmethod
 from typing import ClassVar
 
-from ..errors import InputError, SolverNotAvailable
+from ..errors import SolverNotAvailable
 from .result import RawSolution, SolveOptions, SolveResult
 
 
