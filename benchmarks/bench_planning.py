@@ -56,7 +56,8 @@ MILP = [b for b in ("highs", "scip", "cpsat", "cvxpy") if b in available_backend
 
 @pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
 @pytest.mark.parametrize("K", grid([6, 8, 10, 12, 14], [4]))
-@pytest.mark.parametrize("formulation", grid(["paper-corrected", "paper-reduced", "flow"], ["flow"]))
+@pytest.mark.parametrize("formulation", grid(["paper-corrected", "paper-reduced", "flow", "flow-fixed", "paper-fixed"],
+                                             ["flow", "flow-fixed"]))
 def test_model_build(benchmark, problem_cache, kind, K, formulation):
     problem = _problem(problem_cache, kind, 0, K)
     spec = benchmark(build_spec, problem, formulation)
@@ -65,14 +66,13 @@ def test_model_build(benchmark, problem_cache, kind, K, formulation):
 
 @pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
 @pytest.mark.parametrize("K", grid([6, 8, 10], [4]))
-@pytest.mark.parametrize("formulation", grid(["paper-corrected", "flow"], ["flow"]))
+@pytest.mark.parametrize("formulation", grid(["paper-corrected", "flow", "flow-fixed", "paper-fixed"], ["flow", "flow-fixed"]))
 @pytest.mark.parametrize("backend", grid(MILP, ["highs"]))
 def test_milp_solve(benchmark, problem_cache, kind, K, formulation, backend):
     problem = _problem(problem_cache, kind, 0, K)
-    spec = build_spec(problem, formulation)
+    # the spec is built inside the timed call: for the -fixed formulations the fixing is part of the cost
     opts = SolveOptions(time_limit=TIME_LIMIT)
-    result = benchmark.pedantic(solve, args=(problem, backend, formulation, opts), kwargs={"spec": spec},
-                                rounds=1, iterations=1)
+    result = benchmark.pedantic(solve, args=(problem, backend, formulation, opts), rounds=1, iterations=1)
     _record(benchmark, result, kind=kind, K=K, formulation=formulation, backend=backend)
 
 

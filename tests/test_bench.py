@@ -114,3 +114,50 @@ def test_profile_uses_only_instances_every_solver_ran():
     solvers, ratios, n = profile_ratios(rows)
     assert n == 2 and solvers == ["bnb", "highs/flow"]
     assert ratios["bnb"] == [1.0, 1.0] and ratios["highs/flow"][0] == 4.0 and ratios["highs/flow"][1] == float("inf")
+
+
+def _row(backend, formulation, status, objective, bound, seed=0, K=6, t=1.0, limit=10.0):
+    return {"key": f"{backend}{formulation}{seed}{K}", "instance": "dense", "seed": seed, "K": K,
+            "platform": "fixed-wing", "start": "free", "formulation": formulation, "backend": backend,
+            "time_limit": limit, "options": "{}", "version": "0", "status": status, "objective": objective,
+            "bound": bound, "gap": None if bound is None or objective is None else (bound - objective) / objective,
+            "build_seconds": 0.1, "solve_seconds": t, "nodes": 1, "variables": 1, "constraints": 1, "nonzeros": 1,
+            "message": "", "environment": {"cores": 2, "processor": "cpu", "python": "3.11", "versions": {"x": "1"}}}
+
+
+def test_correctness_check_lists_every_disagreement_and_csv_round_trips(tmp_path):
+    from uavsearch.bench.report import correctness, write_report
+    from uavsearch.bench.store import rows_from_csv, rows_to_csv
+
+    rows = [_row("bnb", "native", "optimal", 0.5, 0.5), _row("highs", "flow", "optimal", 0.5, 0.5),
+            _row("scip", "flow", "optimal", 0.4, 0.4),                 # a wrong "optimal"
+            _row("cpsat", "flow", "feasible", 0.45, 0.48),              # a bound below the optimum: no bound
+            _row("cvxpy", "flow", "feasible", 0.3, None)]
+    counts, problems = correctness(rows)
+    assert counts["highs/flow"] == [1, 1] and counts["scip/flow"] == [1, 0]
+    assert {(p["solver"], p["what"]) for p in problems} == {
+        ("scip/flow", "optimal value differs from bnb's"), ("cpsat/flow", "reported bound below the optimum")}
+    csv_path = tmp_path / "runs.csv"
+    csv_path.write_text(rows_to_csv(rows))
+    back = rows_from_csv(csv_path)
+    c2, p2 = correctness(back)
+    assert len(back) == len(rows) and c2 == counts
+    assert sorted(p2, key=lambda p: p["solver"]) == sorted(problems, key=lambda p: p["solver"])
+    out = write_report(back, tmp_path / "r.md", "test")
+    text = out.read_text()
+    assert "Disagreements:" in text and "scip/flow" in text and "nan" not in text
+    assert "(1 without bound)" in text                   # the cvxpy run: "-" and said so, never nan
+
+
+def test_sweep_dry_run_prints_the_worst_case_and_flags_a_budget(tmp_path, capsys):
+    from uavsearch.cli import main
+
+    db = str(tmp_path / "x.sqlite")
+    assert main(["sweep", "--db", db, "--seeds", "2", "--K", "6", "--solvers", "highs,bnb", "--time-limit", "60",
+                 "--dry-run", "--budget", "0.01", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "highs/paper-corrected" in out and "worst case: 0.20 core-hours" in out and "over budget" in out
+    assert not (tmp_path / "x.sqlite").exists()
+    assert main(["sweep", "--db", db, "--seeds", "2", "--K", "6", "--solvers", "highs", "--time-limit", "60",
+                 "--budget", "0.01", "--workers", "1", "--no-progress"]) == 2
+    assert "budget" in capsys.readouterr().err

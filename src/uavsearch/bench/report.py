@@ -126,7 +126,8 @@ def _label_order(label: str):
 def _gap(s: dict) -> str:
     if s["unsolved"] == 0:
         return "-"
-    text = "-" if s["mean_gap"] is None else f"{100 * s['mean_gap']:.2f} %"
+    g = s["mean_gap"]
+    text = "-" if g is None else (f"{100 * g:.2f} %" if g <= 10 else "> 1000 %")   # near-empty incumbents
     if s["no_bound"]:
         text += f" ({s['no_bound']} without bound)"
     return text
@@ -250,7 +251,8 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
 
 
 def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
-    """One panel per backend: shifted geometric mean time against K, one line per formulation."""
+    """One panel per backend: shifted geometric mean time against K; colour per formulation, solid for the
+    dense and dotted for the scattered instances (a mean over both would hide that one type times out)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -259,29 +261,32 @@ def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
     by = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     limits = {}
     for r in rows:
-        by[r["backend"]][r["formulation"]][r["K"]].append(run_time(r))
+        by[r["backend"]][(r["formulation"], r["instance"])][r["K"]].append(run_time(r))
         limits.setdefault(r["K"], r.get("time_limit"))
     backends = sorted(by, key=_label_order)
+    forms = sorted({f for b in by.values() for f, _ in b})
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     cols = min(3, len(backends))
     nrows = math.ceil(len(backends) / cols)
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 3.3 * nrows), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.4 * cols, 3.4 * nrows), sharey=True, squeeze=False)
     Kp = sorted(PAPER_TABLE1)
     for ax, b in zip(axes.ravel(), backends):
-        for i, (f, d) in enumerate(sorted(by[b].items())):
+        for (f, inst), d in sorted(by[b].items()):
             Ks = sorted(d)
-            lab = b if f == "native" else f"{b}/{f}"
-            ax.plot(Ks, [shifted_geomean(d[k], SMALL_SHIFT) for k in Ks], label=f if f != "native" else "bnb",
-                    **{**_style(lab, i), "markevery": 1})
+            ax.plot(Ks, [shifted_geomean(d[k], SMALL_SHIFT) for k in Ks], color=colours[forms.index(f) % len(colours)],
+                    linestyle="-" if inst == "dense" else ":", marker=_MARKERS[forms.index(f) % len(_MARKERS)],
+                    markersize=4, label=f"{'bnb' if f == 'native' else f}, {inst}")
         ax.plot(Kp, [PAPER_TABLE1[k][1] for k in Kp], "k--", marker="s", markersize=3, linewidth=0.8,
                 label="paper: Gurobi avg")
         lim = sorted((k, v) for k, v in limits.items() if v)
         if lim:
-            ax.plot([k for k, _ in lim], [v for _, v in lim], ":", color="grey", linewidth=0.8, label="time limit")
+            ax.plot([k for k, _ in lim], [v for _, v in lim], "-", color="grey", alpha=0.5, linewidth=2,
+                    label="time limit")
         ax.set_title(b, fontsize=10)
         ax.set_yscale("log")
         ax.set_xlabel("K")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=6)
+        ax.legend(fontsize=5.5)
     for ax in axes.ravel()[len(backends):]:
         ax.set_visible(False)
     for ax in axes[:, 0]:
@@ -374,26 +379,63 @@ def correctness_markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def regime(row: dict) -> str:
+    """The time-limit design a run belongs to: the paper's available time, or a stated limit."""
+    tl, K = row.get("time_limit"), row.get("K")
+    if tl is not None and K is not None and abs(tl - 20.0 * K) < 1e-9:
+        return "the paper's available time (K x 20 s)"
+    return f"a {tl:g} s limit" if tl is not None else "no limit"
+
+
+def _section(rows: list[dict], img: Path, tag: str) -> tuple[list[str], list[tuple[str, Path]]]:
+    prof = performance_profile(rows, img / f"performance-profile{tag}.png")
+    tk = time_vs_K(rows, img / f"time-vs-K{tag}.png")
+    parts = ["### Proved optima per solver and K (solved / runs)", "", solved_matrix(rows), "",
+             "### Correctness", "", correctness_markdown(rows), "",
+             "### Time to a proved optimum per K (all instances), beside the paper's Table 1", "",
+             table_markdown(summarize(rows)), "",
+             "### Per instance type", "", table_markdown(summarize(rows, by_instance=True), with_paper=False), ""]
+    if any(r["formulation"] == "paper-corrected" for r in rows):
+        parts += ["### Speed-up of each formulation over paper-corrected, per backend (sgm10 ratio)", "",
+                  speedups(rows), ""]
+    over = time_overshoot(rows)
+    if over:
+        parts += ["### Time-limit overshoot (wall time of unsolved runs beyond their limit)", "", over, ""]
+    return parts, [("Performance profile", prof), ("Time against K", tk)]
+
+
+def time_overshoot(rows: list[dict]) -> str:
+    by = defaultdict(list)
+    for r in rows:
+        if r["status"] != "optimal" and r.get("time_limit"):
+            by[solver_label(r)].append((r.get("build_seconds") or 0) + (r.get("solve_seconds") or 0) - r["time_limit"])
+    if not by:
+        return ""
+    lines = ["| solver | unsolved runs | median s over | max s over |", "|---|---:|---:|---:|"]
+    for lab in sorted(by, key=_label_order):
+        v = np.array(by[lab])
+        lines.append(f"| {lab} | {v.size} | {np.median(v):.2f} | {v.max():.2f} |")
+    return "\n".join(lines)
+
+
 def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: dict | None = None,
                  note: str = "") -> Path:
     out = Path(out)
     img = out.parent / "img"
     img.mkdir(parents=True, exist_ok=True)
-    prof = performance_profile(rows, img / "performance-profile.png") if rows else None
-    tk = time_vs_K(rows, img / "time-vs-K.png") if rows else None
-    gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
     parts = ["# Benchmarks", "", machine_header(command, rows), ""] + ([note, ""] if note else [])
-    if rows:
-        parts += ["## Proved optima per solver and K (solved / runs)", "", solved_matrix(rows), "",
-                  "## Correctness", "", correctness_markdown(rows), "",
-                  "## Table 1: time to a proved optimum per K (all instances)", "",
-                  table_markdown(summarize(rows)), "",
-                  "## Per instance type", "", table_markdown(summarize(rows, by_instance=True), with_paper=False), "",
-                  "## Speed-up of each formulation over paper-corrected, per backend (sgm10 ratio)", "",
-                  speedups(rows), ""]
-    for title, p in (("Performance profile", prof), ("Time against K", tk), ("Time against grid size", gs)):
-        if p is not None:
-            parts += [f"## {title}", "", f"![{title}](img/{p.name})", ""]
+    groups = defaultdict(list)
+    for r in rows:
+        groups[regime(r)].append(r)
+    for i, (name, rs) in enumerate(sorted(groups.items(), key=lambda kv: -len(kv[1]))):
+        tag = "" if i == 0 else f"-{i + 1}"
+        text, figs = _section(rs, img, tag)
+        parts += [f"## Runs with {name} ({len(rs)} runs)", ""] + text
+        for title, p in figs:
+            parts += [f"### {title}", "", f"![{title}](img/{p.name})", ""]
+    gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
+    if gs is not None:
+        parts += ["## Time against grid size", "", f"![Time against grid size](img/{gs.name})", ""]
     if bench:
         parts += ["## pytest-benchmark runs", "", bench_table(bench), ""]
     parts += ["Times: build + solve wall seconds (build includes preprocessing and, for the -fixed formulations, "
