@@ -161,3 +161,23 @@ def test_sweep_dry_run_prints_the_worst_case_and_flags_a_budget(tmp_path, capsys
     assert main(["sweep", "--db", db, "--seeds", "2", "--K", "6", "--solvers", "highs", "--time-limit", "60",
                  "--budget", "0.01", "--workers", "1", "--no-progress"]) == 2
     assert "budget" in capsys.readouterr().err
+
+
+def test_a_dead_worker_is_retried_and_then_stored_as_an_error(tmp_path, monkeypatch):
+    import uavsearch.bench.sweep as sweep
+
+    plan = plan_table1(("scattered",), range(1), (4,), ("paper-corrected",), ("bnb",), time_limit=5)
+    victim = plan[0]
+    monkeypatch.setattr(sweep, "run_one", _die_on_first)
+    store = ResultStore(tmp_path / "dead.sqlite")
+    try:
+        counts = run_sweep(plan, store, workers=1, progress=False)
+        rows = list(store.rows())
+    finally:
+        store.close()
+    assert counts["ran"] == 1 and len(rows) == 1
+    assert rows[0]["status"] == "error" and "died" in rows[0]["message"] and rows[0]["key"] == victim.key
+
+
+def _die_on_first(spec):
+    os._exit(3)          # a worker that dies (out of memory, a solver crash) without a Python exception

@@ -140,15 +140,52 @@ def test_writing_through_a_symlink_keeps_the_link(tmp_path):
     assert link.is_symlink() and real.read_text().startswith("{")
 
 
-@pytest.mark.parametrize("argv, field", [
-    (["solve", "--instance", "scattered", "-K", "4", "--threads", "2", "--solver", "scip"], "threads"),
-    (["solve", "--instance", "scattered", "-K", "4", "--solver-option", "nonsense"], "solver_option"),
+S = ["solve", "--instance", "scattered"]
+BAD_INPUTS = [
+    (S + ["-K", "4", "--threads", "2", "--solver", "scip"], "threads"),
+    (S + ["-K", "4", "--threads", "1000"], "threads"),
+    (S + ["-K", "4", "--solver-option", "nonsense"], "solver_option"),
+    (S + ["-K", "4", "--solver", "highs", "--solver-option", "no_such_option=1"], "solver_option"),
+    (S + ["-K", "4", "--solver", "bnb", "--solver-seed", "3"], "solver_seed"),
+    (S + ["-K", "1000000"], "K"),
+    (S + ["-K", "0"], "K"),
+    (S + ["-K", "4", "--tau", "nan"], "tau"),
+    (S + ["-K", "4", "--tau", "-1"], "tau"),
+    (S + ["-K", "4", "--gap", "2"], "rel_gap"),
+    (S + ["-K", "4", "--solver", "nope"], "solver"),
+    (S + ["-K", "4", "--formulation", "nope"], "formulation"),
+    (S + ["-K", "4", "--start", "1,2,3,4"], "start"),
+    (S + ["-K", "4", "--start", "-500,-500"], "start"),
+    (S + ["-K", "4", "--eta", "1.5"], "eta"),
+    (["solve", "--instance", "/dev/zero", "-K", "4"], "instance"),
+    (["solve", "--instance", "/nonexistent.json", "-K", "4"], "instance"),
     (["export", "--instance", "scattered", "-K", "3", "-o", "/proc/uavsearch.mps"], "output"),
+    (["export", "--instance", "scattered", "-K", "3", "-o", "model.txt"], "format"),
+    (["export", "--instance", "scattered", "-K", "3", "-o", "."], "output"),
     (["report", "--csv", "/nonexistent.csv"], "csv"),
+    (["report", "--db", "/nonexistent.sqlite"], "db"),
+    (["report", "--csv", "x.csv", "-o", "report.txt"], "output"),
     (["sweep", "--db", "x.sqlite", "--seeds", "5", "--dry-run", "--budget", "-1"], "budget"),
-])
+    (["sweep", "--db", "x.sqlite", "--seeds", "0"], "seeds"),
+    (["sweep", "--db", "x.sqlite", "--seeds", "100000000"], "seeds"),
+    (["sweep", "--db", "x.sqlite", "--solvers", "nope"], "solvers"),
+    (["sweep", "--db", "x.sqlite", "-K", "0"], "K"),
+    (["library", "-o", "lib", "--formulation", "nope"], "formulation"),
+    (["library", "-o", "lib", "-K", "999"], "K"),
+    (["simulate", "--instance", "scattered", "-K", "4", "--steps", "30000"], "steps"),
+    (["simulate", "--instance", "scattered", "-K", "4", "--plot", "/proc/x.png"], "plot"),
+    (["simulate", "--instance", "scattered", "-K", "4", "--plot", "mission"], "plot"),
+    (["simulate", "--instance", "scattered", "-K", "4", "--start", "1,2,60"], "start"),
+    (["simulate", "--instance", "scattered", "-K", "4", "--planner", "nope"], "planner"),
+    (["experiment", "--seeds", "-2"], "seeds"),
+    (["experiment", "--seeds", "100000000"], "seeds"),
+    (["experiment", "--figure", "fig"], "figure"),
+]
+
+
+@pytest.mark.parametrize("argv, field", BAD_INPUTS, ids=[f"{a[0]}-{f}-{i}" for i, (a, f) in enumerate(BAD_INPUTS)])
 def test_bad_input_names_the_field(argv, field, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err and field in err[-1] and "Traceback" not in "".join(err)
+    assert err and field in err[-1] and "Traceback" not in "".join(err), err

@@ -6,6 +6,7 @@ Exit status: 0 success; 1 a solver failed or backends disagree; 2 bad input.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -99,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--db", required=True, help="SQLite results database (created if missing)")
     w.add_argument("--instances", default="dense,scattered")
     w.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
-    w.add_argument("--K", default="6,8,10,12,14", help="comma-separated lookaheads")
+    w.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     w.add_argument("--formulations", default="paper-corrected,flow")
     w.add_argument("--solvers", default="highs,bnb")
     w.add_argument("--time-limit", type=float, default=None, help="seconds per run (default: the paper's K x 20 s)")
@@ -117,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="formulation to write (repeatable; default: paper-corrected and flow)")
     lb.add_argument("--instances", default="dense,scattered")
     lb.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
-    lb.add_argument("--K", default="6,8,10,12,14", help="comma-separated lookaheads")
+    lb.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     lb.add_argument("--time-limit", type=float, default=60.0,
                     help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
     lb.add_argument("--no-progress", action="store_true")
@@ -144,9 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
     m.add_argument("--json", action="store_true")
     x = sub.add_parser("experiment", **_defaults, help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
-    x.add_argument("-o", "--out", default="results/experiment.json")
-    x.add_argument("--seeds", type=int, default=20)
-    x.add_argument("--K", default="6,8,10,12,14")
+    x.add_argument("-o", "--output", "--out", dest="out", default="results/experiment.json",
+                   help="results JSON (resumable: runs with the same options are reused)")
+    x.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
+    x.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     x.add_argument("--instances", default="dense,scattered")
     x.add_argument("--steps", type=int, default=60)
     x.add_argument("--solver", default="bnb")
@@ -238,6 +240,28 @@ def _formulations(args) -> list[str]:
     return [name]
 
 
+@contextlib.contextmanager
+def _stdout_to_stderr(active: bool):
+    """Send C-level and Python stdout to stderr while ``active`` (keeps ``--json`` output valid)."""
+    if not active:
+        yield
+        return
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    saved = os.dup(fd)
+    try:
+        os.dup2(sys.stderr.fileno(), fd)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
 def _solver_options(args) -> dict:
     out = {}
     for item in getattr(args, "solver_option", []) or []:
@@ -287,8 +311,9 @@ def cmd_solve(args) -> int:
     options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
                            warm_start=warm, seed=args.solver_seed, solver_options=_solver_options(args))
     want_root = args.root_lp or args.formulation == "all"
-    results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
-                                    progress=not args.json and sys.stderr.isatty())
+    with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
+        results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
+                                        progress=not args.json and sys.stderr.isatty())
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -521,6 +546,17 @@ def cmd_experiment(args) -> int:
     from .planning.experiment import figure, run_experiment, summary_table
 
     Ks = _csv(args.K, "K", int)
+    if min(Ks) < 1 or max(Ks) > MAX_K:
+        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
+    if not 1 <= args.seeds <= 10_000:
+        raise InputError("seeds", args.seeds, "must lie in 1..10000")
+    if not 1 <= args.steps <= 10_000:
+        raise InputError("steps", args.steps, "the mission length must be an integer in 1..10000")
+    from .atomic import check_output_path
+
+    check_output_path(args.out, "output", (".json",))
+    if args.figure:
+        check_output_path(args.figure, "figure", (".png", ".pdf", ".svg"))
     rows = run_experiment(args.out, _csv(args.instances, "instances"), Ks, range(args.seeds), args.steps,
                           args.solver, progress=not args.no_progress)
     print(summary_table(rows))

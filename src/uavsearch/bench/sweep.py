@@ -164,11 +164,51 @@ def run_sweep(plan: list[RunSpec], store: ResultStore, workers: int | None = Non
     return {"skipped": skipped, "ran": ran, "total": len(plan)}
 
 
+def _worker_init() -> None:
+    """In each worker: leave Ctrl-C to the main process, and die with it (Linux: PR_SET_PDEATHSIG), so a
+    killed sweep leaves no solver running."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _terminate(pool) -> None:
+    """Stop a pool now: kill its workers (a running solve is not waited for), then shut it down."""
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        try:
+            proc.kill()
+        except (OSError, AttributeError):
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+#: a run whose worker died this often is stored as an error instead of being retried
+MAX_WORKER_DEATHS = 2
+
+
 def _run_local(todo, store, bar, workers) -> int:
+    import signal
+    from concurrent.futures.process import BrokenProcessPool
+
     ran = 0
-    pool = ProcessPoolExecutor(max_workers=workers)
-    pending = {}
+    deaths: dict[str, int] = {}
     queue = list(todo)
+    try:    # SIGTERM stops the sweep like Ctrl-C: finished runs stay, workers are killed
+        old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
+    except ValueError:                  # not the main thread: leave signals alone
+        old_term = None
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
+    pending: dict = {}
     try:
         while queue or pending:
             while queue and len(pending) < workers:
@@ -176,16 +216,42 @@ def _run_local(todo, store, bar, workers) -> int:
                 pending[pool.submit(run_one, spec)] = spec
             bar.set_postfix(running=len(pending), left=len(queue))
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            broken = False
             for fut in finished:
                 spec = pending.pop(fut)
-                store.add(spec.key, fut.result())   # stored the moment it finishes
+                try:
+                    row = fut.result()
+                except BrokenProcessPool:
+                    broken = True
+                    deaths[spec.key] = deaths.get(spec.key, 0) + 1
+                    if deaths[spec.key] < MAX_WORKER_DEATHS:
+                        queue.insert(0, spec)          # retried once in a fresh pool
+                        continue
+                    row = {**_spec_cols(spec), "status": "error", "solve_seconds": 0.0, "result": None,
+                           "message": f"the worker process died {deaths[spec.key]} times on this run"}
+                store.add(spec.key, row)   # stored the moment it finishes
                 ran += 1
                 bar.update(1)
+            if broken:
+                # a worker died (out of memory, a solver crash): the pool is unusable; requeue what it held
+                queue = list(pending.values()) + queue
+                pending.clear()
+                _terminate(pool)
+                pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
     except BaseException:
-        for fut in pending:
-            fut.cancel()
-        pool.shutdown(wait=False, cancel_futures=True)
+        try:
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)    # a second Ctrl-C must not interrupt cleanup
+        except ValueError:
+            previous = None
+        try:
+            _terminate(pool)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         raise
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
     pool.shutdown()
     return ran
 

@@ -280,7 +280,10 @@ class BILPSpec:
         from .._highs import new_highs
         from ..atomic import write_atomic
 
+        from ..atomic import check_output_path
+
         target = Path(path)
+        check_output_path(target)
         suffixes = [s.lower() for s in target.suffixes]
         gz = bool(suffixes) and suffixes[-1] == ".gz"
         if fmt is None:

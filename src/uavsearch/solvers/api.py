@@ -14,7 +14,12 @@ from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termin
 
 def enforce_supports(backend, options: SolveOptions) -> None:
     """Refuse an option the backend cannot act on instead of ignoring it (its ``supports`` says which)."""
+    import os
+
     sup = backend.supports
+    cores = os.cpu_count() or 1
+    if options.threads > cores:
+        raise InputError("threads", options.threads, f"exceeds the {cores} cores of this machine (HiGHS aborts)")
     if options.threads > 1 and "threads" not in sup:
         raise InputError("threads", options.threads, f"{backend.name} runs on one thread; use --threads 1")
     if options.solver_options and "solver_options" not in sup:
