@@ -189,3 +189,20 @@ def test_bad_input_names_the_field(argv, field, capsys, tmp_path, monkeypatch):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err and field in err[-1] and "Traceback" not in "".join(err), err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["scip", "cpsat"])
+def test_ctrl_c_inside_a_solver_that_catches_it_still_stops_the_command(backend):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "dense", "-K", "8",
+                             "--solver", backend, "--time-limit", "60"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(6)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in err

@@ -133,6 +133,11 @@ class CpSatBackend(SpecBackend):
         if has_x:
             x = np.asarray(solver.response_proto.solution, dtype=float)
         termination = CPSAT_TERMINATION.get(solver.status_name(st), Termination.ERROR)
+        if termination == Termination.TIME_LIMIT and (options.time_limit is None or
+                                                      t2 - t1 < 0.9 * float(options.time_limit)):
+            # CP-SAT catches Ctrl-C itself and returns as at a limit; stopping well before the only
+            # limit set (time) means it was interrupted
+            termination = Termination.INTERRUPTED
         status = status_of(termination, has_x)
         bound = None
         if has_x:  # without a solution CP-SAT's bound field is not a bound of the maximisation
