@@ -144,3 +144,30 @@ def test_cpsat_relaxes_the_fractional_cutoff_soundly():
     assert np.all(ax >= lo - 1e-9) and np.all(ax <= up + 1e-9)       # the optimum stays feasible
     bad = spec.families[0]
     assert bad.kind == "model"
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if "scaled" not in c.id][::3], ids=lambda c: c.id)
+def test_bnb_with_node_fixing_equals_enumeration(case, problems, oracle, monkeypatch):
+    import uavsearch.solvers.bnb as bnb
+    from uavsearch.graphs.reduced import FIXED_WING_TURNS
+
+    monkeypatch.setattr(bnb, "FIX_NODES_ABOVE", 0)          # fix on every size, not only large graphs
+    problem = problems(case)
+    best, _, _ = oracle(case.id, problem, FIXED_WING_TURNS)
+    r = solve(problem, "bnb")
+    assert r.status == Status.OPTIMAL
+    assert r.objective == pytest.approx(best, abs=1e-9 * problem.scenario.prior.sum())
+    assert r.extra["nodes_kept"] <= problem.n
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_bnb_node_fixing_keeps_the_optimum_on_the_exact_graph(seed, monkeypatch):
+    import uavsearch.solvers.bnb as bnb
+
+    problem = build_problem(dense_instance(seed), 10)               # the grown (exact) graph: ~600 nodes
+    fixed = solve(problem, "bnb")
+    assert fixed.extra["nodes_kept"] < problem.n
+    monkeypatch.setattr(bnb, "FIX_NODES_ABOVE", 10**9)
+    plain = solve(problem, "bnb")
+    assert fixed.objective == pytest.approx(plain.objective, abs=1e-12)
+    assert fixed.walk.nodes == plain.walk.nodes or fixed.objective == pytest.approx(plain.objective, abs=1e-12)

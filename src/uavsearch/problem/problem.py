@@ -54,6 +54,41 @@ class SearchProblem:
     #: the reduction keeps every walk worth at least this (0: nothing removed; inf: no guarantee)
     exact_above: float = 0.0
 
+    def restricted(self, keep: np.ndarray) -> "SearchProblem":
+        """The same problem on the model nodes ``keep`` (bool, ``(n,)``); the start nodes are always kept.
+
+        For a solver that has proved no walk through the other nodes can be optimal (bound-based
+        fixing): the walks left are exactly the original walks that avoid the removed nodes.
+        """
+        keep = np.asarray(keep, dtype=bool).copy()
+        if self.start_nodes is not None:
+            keep[[v for v in self.start_nodes if v >= 0]] = True
+        idx = np.flatnonzero(keep)
+        lookup = np.full(self.n + 1, -1, dtype=np.int64)
+        lookup[idx] = np.arange(idx.size)
+        nbr = lookup[self.structure.neighbours[idx]]
+        reach = self.reach[:, idx]
+        nodes = self.nodes[idx]
+        start_nodes = struct_start = None
+        if self.start_nodes is not None:
+            prev, v0 = self.start_nodes
+            start_nodes = (int(lookup[prev]) if prev >= 0 else -1, int(lookup[v0]))
+            struct_start = (start_nodes[1], self.structure.start[1])
+        structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=self.structure.fixed_wing,
+                                  start=struct_start, turns=self.structure.turns)
+        loc = tuple(L[:, idx].tocsr() for L in self.elements.location)
+        seen = np.zeros(self.elements.num_elements, dtype=bool)
+        for L in loc:
+            seen |= np.diff(L.indptr) > 0
+        rows = np.flatnonzero(seen)
+        elements = Elements(cells=self.elements.cells[rows], weights=self.elements.weights[rows],
+                            location=tuple(L[rows].tocsr() for L in loc))
+        graph = self.graph.subgraph([int(v) for v in nodes]).copy()
+        return SearchProblem(scenario=self.scenario, K=self.K, start=self.start, tau=self.tau, lattice=self.lattice,
+                             nodes=nodes, graph=graph, reach=reach, time_offset=self.time_offset, elements=elements,
+                             start_nodes=start_nodes, structure=structure, timings=dict(self.timings),
+                             exact_above=self.exact_above)
+
     def reduction_may_cut(self, value: float | None) -> bool:
         """True when a walk better than ``value`` might use a node the reduced graph removed."""
         return value is None or value < self.exact_above

@@ -326,6 +326,25 @@ def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
     return make_walk(problem, [k for k, _ in path], [v for _, v in path])
 
 
+#: Node fixing pays only on large graphs (the through-state bounds cost about 1 ms per 10 nodes and step).
+FIX_NODES_ABOVE = 100
+
+
+def _fix_nodes(problem, turns):
+    """Bound-based node fixing before the search: drop every model node that lies on no walk whose bound
+    reaches the incumbent of :class:`ThroughBounds` (exact: the optimum's nodes all survive)."""
+    if problem.n < FIX_NODES_ABOVE:
+        return problem, {}
+    from ..problem.bounds import ThroughBounds
+
+    t0 = time.perf_counter()
+    tb = ThroughBounds(problem, turns, iterations=0)
+    keep = tb.keep(tb.walk_value).any(axis=(0, 2))
+    if keep.sum() > 0.8 * problem.n:
+        return problem, {"fixing_seconds": time.perf_counter() - t0}
+    return problem.restricted(keep), {"fixing_seconds": time.perf_counter() - t0}
+
+
 @register
 class BranchAndBoundBackend(NativeBackend):
     name = "bnb"
@@ -344,8 +363,9 @@ class BranchAndBoundBackend(NativeBackend):
         from ..models.registry import formulation_turns
 
         t0 = time.perf_counter()
-        solver = BranchAndBound(problem, formulation_turns(formulation or "paper-corrected"),
-                                time_limit=options.time_limit, rel_gap=options.rel_gap)
+        turns = formulation_turns(formulation or "paper-corrected")
+        full, problem, fixing = problem, *_fix_nodes(problem, turns)
+        solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap)
         t1 = time.perf_counter()
         finished, bound = solver.solve()
         t2 = time.perf_counter()
@@ -370,5 +390,6 @@ class BranchAndBoundBackend(NativeBackend):
             build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
-            extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound)},
+            extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound),
+                   "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing},
         )
