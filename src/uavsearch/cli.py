@@ -112,6 +112,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the planned runs and the worst-case time (every run at its limit); run nothing")
     w.add_argument("--budget", type=float, default=None,
                    help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
+    sh = sub.add_parser("show", **_defaults, help="print the model as algebra: an overview, or rows of one family")
+    _add_instance_args(sh)
+    sh.add_argument("--formulation", default="paper-corrected")
+    sh.add_argument("--family", default=None, help="print rows of this constraint family (default: the overview)")
+    sh.add_argument("--rows", type=int, default=5, help="how many rows of the family")
+    sh.add_argument("--first", type=int, default=0, help="the first row to print")
     lb = sub.add_parser("library", **_defaults, help="write the Table 1 instances as .mps.gz files with a MIPLIB-style .solu file")
     lb.add_argument("-o", "--output", required=True, help="folder to write (created if missing)")
     lb.add_argument("--formulation", action="append", default=None,
@@ -121,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     lb.add_argument("--time-limit", type=float, default=60.0,
                     help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
+    lb.add_argument("--solu-only", action="store_true", help="write only uavsearch.solu and index.csv, no model files")
     lb.add_argument("--no-progress", action="store_true")
     rp = sub.add_parser("report", **_defaults, help="tables and plots from a results database and/or pytest-benchmark JSON")
     rp.add_argument("--db", default=None, help="SQLite results database (read only)")
@@ -565,6 +572,20 @@ def cmd_experiment(args) -> int:
     return EXIT_OK
 
 
+def cmd_show(args) -> int:
+    from .models import build_spec
+
+    if args.rows < 1 or args.first < 0:
+        raise InputError("rows", args.rows, "--rows must be >= 1 and --first >= 0")
+    _, problem = build_from_args(args)
+    spec = build_spec(problem, args.formulation)
+    if args.family is None:
+        print(spec)
+    else:
+        print(spec.show(args.family, slice(args.first, args.first + args.rows)))
+    return EXIT_OK
+
+
 def cmd_library(args) -> int:
     from .bench.library import write_library
     from .models import FORMULATIONS
@@ -587,7 +608,7 @@ def cmd_library(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError("output", args.output, "exists and is not a folder")
     entries = write_library(out, instances, range(args.seeds), Ks, forms, args.time_limit,
-                            progress=not args.no_progress)
+                            progress=not args.no_progress, models=not args.solu_only)
     proved = sum(e.proved for e in entries)
     print(f"library: {len(entries)} files in {out} ({proved} with =opt=, {len(entries) - proved} with =best=); "
           f"values in {out / 'uavsearch.solu'}, sizes in {out / 'index.csv'}")
@@ -614,7 +635,7 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"library": cmd_library, "solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
+COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
             "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 

@@ -45,7 +45,9 @@ def instance_name(instance: str, seed: int, K: int, formulation: str) -> str:
 
 def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
                   formulations=("paper-corrected", "flow"), time_limit: float = 60.0,
-                  progress: bool = True) -> list[LibraryEntry]:
+                  progress: bool = True, models: bool = True) -> list[LibraryEntry]:
+    """Write the library; ``models=False`` writes only ``uavsearch.solu`` and ``index.csv`` (sizes still
+    computed), for a record of the values without the model files."""
     from tqdm import tqdm
 
     from ..models import build_spec
@@ -67,7 +69,8 @@ def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=r
             name = instance_name(inst, seed, K, form)
             spec = build_spec(problem, form)
             path = out / f"{name}.mps.gz"
-            spec.write(path, name=name)
+            if models:
+                spec.write(path, name=name)
             size = spec.size()
             entries.append(LibraryEntry(name, inst, seed, K, form, path.name, size.variables, size.constraints,
                                         size.nonzeros, float(r.objective), proved))

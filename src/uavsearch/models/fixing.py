@@ -80,7 +80,7 @@ def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
     obj.eliminate_zeros()
     fam = ConstraintFamily("objective_cutoff", "(cutoff)", obj, np.full(1, info["cutoff"] - spec.objective_offset),
                            inf_array(1), "no walk worse than the incumbent (a valid cut: bound-based fixing)",
-                           kind="cut")
+                           kind="cut", row_labels=("(cutoff)",))
     spec.families = spec.families + (fam,)
     kept = info["pairs_kept"]
     of = f" of {info['pairs_alive']}" if info["pairs_alive"] is not None else ""

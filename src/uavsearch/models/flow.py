@@ -104,13 +104,18 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     def rows(entries_r, entries_c, entries_v, nrows):
         return sp.csr_matrix((entries_v, (entries_r, entries_c)), shape=(nrows, nvar))
 
+    head_of = (y_state % Hs) if S.fixed_wing else np.zeros(ny, dtype=np.int64)
+    y_labels = np.array([f"{k + 1}:{problem.nodes[v]}:{h}" for k, v, h in zip(y_step, y_node, head_of)])
+    state_txt = [f"k={k + 1},v={problem.nodes[v]},h={_heading_text(h, S.fixed_wing)}"
+                 for k, v, h in zip(y_step, y_node, head_of)]
     fams = []
     # flow_in: y - (moves in) - (begins) = 0 for every state variable
     r_in = np.concatenate([np.arange(ny), f_dst, b_y])
     c_in = np.concatenate([oy + np.arange(ny), of + np.arange(nf), ob + np.arange(nb)])
     v_in = np.concatenate([np.ones(ny), -np.ones(nf), -np.ones(nb)])
     fams.append(ConstraintFamily("flow_in", "flow", rows(r_in, c_in, v_in, ny), np.zeros(ny), np.zeros(ny),
-                                 "a state is entered by a move or by the walk's beginning"))
+                                 "a state is entered by a move or by the walk's beginning",
+                                 row_labels=tuple(f"(flow_in)[{t}]" for t in state_txt)))
     # flow_out: y - (moves out) = 0 before the last step
     before = np.flatnonzero(y_step < K - 1)
     pos = np.full(ny, -1)
@@ -119,22 +124,23 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     c_out = np.concatenate([oy + before, of + np.arange(nf)])
     v_out = np.concatenate([np.ones(before.size), -np.ones(nf)])
     fams.append(ConstraintFamily("flow_out", "flow", rows(r_out, c_out, v_out, before.size), np.zeros(before.size),
-                                 np.zeros(before.size), "the walk goes on until step K (eq. 12)"))
+                                 np.zeros(before.size), "the walk goes on until step K (eq. 12)",
+                                 row_labels=tuple(f"(flow_out)[{state_txt[i]}]" for i in before)))
     fams.append(ConstraintFamily("one_walk", "(16)-(17)", rows(np.zeros(nb, np.int64), ob + np.arange(nb),
                                                                   np.ones(nb), 1), np.ones(1), np.ones(1),
-                                 "exactly one walk begins (from the start state, if any)"))
+                                 "exactly one walk begins (from the start state, if any)", row_labels=("(one_walk)",)))
     cov = sp.hstack([C, -sp.identity(E, format="csr")], format="csr")
     fams.append(ConstraintFamily("coverage", "(10')" if entry_coverage else "(10)", cov, np.zeros(E), inf_array(E),
                                  "covered only if some move enters its FOV" if entry_coverage
-                                 else "covered only if some waypoint sees it"))
+                                 else "covered only if some waypoint sees it",
+                                 row_labels=tuple(("(10')" if entry_coverage else "(10)") + f"[e={e}]"
+                                                  for e in range(E))))
 
     c = np.zeros(nvar)
     c[oz:] = weights
     integ = np.zeros(nvar, dtype=bool)
     integ[:ny] = True
     implied = ~integ
-    head_of = (y_state % Hs) if S.fixed_wing else np.zeros(ny, dtype=np.int64)
-    y_labels = np.array([f"{k + 1}:{problem.nodes[v]}:{h}" for k, v, h in zip(y_step, y_node, head_of)])
     blocks = (
         VariableBlock("y", oy, (ny,), (y_labels,), "in state (node, heading) at step k"),
         VariableBlock("f", of, (nf,), (np.arange(nf),), "move between consecutive steps", binary=False),
@@ -172,6 +178,12 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
         # 60 s) while its interior-point solver takes 3.5 s, so backends that can choose should use IPM.
         meta={"element_group": group, "degenerate_lp": True},
     )
+
+
+def _heading_text(h: int, fixed_wing: bool) -> str:
+    if not fixed_wing:
+        return "-"
+    return "none" if h == NO_HEADING else f"{60 * h}deg"
 
 
 def _columns(Ccsc: sp.csc_matrix, n: int, steps0: np.ndarray, nodes: np.ndarray) -> sp.csc_matrix:

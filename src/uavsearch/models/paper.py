@@ -96,27 +96,36 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
         M = sp.csr_matrix(M)[:, keep_cols]
         return sp.hstack([M, sp.csr_matrix((M.shape[0], E))], format="csr")
 
+    ids = problem.nodes
+
+    def tv(eq, ts):     # labels (eq)[t=.., v=..] for rows laid out time-major over the model nodes
+        return tuple(f"{eq}[t={t},v={int(v)}]" for t in ts for v in ids)
+
     fams: list[ConstraintFamily] = []
     fams.append(ConstraintFamily("coverage", "(10)", sp.hstack([C, -sp.identity(E, format="csr")], format="csr"),
-                                 np.zeros(E), inf_array(E), "an element counts only if some waypoint sees it"))
+                                 np.zeros(E), inf_array(E), "an element counts only if some waypoint sees it",
+                                 row_labels=tuple(f"(10)[e={e}]" for e in range(E))))
     M11 = sp.kron(sp.identity(T), ones_row, format="csr")
     fams.append(ConstraintFamily("one_node_per_step", "(11)", zrows(M11), inf_array(T, -1), np.ones(T),
-                                 "at most one waypoint per time"))
+                                 "at most one waypoint per time", row_labels=tuple(f"(11)[t={t}]" for t in times)))
     pairs = [t for t in times if t >= (0 if problem.start_nodes is not None else 1) and t + 1 in times]
     D = _select(times, pairs) - _select(times, [t + 1 for t in pairs])
     fams.append(ConstraintFamily("walk_continues", "(12)", zrows(sp.kron(D, ones_row, format="csr")),
-                                 inf_array(len(pairs), -1), np.zeros(len(pairs)), "no gap once the walk has begun"))
+                                 inf_array(len(pairs), -1), np.zeros(len(pairs)), "no gap once the walk has begun",
+                                 row_labels=tuple(f"(12)[t={t}]" for t in pairs)))
     if reduced:
         # row v: z_v^t - sum_v' a_vv' z_v'^{t+1} <= 0 (a_vv = 1 is a rotary wing's hover)
         M13 = sp.kron(_select(times, pairs), I_n) - sp.kron(_select(times, [t + 1 for t in pairs]), A)
         fams.append(ConstraintFamily("adjacency", "(13')", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
-                                     np.zeros(len(pairs) * n), "z_v^t <= sum of its neighbours at t+1 (sparse (13))"))
+                                     np.zeros(len(pairs) * n), "z_v^t <= sum of its neighbours at t+1 (sparse (13))",
+                                     row_labels=tv("(13')", pairs)))
     else:
         Abar = sp.csr_matrix(1.0 - A.toarray())
         Abar.eliminate_zeros()
         M13 = sp.kron(_select(times, pairs), I_n) + sp.kron(_select(times, [t + 1 for t in pairs]), Abar)
         fams.append(ConstraintFamily("adjacency", "(13)", zrows(M13.tocsr()), inf_array(len(pairs) * n, -1),
-                                     np.ones(len(pairs) * n), "z_v^t and a non-neighbour at t+1 exclude each other"))
+                                     np.ones(len(pairs) * n), "z_v^t and a non-neighbour at t+1 exclude each other",
+                                     row_labels=tv("(13)", pairs)))
     notes = []
     if problem.fixed_wing:
         mids = [t for t in times if t - 1 in times and t + 1 in times]
@@ -125,25 +134,25 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
         fams.append(ConstraintFamily(
             "kinematics", "(14)", zrows(M14.tocsr()), inf_array(len(mids) * n, -1), np.ones(len(mids) * n),
             "no sharp turn and no back-flight (closed neighbourhood)" if corrected
-            else "no sharp turn (as printed: a_vv = 0 admits v -> w -> v)"))
+            else "no sharp turn (as printed: a_vv = 0 admits v -> w -> v)", row_labels=tv("(14)", mids)))
     else:
         notes.append("(14) omitted: with psi = 1 (rotary wing) it is implied by (11)")
     rbar = np.concatenate([np.zeros(first * n, dtype=bool), ~problem.reach.ravel()])[keep_cols]
     if rbar.any():
         row = sp.csr_matrix(np.concatenate([rbar.astype(float), np.zeros(E)])[None, :])
         fams.append(ConstraintFamily("relocation", "(15)", row, np.zeros(1), np.zeros(1),
-                                     "no waypoint before the node can be reached at s_reloc"))
+                                     "no waypoint before the node can be reached at s_reloc", row_labels=("(15)",)))
     if problem.start_nodes is not None:
         prev, v0 = problem.start_nodes
         full = [times.index(0) * n + v0] + ([times.index(-1) * n + prev] if problem.fixed_wing else [])
         pos = np.searchsorted(keep_cols, full)
         M16 = sp.csr_matrix((np.ones(len(full)), (np.arange(len(full)), pos)), shape=(len(full), nvar))
         fams.append(ConstraintFamily("connecting", "(16)", M16, np.ones(len(full)), np.ones(len(full)),
-                                     "the stage continues from v_-1, v_0"))
+                                     "the stage continues from v_-1, v_0", row_labels=("(16)[v_0]", "(16)[v_-1]")[:len(full)]))
     if K >= 2:
         row = sp.csr_matrix(np.concatenate([(slot_t >= first).astype(float), np.zeros(E)])[None, :])
         fams.append(ConstraintFamily("two_waypoints", "(17)", row, np.full(1, 2.0), inf_array(1),
-                                     "leave two waypoints to connect the next stage"))
+                                     "leave two waypoints to connect the next stage", row_labels=("(17)",)))
     if reduced:
         fams = [_drop_empty_rows(f) for f in fams]
         notes.append(f"{problem.elements.num_elements} elements merged into {E}; "
@@ -195,4 +204,5 @@ def _drop_empty_rows(f: ConstraintFamily) -> ConstraintFamily:
     keep = np.diff(f.A.indptr) > 0
     if keep.all():
         return f
-    return ConstraintFamily(f.name, f.equation, f.A[keep], f.lower[keep], f.upper[keep], f.description, f.kind)
+    labels = None if f.row_labels is None else tuple(lab for lab, k in zip(f.row_labels, keep) if k)
+    return ConstraintFamily(f.name, f.equation, f.A[keep], f.lower[keep], f.upper[keep], f.description, f.kind, labels)

@@ -65,6 +65,11 @@ class ConstraintFamily:
     #: "model" rows define the feasible set; "cut" rows are valid inequalities that every optimal
     #: solution satisfies (an objective cutoff): a backend may relax them, never tighten them.
     kind: str = "model"
+    #: one readable label per row in the paper's indices, e.g. ``(13)[t=3,v=17]`` (None: ``name[i]``)
+    row_labels: tuple[str, ...] | None = None
+
+    def label(self, i: int) -> str:
+        return self.row_labels[i] if self.row_labels is not None else f"{self.name}[{i}]"
 
     @property
     def rows(self) -> int:
@@ -137,6 +142,46 @@ class BILPSpec:
 
     def size(self) -> ModelSize:
         return ModelSize(self.num_vars, int(self.integrality.sum()), self.num_rows, int(self.A.nnz))
+
+    def __repr__(self) -> str:
+        size = self.size()
+        return (f"<BILPSpec {self.formulation} of {self.name}: {size.variables} variables, {size.constraints} rows, "
+                f"{size.nonzeros} nonzeros, {len(self.families)} families>")
+
+    def __str__(self) -> str:
+        """A short overview: the objective and one line per family (equation, meaning, rows, nonzeros)."""
+        lines = [f"{self.formulation} ({self.name}): {self.size().format()}",
+                 f"  (9)  {self.sense} sum_e w_e z_e over {sum(b.size for b in self.blocks if b.name == 'z_e')} elements"]
+        for f in self.families:
+            lines.append(f"  {f.equation:9s} {f.name:20s} {f.rows:7d} rows {f.nnz:9d} nnz  {f.description}")
+        return "\n".join(lines)
+
+    def show(self, family: str, rows=slice(0, 5)) -> str:
+        """Rows of one family as equations with variable names, e.g. ``spec.show("adjacency", slice(0, 3))``."""
+        fam = next((f for f in self.families if f.name == family), None)
+        if fam is None:
+            raise InputError("family", family, f"unknown; families are {', '.join(f.name for f in self.families)}")
+        idx = range(fam.rows)[rows] if isinstance(rows, slice) else [int(r) for r in rows]
+        A = fam.A.tocsr()
+        out = []
+        for i in idx:
+            sl = slice(A.indptr[i], A.indptr[i + 1])
+            terms = []
+            for j, a in zip(A.indices[sl], A.data[sl]):
+                coef = "+ " if a == 1 else "- " if a == -1 else (f"+ {a:g} " if a > 0 else f"- {-a:g} ")
+                terms.append(f"{coef}{self.variable_name(int(j))}")
+            lhs = " ".join(terms).removeprefix("+ ") or "0"
+            lo, up = fam.lower[i], fam.upper[i]
+            if np.isfinite(lo) and np.isfinite(up) and lo == up:
+                rel = f"= {lo:g}"
+            elif np.isfinite(lo) and np.isfinite(up):
+                rel = f"in [{lo:g}, {up:g}]"
+            elif np.isfinite(lo):
+                rel = f">= {lo:g}"
+            else:
+                rel = f"<= {up:g}"
+            out.append(f"{fam.label(i)}: {lhs} {rel}")
+        return "\n".join(out)
 
     def summary(self) -> str:
         """A table of blocks and constraint families with their sizes."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 from .result import SolveOptions, SolveResult, Status
 
 
@@ -65,17 +67,22 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
             if get_backend_class(solver).native and i > 0:
                 continue
             pairs.append((form, solver))
-    results, specs, roots = [], {}, {}
+    results, specs, roots, build_time = [], {}, {}, {}
     bar = tqdm(total=len(pairs), disable=not progress or len(pairs) < 2, unit="solve", desc="solve", leave=False)
     try:
         for form, solver in pairs:
             bar.set_postfix_str(f"{solver}/{form}")
             native = get_backend_class(solver).native
             if not native and form not in specs:
+                t0 = time.perf_counter()
                 specs[form] = build_spec(problem, form)
+                build_time[form] = time.perf_counter() - t0
                 if root_lp:
                     roots[form] = root_lp_bound(specs[form], time_limit=options.time_limit)[0]
             r = solve(problem, solver, form, options, spec=None if native else specs[form])
+            if not native:   # the shared spec's build (with any state fixing) belongs to every backend's time
+                r.build_seconds += build_time[form]
+                r.extra["spec_seconds"] = build_time[form]
             if not native and root_lp:
                 r.extra["root_lp_bound"] = roots[form]
             results.append(r)

@@ -1,0 +1,50 @@
+"""The spec printed as algebra: rows checked as text against rows written by hand on a tiny instance."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uavsearch.cli import main
+from uavsearch.models import build_spec
+from uavsearch.problem import build_problem
+from uavsearch.scenario import Drift, Platform, Scenario, Sensor
+
+
+def _tiny():
+    prior = np.zeros((6, 9))
+    prior[2:4, 3:6] = 1.0 / 6
+    sc = Scenario(prior=prior, drift=Drift(0, 0), sensor=Sensor.paper(), platform=Platform(speed=4.0), name="tiny")
+    return build_problem(sc, 3, tau=0.0)
+
+
+def test_printed_rows_match_rows_written_by_hand():
+    p = _tiny()
+    spec = build_spec(p, "paper-corrected")
+    ids = [int(v) for v in p.nodes]
+    assert len(ids) < 12                                    # a handful of nodes: rows a student can check
+    # (11) at t = 1: one waypoint per time
+    assert spec.show("one_node_per_step", [0]) == "(11)[t=1]: " + " + ".join(f"z_v[1,{v}]" for v in ids) + " <= 1"
+    # (12) at t = 1: z^1 summed minus z^2 summed <= 0
+    row12 = " + ".join(f"z_v[1,{v}]" for v in ids) + " - " + " - ".join(f"z_v[2,{v}]" for v in ids) + " <= 0"
+    assert spec.show("walk_continues", [0]) == "(12)[t=1]: " + row12
+    # (14) at t = 2 for the first node: z_v^1 + sum over the closed neighbourhood at t = 3
+    v = ids[0]
+    nbr = sorted({v, *[int(w) for w in p.lattice.neighbours()[v] if w >= 0 and int(w) in ids]})
+    expect = f"(14)[t=2,v={v}]: z_v[1,{v}] + " + " + ".join(f"z_v[3,{w}]" for w in nbr) + " <= 1"
+    assert spec.show("kinematics", [0]) == expect
+    # (17): at least two waypoints
+    assert spec.show("two_waypoints").startswith("(17): z_v[1,") and spec.show("two_waypoints").endswith(">= 2")
+
+
+def test_print_spec_is_a_short_overview():
+    spec = build_spec(_tiny(), "paper-corrected")
+    text = str(spec)
+    assert len(text) < 2000 and "(13)" in text and "adjacency" in text and text.count("\n") == len(spec.families) + 1
+    assert repr(spec).startswith("<BILPSpec paper-corrected")
+
+
+def test_show_command(capsys):
+    assert main(["show", "--instance", "scattered", "-K", "3", "--family", "kinematics", "--rows", "2"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 2 and out[0].startswith("(14)[t=2,v=")
+    assert main(["show", "--instance", "scattered", "-K", "3", "--family", "nope"]) == 2
