@@ -54,7 +54,7 @@ class SearchProblem:
     #: the reduction keeps every walk worth at least this (0: nothing removed; inf: no guarantee)
     exact_above: float = 0.0
 
-    def restricted(self, keep: np.ndarray) -> "SearchProblem":
+    def restricted(self, keep: np.ndarray) -> SearchProblem:
         """The same problem on the model nodes ``keep`` (bool, ``(n,)``); the start nodes are always kept.
 
         For a solver that has proved no walk through the other nodes can be optimal (bound-based
