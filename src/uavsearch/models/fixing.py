@@ -89,7 +89,11 @@ def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
         f"{kept}{of} (state, step) pairs kept, root bound {info['root_bound']:.6g}, "
         f"{info['fixing_seconds']:.3f} s",)
     spec.meta = {**spec.meta, "fixing": {k: v for k, v in info.items() if k != "incumbent_path"},
-                 "incumbent_path": info["incumbent_path"]}
+                 "incumbent_path": info["incumbent_path"],
+                 # CP-SAT with one worker keeps only a trivial objective bound unless the whole model is
+                 # linearised into its LP; the fixed models are small, so that is cheap (dense-0 K = 10:
+                 # not proved in 60 s -> proved in 9.6 s).
+                 "cpsat_parameters": {"linearization_level": 2}}
     for key in ("A", "row_lower", "row_upper"):
         spec.__dict__.pop(key, None)
     return spec

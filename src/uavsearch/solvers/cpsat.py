@@ -120,7 +120,8 @@ class CpSatBackend(SpecBackend):
         p.log_search_progress = bool(options.verbose)
         if options.time_limit is not None:
             p.max_time_in_seconds = float(options.time_limit)
-        for key, value in options.solver_options.items():
+        # settings a formulation asks of CP-SAT (measured, docs/solvers.md), then the caller's own
+        for key, value in {**spec.meta.get("cpsat_parameters", {}), **options.solver_options}.items():
             try:
                 setattr(p, key, value)
             except (AttributeError, TypeError, ValueError) as exc:
