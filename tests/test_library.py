@@ -61,3 +61,23 @@ def test_library_command_refuses_bad_input(tmp_path, capsys):
     f = tmp_path / "file"
     f.write_text("")
     assert main(["library", "-o", str(f), "--no-progress"]) == 2
+
+
+def test_the_committed_solu_agrees_with_the_committed_sweep():
+    """docs/library/uavsearch.solu and bnb's proved optima in docs/results/comparison.csv are one record."""
+    from pathlib import Path
+
+    from uavsearch.bench.store import rows_from_csv
+
+    root = Path(__file__).resolve().parent.parent / "docs"
+    solu = read_solu(root / "library" / "uavsearch.solu")
+    rows = [r for r in rows_from_csv(root / "results" / "comparison.csv")
+            if r["backend"] == "bnb" and r["status"] == "optimal"]
+    assert len(solu) == 600 and all(tag == "=opt=" for tag, _ in solu.values())
+    checked = 0
+    for r in rows:
+        name = f"uav-{r['instance']}-s{r['seed']}-K{r['K']}-paper-corrected"
+        if name in solu:
+            assert solu[name][1] == pytest.approx(r["objective"], rel=1e-9), name
+            checked += 1
+    assert checked >= 200
