@@ -134,10 +134,11 @@ class CpSatBackend(SpecBackend):
         if has_x:
             x = np.asarray(solver.response_proto.solution, dtype=float)
         termination = CPSAT_TERMINATION.get(solver.status_name(st), Termination.ERROR)
-        if termination == Termination.TIME_LIMIT and (options.time_limit is None or
-                                                      t2 - t1 < 0.9 * float(options.time_limit)):
-            # CP-SAT catches Ctrl-C itself and returns as at a limit; stopping well before the only
-            # limit set (time) means it was interrupted
+        if termination == Termination.TIME_LIMIT and (
+                options.time_limit is None
+                or (t2 - t1 < 0.5 * float(options.time_limit) and float(options.time_limit) - (t2 - t1) > 1.0)):
+            # CP-SAT catches Ctrl-C itself and returns as if at a limit. Time is the only limit set, so
+            # stopping more than a second and half the time early (or with no limit) means an interrupt.
             termination = Termination.INTERRUPTED
         status = status_of(termination, has_x)
         bound = None
