@@ -46,7 +46,9 @@ def test_ctrl_c_loses_no_finished_run_and_runs_none_twice(tmp_path):
     db = tmp_path / "sweep.sqlite"
     cmd = [sys.executable, "-m", "uavsearch.cli", "sweep", "--db", str(db), "--instances", "dense",
            "--seeds", "40", "--K", "8", "--solvers", "bnb", "--workers", "1", "--no-progress"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # under pytest-xdist the test process ignores SIGINT, and an ignored signal is inherited: restore it
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     stored = 0
     while time.time() < deadline and proc.poll() is None:

@@ -201,7 +201,8 @@ def test_ctrl_c_inside_a_solver_that_catches_it_still_stops_the_command(backend)
 
     proc = subprocess.Popen([sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "dense", "-K", "8",
                              "--solver", backend, "--time-limit", "60"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
