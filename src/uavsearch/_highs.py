@@ -16,7 +16,8 @@ import sys
 
 
 @contextlib.contextmanager
-def quiet_stdout(active: bool = True):
+def redirect_stdout(active: bool = True, to_stderr: bool = False):
+    """Send C-level (and Python) stdout to ``/dev/null``, or to stderr, while ``active``."""
     if not active:
         yield
         return
@@ -29,12 +30,16 @@ def quiet_stdout(active: bool = True):
     saved = os.dup(fd)
     try:
         with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), fd)
+            os.dup2(sys.stderr.fileno() if to_stderr else null.fileno(), fd)
             yield
     finally:
         sys.stdout.flush()
         os.dup2(saved, fd)
         os.close(saved)
+
+
+def quiet_stdout(active: bool = True):
+    return redirect_stdout(active)
 
 
 _scheduler_threads: int | None = None

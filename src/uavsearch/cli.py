@@ -6,7 +6,6 @@ Exit status: 0 success; 1 a solver failed or backends disagree; 2 bad input.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -247,26 +246,11 @@ def _formulations(args) -> list[str]:
     return [name]
 
 
-@contextlib.contextmanager
 def _stdout_to_stderr(active: bool):
     """Send C-level and Python stdout to stderr while ``active`` (keeps ``--json`` output valid)."""
-    if not active:
-        yield
-        return
-    sys.stdout.flush()
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):
-        yield
-        return
-    saved = os.dup(fd)
-    try:
-        os.dup2(sys.stderr.fileno(), fd)
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, fd)
-        os.close(saved)
+    from ._highs import redirect_stdout
+
+    return redirect_stdout(active, to_stderr=True)
 
 
 def _solver_options(args) -> dict:

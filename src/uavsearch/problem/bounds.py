@@ -149,6 +149,17 @@ class StateBound:
             table.append(row)
         return table
 
+    def runs(self, path) -> np.ndarray:
+        """Per element: how often ``path`` sees it at a step after a step that did not (what the pairwise DP counts)."""
+        out = np.zeros(self.E)
+        prev_k, prev = None, np.empty(0, dtype=np.int64)
+        for k, v in path:
+            cur = self.seen(k, v)
+            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
+            out[new] += 1
+            prev_k, prev = k, cur
+        return out
+
     def seen(self, k: int, v: int) -> np.ndarray:
         c = self.columns[k - 1]
         return c.indices[c.indptr[v]:c.indptr[v + 1]]
@@ -345,16 +356,6 @@ class ThroughBounds:
             if val > self.walk_value:
                 self.walk, self.walk_value = list(path), val
 
-    def _runs(self, path) -> np.ndarray:
-        runs = np.zeros(self.bm.E)
-        prev_k, prev = None, np.empty(0, dtype=np.int64)
-        for k, v in path:
-            cur = self.bm.seen(k, v)
-            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
-            runs[new] += 1
-            prev_k, prev = k, cur
-        return runs
-
     def _prices(self, w, iterations):
         """Subgradient steps on the root bound ``sum(w - lam) + max_root DP_lam`` (Polyak step)."""
         if iterations <= 0:
@@ -374,7 +375,7 @@ class ThroughBounds:
             if path is None:
                 break
             self._offer(path)
-            g = self._runs(path) - 1.0
+            g = self.bm.runs(path) - 1.0
             norm = float(g @ g)
             if norm == 0 or b - self.walk_value <= 1e-12 * max(self.total, 1e-300):
                 break

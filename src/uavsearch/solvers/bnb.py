@@ -91,17 +91,6 @@ class BranchAndBound:
         lam = np.minimum(self.lam, u)
         return lam, float((u - lam).sum())
 
-    def _runs(self, path: list[tuple[int, int]]) -> np.ndarray:
-        """Per element: how often the path sees it at a step after a step that did not (pairwise DP counts)."""
-        runs = np.zeros(self.bm.E)
-        prev_k, prev = None, np.empty(0, dtype=np.int64)
-        for k, v in path:
-            cur = self.bm.seen(k, v)
-            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
-            runs[new] += 1
-            prev_k, prev = k, cur
-        return runs
-
     def _tighten_root_prices(self, roots_fn) -> None:
         """Subgradient steps on ``lam`` at the root (Polyak step against the incumbent)."""
         best_bound, best_lam = np.inf, self.lam.copy()
@@ -122,7 +111,7 @@ class BranchAndBound:
             if path is None:
                 return
             self._offer(path)
-            g = self._runs(path) - (self.lam < self.w * (1 - 1e-12))
+            g = self.bm.runs(path) - (self.lam < self.w * (1 - 1e-12))
             norm = float(g @ g)
             if norm == 0 or b - self.best_value <= 10 * self.eps:
                 break
