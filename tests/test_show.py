@@ -48,3 +48,21 @@ def test_show_command(capsys):
     out = capsys.readouterr().out.strip().splitlines()
     assert len(out) == 2 and out[0].startswith("(14)[t=2,v=")
     assert main(["show", "--instance", "scattered", "-K", "3", "--family", "nope"]) == 2
+
+
+def test_drop_a_family_resolve_and_see_the_rules_the_walk_breaks():
+    from uavsearch.scenario import scattered_instance
+    from uavsearch.solvers import solve
+
+    p = build_problem(scattered_instance(3), 6, dilated=False)
+    ref = solve(p, "bnb")
+    spec = build_spec(p, "paper-corrected")
+    relaxed = spec.without("adjacency", "kinematics")
+    assert [f.name for f in relaxed.families] == [f.name for f in spec.families if f.name not in ("adjacency", "kinematics")]
+    r = solve(p, "highs", "paper-corrected", spec=relaxed, check="warn")
+    assert r.walk is not None and r.extra["broken_rules"]            # it flies a walk the paper forbids
+    assert "breaks" in r.message and r.objective >= ref.objective - 1e-9
+    strict = solve(p, "highs", "paper-corrected", spec=relaxed)
+    assert strict.status.value == "error" and strict.walk is None
+    back = relaxed.replace(spec.families[3])                         # put (13) back
+    assert "adjacency" in [f.name for f in back.families]

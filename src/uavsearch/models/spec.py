@@ -261,6 +261,36 @@ class BILPSpec:
 
         return self.encode_walk(walk.steps, model_path(self.problem, walk))
 
+    # -- change the model (teaching: drop or replace a family and re-solve) ------------------------------
+    def _with_families(self, families, note: str) -> "BILPSpec":
+        return BILPSpec(
+            name=self.name, formulation=self.formulation, blocks=self.blocks, families=tuple(families),
+            objective=self.objective, col_lower=self.col_lower, col_upper=self.col_upper,
+            integrality=self.integrality, decode_path=self.decode_path, encode_walk=self.encode_walk,
+            problem=self.problem, implied_integer=self.implied_integer, objective_offset=self.objective_offset,
+            sense=self.sense, notes=self.notes + (note,), meta=dict(self.meta))
+
+    def without(self, *names: str) -> "BILPSpec":
+        """The same model without the named families, e.g. ``spec.without("kinematics")``.
+
+        Solve it with ``solve(problem, solver, spec=..., check="warn")`` to see the walk the relaxed model
+        chooses and the rules it breaks.
+        """
+        known = {f.name for f in self.families}
+        for n in names:
+            if n not in known:
+                raise InputError("family", n, f"unknown; families are {', '.join(sorted(known))}")
+        return self._with_families([f for f in self.families if f.name not in names], f"without {', '.join(names)}")
+
+    def replace(self, family: ConstraintFamily) -> "BILPSpec":
+        """The same model with ``family`` in place of the family of the same name (or added, if new)."""
+        if family.A.shape[1] != self.num_vars:
+            raise InputError("family", family.name, f"has {family.A.shape[1]} columns; the model has {self.num_vars}")
+        fams = [family if f.name == family.name else f for f in self.families]
+        if family.name not in {f.name for f in self.families}:
+            fams.append(family)
+        return self._with_families(fams, f"{family.name} replaced")
+
     # -- numerics -----------------------------------------------------------------------------------------
     def objective_scale(self) -> float:
         """A power of two ``s`` with ``s * sum|c|`` about 1: solvers' absolute tolerances (1e-6 to 1e-9)

@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from ..errors import InputError, UavsearchError
 from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
-from ..problem.walk import check_walk, make_walk
+from ..problem.walk import check_walk, make_walk, walk_objective
 from .registry import get_backend
 from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap
 
@@ -31,7 +31,7 @@ def enforce_supports(backend, options: SolveOptions) -> None:
 
 
 def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
-          options: SolveOptions | None = None, spec=None) -> SolveResult:
+          options: SolveOptions | None = None, spec=None, check: str = "error") -> SolveResult:
     """Solve one planning stage.
 
     The returned objective is the coverage of the returned walk, recomputed from
@@ -74,7 +74,10 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     except Exception as exc:  # noqa: BLE001 - report, do not crash, on a solver's own failure
         return SolveResult(solver, formulation, Status.ERROR, None, None, t_spec, 0.0, None, None, size,
                            version, f"{type(exc).__name__}: {exc}")
+    if check not in ("error", "warn"):
+        raise InputError("check", check, "must be 'error' or 'warn'")
     walk = objective = None
+    extra_rules: list[str] = []
     status, message = raw.status, raw.message
     termination = raw.termination or {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
                                       Status.ERROR: Termination.ERROR}.get(status, Termination.TIME_LIMIT)
@@ -82,7 +85,13 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
         walk = spec.decode(raw.x)
         problems = check_walk(problem, walk, formulation_turns(formulation)) if len(walk) else ["empty walk"]
-        if problems:
+        if problems and check == "warn":
+            # a changed model (spec.without(...)): show its walk and name the rules it breaks
+            objective = walk_objective(problem, walk)
+            primal = Primal.INCUMBENT
+            message = f"{message}; the walk breaks: " + "; ".join(problems)
+            extra_rules = problems
+        elif problems:
             status, message = Status.ERROR, "solver returned an infeasible walk: " + "; ".join(problems)
             termination, walk = Termination.ERROR, None
         else:
@@ -98,7 +107,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
         # A bound below a walk's exact value is a tolerance artefact of the solver (it evaluated its
         # incumbent with 1e-6-fractional z_e); the walk proves the optimum is at least its value.
         bound = objective
-    if status == Status.OPTIMAL:
+    if status == Status.OPTIMAL and not extra_rules:
         gap = relative_gap(objective, bound)
         if gap is not None and gap > PROOF_GAP:
             # stopped at the (looser) gap the caller asked for: a good walk and a bound, not a proof
@@ -124,6 +133,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
         solver=solver, formulation=formulation, status=status, objective=objective, bound=bound,
         build_seconds=t_spec + raw.load_seconds, solve_seconds=raw.solve_seconds, nodes=raw.nodes, walk=walk,
         size=size, solver_version=version, message=message, warm_start_used=raw.warm_start_used,
-        extra={**raw.extra, "solver_objective": raw.solver_objective, "spec_seconds": t_spec},
+        extra={**raw.extra, "solver_objective": raw.solver_objective, "spec_seconds": t_spec,
+               **({"broken_rules": extra_rules} if extra_rules else {})},
         termination=termination, primal=primal, raw_status=raw.raw_status or raw.message,
     )
