@@ -262,7 +262,7 @@ class BILPSpec:
         return self.encode_walk(walk.steps, model_path(self.problem, walk))
 
     # -- change the model (teaching: drop or replace a family and re-solve) ------------------------------
-    def _with_families(self, families, note: str) -> "BILPSpec":
+    def _with_families(self, families, note: str) -> BILPSpec:
         return BILPSpec(
             name=self.name, formulation=self.formulation, blocks=self.blocks, families=tuple(families),
             objective=self.objective, col_lower=self.col_lower, col_upper=self.col_upper,
@@ -270,7 +270,7 @@ class BILPSpec:
             problem=self.problem, implied_integer=self.implied_integer, objective_offset=self.objective_offset,
             sense=self.sense, notes=self.notes + (note,), meta=dict(self.meta))
 
-    def without(self, *names: str) -> "BILPSpec":
+    def without(self, *names: str) -> BILPSpec:
         """The same model without the named families, e.g. ``spec.without("kinematics")``.
 
         Solve it with ``solve(problem, solver, spec=..., check="warn")`` to see the walk the relaxed model
@@ -282,7 +282,7 @@ class BILPSpec:
                 raise InputError("family", n, f"unknown; families are {', '.join(sorted(known))}")
         return self._with_families([f for f in self.families if f.name not in names], f"without {', '.join(names)}")
 
-    def replace(self, family: ConstraintFamily) -> "BILPSpec":
+    def replace(self, family: ConstraintFamily) -> BILPSpec:
         """The same model with ``family`` in place of the family of the same name (or added, if new)."""
         if family.A.shape[1] != self.num_vars:
             raise InputError("family", family.name, f"has {family.A.shape[1]} columns; the model has {self.num_vars}")
