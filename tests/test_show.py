@@ -66,3 +66,28 @@ def test_drop_a_family_resolve_and_see_the_rules_the_walk_breaks():
     assert strict.status.value == "error" and strict.walk is None
     back = relaxed.replace(spec.families[3])                         # put (13) back
     assert "adjacency" in [f.name for f in back.families]
+
+
+def test_the_model_renders_in_the_papers_notation():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.mathtext import MathTextParser
+
+    from uavsearch.models.algebra import general_form
+
+    parser = MathTextParser("agg")
+    p = _tiny()
+    for form in ("paper-corrected", "paper", "flow", "flow-fixed"):
+        spec = build_spec(p, form)
+        tex = spec.to_latex()
+        assert tex.startswith("\\begin{align*}") and tex.endswith("\\end{align*}") and "(9)" in tex
+        md = spec.to_markdown()
+        for f in spec.families:
+            g = general_form(form, f.name, f.equation)
+            assert g is not None, (form, f.name)            # every family has its general form
+            assert f.equation in tex and f.equation in md
+            parser.parse(f"${g[0]}$")                       # and it is valid mathtext (a real parser)
+    corrected = general_form("paper-corrected", "kinematics", "(14)")[0]
+    printed = general_form("paper", "kinematics", "(14)")[0]
+    assert "N[v]" in corrected and "a_{vv'}" in printed

@@ -183,6 +183,38 @@ class BILPSpec:
             out.append(f"{fam.label(i)}: {lhs} {rel}")
         return "\n".join(out)
 
+    def to_latex(self) -> str:
+        """The whole model in the paper's notation: objective (9) and each family in general form with its
+        index set (``models/algebra.py``), as one ``align*`` environment."""
+        from .algebra import OBJECTIVE, general_form
+
+        lines = [r"\begin{align*}", rf"  & {OBJECTIVE} && \text{{(9)}} \\", r"  \text{s.t.}"]
+        for f in self.families:
+            form = general_form(self.formulation, f.name, f.equation)
+            row, index = form if form else (rf"\text{{{f.description}}}", "")
+            where = rf"\quad \forall {index}" if index else ""
+            lines.append(rf"  & {row}{where} && \text{{{f.equation} {f.name.replace('_', ' ')}}} \\")
+        kinds = sorted({"binary" if b.binary else "continuous" for b in self.blocks})
+        names = ", ".join(b.name.replace("_", r"\_") for b in self.blocks)
+        lines.append(rf"  & \text{{{names}: {' / '.join(kinds)}}} && \text{{(18)}}")
+        lines.append(r"\end{align*}")
+        return "\n".join(lines)
+
+    def to_markdown(self) -> str:
+        """The same as :meth:`to_latex`, one display formula per family, for a notebook or a README."""
+        from .algebra import OBJECTIVE, general_form
+
+        out = [f"**{self.formulation}** ({self.size().format()})", "", f"$$ {OBJECTIVE} \\qquad (9) $$"]
+        for f in self.families:
+            form = general_form(self.formulation, f.name, f.equation)
+            if form is None:
+                out.append(f"- {f.equation} `{f.name}`: {f.description} ({f.rows} rows)")
+                continue
+            row, index = form
+            out.append(f"- {f.equation} `{f.name}`, {f.rows} rows: $ {row}" + (f" \\quad \\forall {index}" if index else "")
+                       + " $")
+        return "\n".join(out)
+
     def summary(self) -> str:
         """A table of blocks and constraint families with their sizes."""
         lines = [f"formulation {self.formulation}: {self.size().format()}", "",
