@@ -17,6 +17,8 @@ from .errors import InputError, SolverNotAvailable, UavsearchError
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 #: largest lookahead the command line accepts (the model grows linearly in K; bnb's search much faster)
 MAX_K = 200
+#: most seeds or mission steps a command accepts
+MAX_COUNT = 10_000
 
 
 class _Parser(argparse.ArgumentParser):
@@ -373,6 +375,27 @@ def _csv(text: str, field: str, cast=str) -> list:
     return items
 
 
+def _design(args) -> tuple[list[str], list[int], range]:
+    """``(instance types, lookaheads, seeds)`` of a multi-instance command (sweep, library, experiment), checked."""
+    from .scenario import GENERATORS
+
+    instances = _csv(args.instances, "instances")
+    for i in instances:
+        if i not in GENERATORS:
+            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
+    Ks = _csv(args.K, "K", int)
+    if min(Ks) < 1 or max(Ks) > MAX_K:
+        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
+    if not 1 <= args.seeds <= MAX_COUNT:
+        raise InputError("seeds", args.seeds, f"must lie in 1..{MAX_COUNT}")
+    return instances, Ks, range(args.seeds)
+
+
+def _check_steps(steps: int) -> None:
+    if not 1 <= steps <= MAX_COUNT:
+        raise InputError("steps", steps, f"the mission length must be an integer in 1..{MAX_COUNT}")
+
+
 def _stored_keys(db: str) -> set[str]:
     from .bench import ResultStore
 
@@ -389,16 +412,9 @@ def cmd_sweep(args) -> int:
     from .bench import ResultStore, plan_table1, run_sweep
     from .bench.sweep import plan_summary
     from .models import FORMULATIONS
-    from .scenario import GENERATORS
     from .solvers import backend_names
 
-    instances = _csv(args.instances, "instances")
-    for i in instances:
-        if i not in GENERATORS:
-            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
-    Ks = _csv(args.K, "K", int)
-    if min(Ks) < 1:
-        raise InputError("K", min(Ks), "every lookahead must be >= 1")
+    instances, Ks, seeds = _design(args)
     forms = _csv(args.formulations, "formulations")
     for f in forms:
         if f not in FORMULATIONS:
@@ -407,11 +423,9 @@ def cmd_sweep(args) -> int:
     for b in solvers:
         if b not in backend_names():
             raise InputError("solvers", b, f"unknown; choose among {', '.join(backend_names())}")
-    if not 1 <= args.seeds <= 10_000:
-        raise InputError("seeds", args.seeds, "must lie in 1..10000")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
-    plan = plan_table1(instances, range(args.seeds), Ks, forms, solvers, time_limit=args.time_limit,
+    plan = plan_table1(instances, seeds, Ks, forms, solvers, time_limit=args.time_limit,
                        platform=args.platform)
     if args.budget is not None and not args.budget > 0:
         raise InputError("budget", args.budget, "must be a number of hours > 0")
@@ -481,8 +495,7 @@ def cmd_simulate(args) -> int:
     from .planning import make_planner, simulate
     from .planning import plots
 
-    if not 1 <= args.steps <= 10_000:
-        raise InputError("steps", args.steps, "the mission length must be an integer in 1..10000")
+    _check_steps(args.steps)
     if not args.seconds_per_step > 0:
         raise InputError("seconds_per_step", args.seconds_per_step, "must be > 0")
     if args.K < 1:
@@ -536,19 +549,15 @@ def cmd_simulate(args) -> int:
 def cmd_experiment(args) -> int:
     from .planning.experiment import figure, run_experiment, summary_table
 
-    Ks = _csv(args.K, "K", int)
-    if min(Ks) < 1 or max(Ks) > MAX_K:
-        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
-    if not 1 <= args.seeds <= 10_000:
-        raise InputError("seeds", args.seeds, "must lie in 1..10000")
-    if not 1 <= args.steps <= 10_000:
-        raise InputError("steps", args.steps, "the mission length must be an integer in 1..10000")
     from .atomic import check_output_path
+
+    instances, Ks, seeds = _design(args)
+    _check_steps(args.steps)
 
     check_output_path(args.out, "output", (".json",))
     if args.figure:
         check_output_path(args.figure, "figure", (".png", ".pdf", ".svg"))
-    rows = run_experiment(args.out, _csv(args.instances, "instances"), Ks, range(args.seeds), args.steps,
+    rows = run_experiment(args.out, instances, Ks, seeds, args.steps,
                           args.solver, progress=not args.no_progress)
     print(summary_table(rows))
     if args.figure:
@@ -573,25 +582,16 @@ def cmd_show(args) -> int:
 def cmd_library(args) -> int:
     from .bench.library import write_library
     from .models import FORMULATIONS
-    from .scenario import GENERATORS
 
     forms = args.formulation or ["paper-corrected", "flow"]
     for f in forms:
         if f not in FORMULATIONS:
             raise InputError("formulation", f, f"unknown; choose among {', '.join(FORMULATIONS)}")
-    instances = _csv(args.instances, "instances")
-    for i in instances:
-        if i not in GENERATORS:
-            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
-    Ks = _csv(args.K, "K", int)
-    if min(Ks) < 1 or max(Ks) > MAX_K:
-        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
-    if not 1 <= args.seeds <= 10_000:
-        raise InputError("seeds", args.seeds, "must lie in 1..10000")
+    instances, Ks, seeds = _design(args)
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise InputError("output", args.output, "exists and is not a folder")
-    entries = write_library(out, instances, range(args.seeds), Ks, forms, args.time_limit,
+    entries = write_library(out, instances, seeds, Ks, forms, args.time_limit,
                             progress=not args.no_progress, models=not args.solu_only)
     proved = sum(e.proved for e in entries)
     print(f"library: {len(entries)} files in {out} ({proved} with =opt=, {len(entries) - proved} with =best=); "
