@@ -24,6 +24,7 @@ MILP solver, and the report says so.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -81,19 +82,15 @@ def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
     fam = ConstraintFamily("objective_cutoff", "(cutoff)", obj, np.full(1, info["cutoff"] - spec.objective_offset),
                            inf_array(1), "no walk worse than the incumbent (a valid cut: bound-based fixing)",
                            kind="cut", row_labels=("(cutoff)",))
-    spec.families = spec.families + (fam,)
     kept = info["pairs_kept"]
     of = f" of {info['pairs_alive']}" if info["pairs_alive"] is not None else ""
-    spec.notes = spec.notes + (
-        f"state fixing against incumbent {info['incumbent_value']:.6g} ({info['incumbent_source']}): "
-        f"{kept}{of} (state, step) pairs kept, root bound {info['root_bound']:.6g}, "
-        f"{info['fixing_seconds']:.3f} s",)
-    spec.meta = {**spec.meta, "fixing": {k: v for k, v in info.items() if k != "incumbent_path"},
-                 "incumbent_path": info["incumbent_path"],
-                 # CP-SAT with one worker keeps only a trivial objective bound unless the whole model is
-                 # linearised into its LP; the fixed models are small, so that is cheap (dense-0 K = 10:
-                 # not proved in 60 s -> proved in 9.6 s).
-                 "cpsat_parameters": {"linearization_level": 2}}
-    for key in ("A", "row_lower", "row_upper"):
-        spec.__dict__.pop(key, None)
-    return spec
+    note = (f"state fixing against incumbent {info['incumbent_value']:.6g} ({info['incumbent_source']}): "
+            f"{kept}{of} (state, step) pairs kept, root bound {info['root_bound']:.6g}, "
+            f"{info['fixing_seconds']:.3f} s")
+    return replace(spec, families=spec.families + (fam,), notes=spec.notes + (note,),
+                   meta={**spec.meta, "fixing": {k: v for k, v in info.items() if k != "incumbent_path"},
+                         "incumbent_path": info["incumbent_path"],
+                         # CP-SAT with one worker keeps only a trivial objective bound unless the whole
+                         # model is linearised into its LP; the fixed models are small, so that is cheap
+                         # (dense-0 K = 10: not proved in 60 s -> proved in 9.6 s).
+                         "cpsat_parameters": {"linearization_level": 2}})

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 from collections.abc import Callable
@@ -295,12 +295,7 @@ class BILPSpec:
 
     # -- change the model (teaching: drop or replace a family and re-solve) ------------------------------
     def _with_families(self, families, note: str) -> BILPSpec:
-        return BILPSpec(
-            name=self.name, formulation=self.formulation, blocks=self.blocks, families=tuple(families),
-            objective=self.objective, col_lower=self.col_lower, col_upper=self.col_upper,
-            integrality=self.integrality, decode_path=self.decode_path, encode_walk=self.encode_walk,
-            problem=self.problem, implied_integer=self.implied_integer, objective_offset=self.objective_offset,
-            sense=self.sense, notes=self.notes + (note,), meta=dict(self.meta))
+        return replace(self, families=tuple(families), notes=self.notes + (note,), meta=dict(self.meta))
 
     def without(self, *names: str) -> BILPSpec:
         """The same model without the named families, e.g. ``spec.without("kinematics")``.
@@ -336,14 +331,10 @@ class BILPSpec:
         """The same model with objective (and the objective cutoff row) multiplied by ``s``."""
         if s == 1.0:
             return self
-        fams = tuple(ConstraintFamily(f.name, f.equation, (f.A * s).tocsr(), f.lower * s, f.upper * s, f.description,
-                                      f.kind) if f.equation == "(cutoff)" else f for f in self.families)
-        return BILPSpec(
-            name=self.name, formulation=self.formulation, blocks=self.blocks, families=fams,
-            objective=self.objective * s, col_lower=self.col_lower, col_upper=self.col_upper,
-            integrality=self.integrality, decode_path=self.decode_path, encode_walk=self.encode_walk,
-            problem=self.problem, implied_integer=self.implied_integer, objective_offset=self.objective_offset * s,
-            sense=self.sense, notes=self.notes, meta={**self.meta, "objective_scale": s})
+        fams = tuple(replace(f, A=(f.A * s).tocsr(), lower=f.lower * s, upper=f.upper * s)
+                     if f.equation == "(cutoff)" else f for f in self.families)
+        return replace(self, families=fams, objective=self.objective * s, objective_offset=self.objective_offset * s,
+                       meta={**self.meta, "objective_scale": s})
 
     # -- export -------------------------------------------------------------------------------------------
     def to_highs_lp(self, names: bool = False):
