@@ -149,6 +149,11 @@ class StateBound:
             table.append(row)
         return table
 
+    def path_value(self, path) -> float:
+        """Exact coverage of a walk given as ``(k, node)`` pairs: each element counted once."""
+        cells = np.unique(np.concatenate([self.seen(k, v) for k, v in path])) if path else np.empty(0, int)
+        return float(self.w[cells].sum())
+
     def runs(self, path) -> np.ndarray:
         """Per element: how often ``path`` sees it at a step after a step that did not (what the pairwise DP counts)."""
         out = np.zeros(self.E)
@@ -215,9 +220,9 @@ class ThroughBounds:
             src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
             keep = allowed[hin, slot]
             src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
-            self._arcs = (src_node * 7 + hin, slot, src_node, slot, dst_node)
+            self._arcs = (src_node * 7 + hin, src_node, slot, dst_node)
         else:
-            self._arcs = (src_node, slot, src_node, slot, dst_node)
+            self._arcs = (src_node, src_node, slot, dst_node)
         self.walk, self.walk_value = None, NEG
         w = bm.w
         V, r, ov = self._dp(w)
@@ -254,7 +259,7 @@ class ThroughBounds:
         """``F[k-1, s]``: the best pairwise gain of a walk prefix that ends in state ``s`` at step ``k``."""
         bm, p = self.bm, self.problem
         K, n, Hs = bm.K, bm.n, bm.Hs
-        src, _, src_node, slot, dst_node = self._arcs
+        src, src_node, slot, dst_node = self._arcs   # source state, source node, neighbour slot, node
         dst = dst_node * Hs + (slot if bm.fixed else 0)
         alive_pen = bm.alive_pen.reshape(K, n * Hs)
         begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
@@ -346,9 +351,7 @@ class ThroughBounds:
         return path
 
     def value(self, path) -> float:
-        """Exact coverage of a walk given as ``(k, node)`` pairs."""
-        cells = np.unique(np.concatenate([self.bm.seen(k, v) for k, v in path]))
-        return float(self.bm.w[cells].sum())
+        return self.bm.path_value(path)
 
     def _offer(self, path) -> None:
         if path:

@@ -9,7 +9,7 @@ from ..errors import InputError, UavsearchError
 from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
 from ..problem.walk import check_walk, make_walk, walk_objective
 from .registry import get_backend
-from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap
+from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap, termination_of
 
 
 def enforce_supports(backend, options: SolveOptions) -> None:
@@ -79,8 +79,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     walk = objective = None
     extra_rules: list[str] = []
     status, message = raw.status, raw.message
-    termination = raw.termination or {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
-                                      Status.ERROR: Termination.ERROR}.get(status, Termination.TIME_LIMIT)
+    termination = raw.termination or termination_of(status)
     primal = Primal.NONE
     if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
         walk = spec.decode(raw.x)
@@ -114,8 +113,6 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
             status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
         else:
             primal = Primal.OPTIMUM
-    if termination == Termination.GAP_LIMIT and status == Status.OPTIMAL:
-        status = Status.FEASIBLE
     if termination == Termination.INTERRUPTED:
         raise KeyboardInterrupt   # SCIP and CP-SAT catch Ctrl-C themselves; pass it on
     if walk is None and status == Status.NO_SOLUTION:

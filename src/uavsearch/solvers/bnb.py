@@ -120,8 +120,7 @@ class BranchAndBound:
         self.lam = best_lam
 
     def path_value(self, path: list[tuple[int, int]]) -> float:
-        cells = np.unique(np.concatenate([self.bm.seen(k, v) for k, v in path])) if path else np.empty(0, int)
-        return float(self.w[cells].sum())
+        return self.bm.path_value(path)
 
     def _offer(self, path: list[tuple[int, int]], value: float | None = None) -> None:
         value = self.path_value(path) if value is None else value

@@ -42,6 +42,12 @@ class Primal(str, Enum):
 PROOF_GAP = 1e-6
 
 
+def termination_of(status: Status) -> Termination:
+    """Why a solver stopped, for a backend that reports only the one-word status (a limit otherwise)."""
+    return {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
+            Status.ERROR: Termination.ERROR}.get(status, Termination.TIME_LIMIT)
+
+
 def status_of(termination: Termination, has_x: bool) -> Status:
     """The one-word status of the tables, from why the solver stopped and whether a walk came back."""
     if termination == Termination.OPTIMAL:
@@ -110,8 +116,7 @@ class SolveResult:
 
     def __post_init__(self) -> None:
         if self.termination is None:
-            self.termination = {Status.OPTIMAL: Termination.OPTIMAL, Status.INFEASIBLE: Termination.INFEASIBLE,
-                                Status.ERROR: Termination.ERROR}.get(self.status, Termination.TIME_LIMIT)
+            self.termination = termination_of(self.status)
         if self.primal is None:
             self.primal = (Primal.NONE if self.walk is None else
                            Primal.OPTIMUM if self.status == Status.OPTIMAL else Primal.INCUMBENT)
