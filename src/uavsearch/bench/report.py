@@ -98,7 +98,6 @@ def summarize(rows: list[dict], by_instance: bool = False) -> list[dict]:
     for r in rows:
         key = (r["instance"] if by_instance else "all", r["K"], solver_label(r))
         groups[key].append(r)
-    checks, _ = correctness(rows)
     out = []
     for (inst, K, label), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1], _label_order(kv[0][2]))):
         times = [run_time(r) for r in rs]

@@ -55,10 +55,7 @@ class ResultStore:
             )
 
     def rows(self) -> Iterator[dict]:
-        cur = self.db.execute(f"SELECT key, {', '.join(COLUMNS)} FROM runs")
-        names = ["key", *COLUMNS]
-        for rec in cur:
-            yield dict(zip(names, rec))
+        yield from _rows(self.db, with_environment=False)
 
     def count(self) -> int:
         return int(self.db.execute("SELECT COUNT(*) FROM runs").fetchone()[0])
@@ -81,21 +78,23 @@ def read_rows(path: str | os.PathLike, with_environment: bool = True) -> list[di
     except sqlite3.Error:
         db = sqlite3.connect(f"file:{p}?immutable=1", uri=True)
     try:
-        cur = db.execute(f"SELECT key, {', '.join(COLUMNS)}, result FROM runs")
-        names = ["key", *COLUMNS]
-        out = []
-        for rec in cur:
-            row = dict(zip(names, rec[:-1]))
-            if with_environment:
-                try:
-                    env = (json.loads(rec[-1]) or {}).get("environment")
-                except (TypeError, ValueError):
-                    env = None
-                row["environment"] = env
-            out.append(row)
-        return out
+        return list(_rows(db, with_environment))
     finally:
         db.close()
+
+
+def _rows(db, with_environment: bool) -> Iterator[dict]:
+    """The runs as dicts of :data:`COLUMNS` (and the stored machine/versions record, if asked)."""
+    extra = ", result" if with_environment else ""
+    names = ["key", *COLUMNS]
+    for rec in db.execute(f"SELECT key, {', '.join(COLUMNS)}{extra} FROM runs"):
+        row = dict(zip(names, rec))
+        if with_environment:
+            try:
+                row["environment"] = (json.loads(rec[-1]) or {}).get("environment")
+            except (TypeError, ValueError):
+                row["environment"] = None
+        yield row
 
 
 CSV_COLUMNS = ("key", *COLUMNS, "cores", "processor", "python", "versions")
