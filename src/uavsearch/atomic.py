@@ -106,10 +106,6 @@ def write_text_atomic(path: str | os.PathLike, text: str, field: str = "output")
     return write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"), field=field)
 
 
-def write_bytes_atomic(path: str | os.PathLike, data: bytes, field: str = "output") -> Path:
-    return write_atomic(path, lambda tmp: tmp.write_bytes(data), field=field)
-
-
 def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110, field: str = "plot") -> Path:
     """Save a matplotlib figure whole or not at all; closes the figure."""
     import matplotlib.pyplot as plt

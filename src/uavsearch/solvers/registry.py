@@ -59,7 +59,3 @@ def available_backends(include_oracle: bool = False) -> list[str]:
 def missing_backends() -> list[str]:
     """Backends whose solver package is not installed."""
     return [n for n, c in backend_classes().items() if not c.available()]
-
-
-def native_backends() -> list[str]:
-    return [n for n, c in backend_classes().items() if c.native]
