@@ -13,7 +13,7 @@ import pytest
 
 from cases import CASES
 from conftest import MILP_BACKENDS, NATIVE_BACKENDS
-from uavsearch.graphs import FIXED_WING_TURNS, PRINTED_14_TURNS
+from uavsearch.problem import FIXED_WING_TURNS, PRINTED_14_TURNS
 from uavsearch.problem import check_walk
 from uavsearch.solvers import SolveOptions, Status, solve
 from uavsearch.solvers.enumeration import _Geometry

@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from uavsearch.graphs import (fixed_wing_line_graph, fov_matrix, hex_lattice, node_rewards,
+from uavsearch.problem import fixed_wing_line_graph
+from uavsearch.graphs import (fov_matrix, hex_lattice, node_rewards,
                               platform_graph, reachability_matrix, reduced_node_set, relocation_steps)
 from uavsearch.scenario import Sensor
 

@@ -3,7 +3,8 @@ import pytest
 
 from cases import CASES
 from uavsearch.errors import InputError
-from uavsearch.graphs import FIXED_WING_TURNS, hex_lattice
+from uavsearch.graphs import hex_lattice
+from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.models import FORMULATIONS, build_spec
 from uavsearch.problem import StartState, build_problem, make_walk
 from uavsearch.scenario import Drift, Platform, Scenario

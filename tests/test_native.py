@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cases import CASES
-from uavsearch.graphs import FIXED_WING_TURNS
+from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.problem import _dp_kernels
 from uavsearch.solvers.bnb import BranchAndBound
 from uavsearch.problem.bounds import StateBound

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from uavsearch.errors import InputError
-from uavsearch.graphs import PRINTED_14_TURNS
+from uavsearch.problem import PRINTED_14_TURNS
 from uavsearch.problem import Relocation, StartState, build_problem, check_walk, make_walk, parse_start
 from uavsearch.scenario import Drift, Platform, Scenario, dense_instance
 

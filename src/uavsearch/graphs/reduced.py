@@ -1,4 +1,5 @@
-"""The reduced graph ``G`` (Sect. 3.2) and the fixed-wing line graph, with NetworkX.
+"""The reduced graph ``G`` (Sect. 3.2), with NetworkX (the fixed-wing line graph, which needs the
+turn rule, is :func:`uavsearch.problem.kinematics.fixed_wing_line_graph`).
 
 Paper trap: Sect. 3.2 keeps node ``v`` if ``sum_c pg_k(v, c) >= tau`` for some
 ``k``.  That sum is not weighted by the map, so every interior node has the
@@ -15,12 +16,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from .lattice import DIRECTIONS, HexLattice
-
-#: Allowed heading changes, in multiples of 60 degrees (Figs. 1-2, 5-6).
-FIXED_WING_TURNS = (-1, 0, 1)
-#: Printed constraint (14) with a_vv = 0 also lets a fixed wing fly straight back.
-PRINTED_14_TURNS = (-1, 0, 1, 3)
-
 
 def reduced_node_set(rewards: np.ndarray, tau: float) -> np.ndarray:
     """Lattice ids ``v`` with ``max_k rewards[k, v] >= tau`` (map-weighted Sect. 3.2 test).
@@ -76,31 +71,6 @@ def adjacency_matrix(G: nx.DiGraph, nodelist: list[int]) -> sp.csr_matrix:
     return nx.to_scipy_sparse_array(G, nodelist=nodelist, weight=None, format="csr", dtype=np.float64).tocsr()
 
 
-def fixed_wing_line_graph(G: nx.DiGraph, turns: tuple[int, ...] = FIXED_WING_TURNS) -> nx.DiGraph:
-    """Line graph of ``G`` restricted to the allowed turns.
-
-    Its nodes are the arcs ``(u, v)`` of ``G``, i.e. "at ``v`` with the heading
-    of ``u -> v``"; ``(u, v) -> (v, w)`` is an arc iff the heading changes by one
-    of ``turns`` (times 60 degrees).  A walk in it is a physically feasible
-    fixed-wing walk (Definition 3.3).
-    """
-    loops = [(u, v) for u, v in G.edges if u == v]
-    base = G.copy()
-    base.remove_edges_from(loops)
-    LG = nx.line_graph(base)
-    allowed = {t % 6 for t in turns}
-    heading = nx.get_edge_attributes(base, "heading")
-    bad = [(a, b) for a, b in LG.edges if (heading[b] - heading[a]) % 6 not in allowed]
-    LG.remove_edges_from(bad)
-    nx.set_node_attributes(LG, heading, "heading")
-    return LG
-
-
-def turn_allowed(h_in: int, h_out: int, turns: tuple[int, ...] = FIXED_WING_TURNS) -> bool:
-    return (h_out - h_in) % 6 in {t % 6 for t in turns}
-
-
 __all__ = [
-    "DIRECTIONS", "FIXED_WING_TURNS", "PRINTED_14_TURNS", "adjacency_matrix", "fixed_wing_line_graph",
-    "dilate", "platform_graph", "reduced_node_set", "turn_allowed",
+    "DIRECTIONS", "adjacency_matrix", "dilate", "platform_graph", "reduced_node_set",
 ]

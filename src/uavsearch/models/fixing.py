@@ -30,7 +30,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.bounds import ThroughBounds
 from ..problem.walk import Walk, walk_objective
 from .spec import BILPSpec, ConstraintFamily, inf_array

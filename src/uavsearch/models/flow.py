@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING, WalkStructure
 from ..problem.problem import SearchProblem
 from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
@@ -44,7 +44,7 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
                name: str | None = None) -> BILPSpec:
     """The flow model; ``keep`` (``(K, num_states)`` bool) removes further (state, step) pairs (state fixing)."""
     S0 = problem.structure
-    S = S0 if turns == S0.turns else WalkStructure(S0.neighbours, S0.reach, S0.fixed_wing, S0.start, turns)
+    S = S0.with_turns(turns)
     K, n, Hs = problem.K, problem.n, S.headings_per_node
     alive = S.alive                                   # (K, num_states)
     if keep is not None:
@@ -78,8 +78,7 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     else:
         first_slot = NO_HEADING if S.fixed_wing else 0
         is_start = (y_state % Hs) == first_slot if S.fixed_wing else np.ones(ny, dtype=bool)
-        latest = K - 1 if K >= 2 else 1
-        b_y = np.flatnonzero(is_start & (y_step <= latest - 1))
+        b_y = np.flatnonzero(is_start & (y_step <= S.latest_start - 1))
     nb = b_y.size
 
     # -- coverage: one column per "entry" (moves and begins), or per visit (y) -----------------------------
@@ -198,10 +197,7 @@ def _walk_states(S: WalkStructure, problem, steps: list[int], nodes: list[int]) 
     out = []
     prev = problem.start_nodes[1] if problem.start_nodes is not None else None
     for v in nodes:
-        if prev is None:
-            h = NO_HEADING
-        else:
-            h = next(j for j in range(6) if S.neighbours[prev, j] == v)
+        h = NO_HEADING if prev is None else S.step_heading(prev, v)
         out.append(S.state(v, h))
         prev = v
     return out

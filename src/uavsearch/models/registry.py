@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from collections.abc import Callable
 
 from ..errors import InputError
-from ..graphs.reduced import FIXED_WING_TURNS, PRINTED_14_TURNS
+from ..problem.kinematics import FIXED_WING_TURNS, PRINTED_14_TURNS
 from ..problem.problem import SearchProblem
 from .fixing import state_fixing, with_cutoff
 from .flow import build_flow

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..graphs.lattice import HexLattice, heading_between
-from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import next_headings
 from ..scenario import Scenario
 
 
@@ -37,8 +37,7 @@ def allowed_moves(lattice: HexLattice, cur: int, heading: int | None, fixed_wing
     nbr = lattice.neighbours()[cur]
     if not fixed_wing:
         return [int(v) for v in nbr if v >= 0] + [cur]
-    hs = range(6) if heading is None else sorted({(heading + t) % 6 for t in FIXED_WING_TURNS})
-    return [int(nbr[h]) for h in hs if nbr[h] >= 0]
+    return [int(nbr[h]) for h in next_headings(heading) if nbr[h] >= 0]
 
 
 def safe_moves(lattice: HexLattice, cur: int, heading: int | None, fixed_wing: bool, depth: int = 4) -> list[int]:

@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..graphs.reduced import FIXED_WING_TURNS
-from .kinematics import NO_HEADING, WalkStructure
+from .kinematics import FIXED_WING_TURNS
+from .kinematics import NO_HEADING, next_headings
 from . import _dp_kernels
 
 NEG = -np.inf
@@ -34,7 +34,7 @@ class StateBound:
         self.compiled = _dp_kernels.HAVE_NUMBA if compiled is None else (compiled and _dp_kernels.HAVE_NUMBA)
         self.K, self.n = problem.K, problem.n
         self.fixed = problem.fixed_wing
-        self.turns = tuple(sorted({t % 6 for t in turns}))
+        self.turns = tuple(next_headings(0, turns))      # the turn rule's offsets h' - h (mod 6)
         L = problem.elements.location
         self.w = problem.elements.weights
         self.E = self.w.size
@@ -60,10 +60,7 @@ class StateBound:
             self.overlap_op = sp.vstack(blocks, format="csr")
             # one matvec gives the rewards and the overlaps
             self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
-        structure = problem.structure
-        if self.turns != tuple(sorted({t % 6 for t in structure.turns})):
-            structure = WalkStructure(structure.neighbours, structure.reach, structure.fixed_wing, structure.start,
-                                      tuple(turns))
+        structure = problem.structure.with_turns(tuple(turns))
         self.alive = structure.alive.reshape(self.K, self.n, self.Hs)
         # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
         self.alive_pen = np.where(self.alive, 0.0, NEG)

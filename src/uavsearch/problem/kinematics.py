@@ -14,6 +14,15 @@ Walk rules shared by every formulation and solver (eqs. 11-17):
   state ``k0 = 1`` (eq. 16 with eq. 12 at ``k = 0``);
 * node ``v`` may be occupied at step ``k`` only if ``r_{v,k} = 1`` (eq. 15);
 * a walk has at least two waypoints when ``K >= 2`` (eq. 17).
+
+Each rule is coded once, here, and every formulation, solver, planner and
+check asks it:
+
+* the turn rule: :func:`next_headings` (and :func:`turn_allowed`);
+* the latest start of eq. (17): :func:`latest_start`;
+* the heading of a step: :meth:`WalkStructure.step_heading` (model indices;
+  :func:`uavsearch.graphs.lattice.heading_between` is the same geometry on
+  lattice ids, for the planners that fly the whole lattice).
 """
 
 from __future__ import annotations
@@ -21,12 +30,63 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import networkx as nx
 import numpy as np
 import scipy.sparse as sp
 
-from ..graphs.reduced import FIXED_WING_TURNS
-
 NO_HEADING = 6
+#: Allowed heading changes, in multiples of 60 degrees (Figs. 1-2, 5-6): the physical fixed wing.
+FIXED_WING_TURNS = (-1, 0, 1)
+#: Printed constraint (14) with a_vv = 0 also lets a fixed wing fly straight back.
+PRINTED_14_TURNS = (-1, 0, 1, 3)
+
+
+def next_headings(heading: int | None, turns: tuple[int, ...] = FIXED_WING_TURNS) -> list[int]:
+    """The turn rule: headings a fixed wing may take after flying ``heading`` (0..5).
+
+    ``h' = h + t (mod 6)`` for ``t`` in ``turns``; with no heading yet (``None`` or
+    ``NO_HEADING``: the free first waypoint of a walk) any of the 6 directions.
+
+    >>> next_headings(0), next_headings(None), next_headings(2, PRINTED_14_TURNS)
+    ([0, 1, 5], [0, 1, 2, 3, 4, 5], [1, 2, 3, 5])
+    """
+    if heading is None or heading == NO_HEADING:
+        return list(range(6))
+    return sorted({(heading + t) % 6 for t in turns})
+
+
+def turn_allowed(h_in: int, h_out: int, turns: tuple[int, ...] = FIXED_WING_TURNS) -> bool:
+    """``h_out`` may follow ``h_in`` (the turn rule of :func:`next_headings`)."""
+    return h_out in next_headings(h_in, turns)
+
+
+def fixed_wing_line_graph(G: nx.DiGraph, turns: tuple[int, ...] = FIXED_WING_TURNS) -> nx.DiGraph:
+    """Line graph of ``G`` restricted to the allowed turns.
+
+    Its nodes are the arcs ``(u, v)`` of ``G``, i.e. "at ``v`` with the heading
+    of ``u -> v``"; ``(u, v) -> (v, w)`` is an arc iff the heading changes by one
+    of ``turns`` (times 60 degrees).  A walk in it is a physically feasible
+    fixed-wing walk (Definition 3.3).
+    """
+    loops = [(u, v) for u, v in G.edges if u == v]
+    base = G.copy()
+    base.remove_edges_from(loops)
+    LG = nx.line_graph(base)
+    heading = nx.get_edge_attributes(base, "heading")
+    bad = [(a, b) for a, b in LG.edges if not turn_allowed(heading[a], heading[b], turns)]
+    LG.remove_edges_from(bad)
+    nx.set_node_attributes(LG, heading, "heading")
+    return LG
+
+
+def latest_start(K: int) -> int:
+    """Latest step at which a free or relocating walk may begin: ``K - 1`` so that it has
+    two waypoints (eq. 17), or 1 when ``K = 1``.
+
+    >>> latest_start(6), latest_start(1)
+    (5, 1)
+    """
+    return K - 1 if K >= 2 else 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,6 +115,22 @@ class WalkStructure:
     def num_states(self) -> int:
         return self.num_nodes * self.headings_per_node
 
+    def with_turns(self, turns: tuple[int, ...]) -> WalkStructure:
+        """The same structure under another turn rule (``self`` if unchanged)."""
+        if tuple(turns) == tuple(self.turns):
+            return self
+        return WalkStructure(self.neighbours, self.reach, self.fixed_wing, self.start, tuple(turns))
+
+    @property
+    def latest_start(self) -> int:
+        """See :func:`latest_start`."""
+        return latest_start(self.K)
+
+    def step_heading(self, i: int, j: int) -> int | None:
+        """Heading index (0..5) of the step between model nodes ``i -> j``; None for a hover or a non-step."""
+        hits = np.flatnonzero(self.neighbours[i] == j)
+        return int(hits[0]) if hits.size else None
+
     def state(self, node: int, heading: int) -> int:
         return node * self.headings_per_node + (heading if self.fixed_wing else 0)
 
@@ -63,7 +139,7 @@ class WalkStructure:
         if not self.fixed_wing:
             out = [(int(j), h) for h, j in enumerate(self.neighbours[node]) if j >= 0]
             return out + [(node, NO_HEADING)]
-        hs = range(6) if heading == NO_HEADING else sorted({(heading + t) % 6 for t in self.turns})
+        hs = next_headings(heading, self.turns)
         return [(int(self.neighbours[node, h]), h) for h in hs if self.neighbours[node, h] >= 0]
 
     @cached_property
@@ -80,8 +156,7 @@ class WalkStructure:
             rows_l, cols_l = [], []
             node = np.arange(n)
             for h_in in range(7):
-                outs = range(6) if h_in == NO_HEADING else {(h_in + t) % 6 for t in self.turns}
-                for h_out in outs:
+                for h_out in next_headings(h_in, self.turns):
                     j = nbr[:, h_out]
                     ok = j >= 0
                     rows_l.append(node[ok] * 7 + h_in)
@@ -96,8 +171,7 @@ class WalkStructure:
     def _start_states(self, k: int) -> np.ndarray:
         """States where a walk may begin at step ``k`` (1-based), for a free or relocation start."""
         S = np.zeros(self.num_states, dtype=bool)
-        latest = self.K - 1 if self.K >= 2 else 1  # eq. (17): at least two waypoints
-        if self.start is None and k <= latest:
+        if self.start is None and k <= self.latest_start:
             nodes = np.flatnonzero(self.reach[k - 1])
             S[nodes * self.headings_per_node + (NO_HEADING if self.fixed_wing else 0)] = True
         return S

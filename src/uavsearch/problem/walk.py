@@ -6,8 +6,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..graphs.reduced import FIXED_WING_TURNS
-from .kinematics import NO_HEADING
+from ..graphs.lattice import HEADINGS_DEG
+from .kinematics import FIXED_WING_TURNS, NO_HEADING
 
 
 @dataclass(frozen=True)
@@ -47,19 +47,17 @@ class Walk:
 
 def make_walk(problem, steps: list[int], model_nodes: list[int]) -> Walk:
     """A :class:`Walk` from planning steps and model node indices."""
-    lat = problem.lattice
-    ids = [int(problem.nodes[i]) for i in model_nodes]
+    lat, S = problem.lattice, problem.structure
     prev = None
     if problem.start_nodes is not None and steps and steps[0] == 1:
-        prev = int(problem.nodes[problem.start_nodes[1]])
+        prev = int(problem.start_nodes[1])
     out = []
-    for k, v in zip(steps, ids):
-        heading = None
-        if prev is not None and prev != v:
-            heading = float(np.degrees(np.arctan2(lat.y[v] - lat.y[prev], lat.x[v] - lat.x[prev])) % 360)
-            heading = float(round(heading / 60) * 60 % 360)
-        out.append(Waypoint(k=int(k), node=v, x=float(lat.x[v]), y=float(lat.y[v]), heading_deg=heading))
-        prev = v
+    for k, i in zip(steps, model_nodes):
+        h = None if prev is None else S.step_heading(prev, int(i))   # None: first waypoint, hover or a jump
+        v = int(problem.nodes[i])
+        out.append(Waypoint(k=int(k), node=v, x=float(lat.x[v]), y=float(lat.y[v]),
+                            heading_deg=None if h is None else float(HEADINGS_DEG[h])))
+        prev = int(i)
     return Walk(tuple(out))
 
 
@@ -93,7 +91,7 @@ def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -
         state, moves = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0), path
     else:
         state, moves = (path[0], NO_HEADING), path[1:]
-    rules = S if turns == S.turns else type(S)(S.neighbours, S.reach, S.fixed_wing, S.start, turns)
+    rules = S.with_turns(turns)
     for j in moves:
         options = {m[0]: m for m in rules.moves(*state)}
         if j not in options:

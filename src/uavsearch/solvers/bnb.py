@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import FIXED_WING_TURNS, turn_allowed
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
@@ -193,10 +193,9 @@ class BranchAndBound:
             return bool(reach[v])          # hover at v one step earlier
         for _, h1 in self.bm.moves(v, NO_HEADING):
             preceded = False
-            for t in self.bm.turns:        # a predecessor u with heading h0 into v and h1 - h0 allowed
-                h0 = (h1 - t) % 6
+            for h0 in range(6):            # a predecessor u with heading h0 into v, then the turn h0 -> h1
                 u = nbr[v, (h0 + 3) % 6]
-                if u >= 0 and reach[u]:
+                if u >= 0 and reach[u] and turn_allowed(h0, h1, self.bm.turns):
                     preceded = True
                     break
             if not preceded:
@@ -209,9 +208,8 @@ class BranchAndBound:
             v0 = self.p.start_nodes[1]
             yield 0, v0, (self.p.structure.start[1] if self.bm.fixed else 0)
             return
-        latest = self.K - 1 if self.K >= 2 else 1
         h = NO_HEADING if self.bm.fixed else 0
-        for k0 in range(1, latest + 1):
+        for k0 in range(1, self.p.structure.latest_start + 1):
             for v in np.flatnonzero(self.bm.alive[k0 - 1, :, h]):
                 yield k0, int(v), h
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..graphs.lattice import DIRECTIONS
-from ..graphs.reduced import FIXED_WING_TURNS
+from ..problem.kinematics import FIXED_WING_TURNS, latest_start, next_headings
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status
@@ -31,12 +31,10 @@ MAX_WALKS = 3_000_000
 
 
 def _moves_axial(fixed_wing: bool, turns: tuple[int, ...], heading: int | None) -> list[int | None]:
-    """Headings of the next step; ``None`` is a hover."""
+    """Headings of the next step (the turn rule of :func:`next_headings`); ``None`` is a hover."""
     if not fixed_wing:
         return [0, 1, 2, 3, 4, 5, None]
-    if heading is None:
-        return [0, 1, 2, 3, 4, 5]
-    return sorted({(heading + t) % 6 for t in turns})
+    return list(next_headings(heading, turns))
 
 
 class _Geometry:
@@ -106,8 +104,7 @@ def _enumerate(problem, turns: tuple[int, ...]):
         for walk in extend([(0, v0)], heading):
             yield walk[1:]
         return
-    latest = K - 1 if K >= 2 else 1
-    for k0 in range(1, latest + 1):
+    for k0 in range(1, latest_start(K) + 1):
         for v in problem.nodes:
             if reachable(int(v), k0):
                 yield from extend([(k0, int(v))], None)
