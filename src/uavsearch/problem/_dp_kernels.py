@@ -47,7 +47,7 @@ def dp_fixed_wing(r, ov, use_ov, alive_pen, nbr, turns, k_lo, K):
             for hin in range(6):
                 b = -np.inf
                 for t in turns:
-                    c = G[(hin + t) % 6]
+                    c = G[(hin + t) % 6]      # the turn rule (kinematics.next_headings), inlined for numba
                     if c > b:
                         b = c
                 V[k, v, hin] = b + (alive_pen[k - 1, v, hin] if k >= 1 else 0.0)

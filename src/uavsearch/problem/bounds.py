@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .kinematics import FIXED_WING_TURNS
-from .kinematics import NO_HEADING, next_headings
+from .kinematics import NO_HEADING, latest_start, next_headings
 from . import _dp_kernels
 
 NEG = -np.inf
@@ -71,7 +71,7 @@ class StateBound:
         self.columns = [Lk.tocsc() for Lk in L]
         # heading-in -> allowed heading-out table for fixed wing
         if self.fixed:
-            self.turn_cols = [np.array([(h + t) % 6 for h in range(6)]) for t in self.turns]
+            self.turn_cols = [np.array([next_headings(h, (t,))[0] for h in range(6)]) for t in self.turns]
         self.turns_arr = np.array(self.turns, dtype=np.int64)
         self._moves = self._move_table()
 
@@ -141,7 +141,7 @@ class StateBound:
                 continue
             row = []
             for h in range(7):
-                hs = range(6) if h == NO_HEADING else sorted({(h + t) % 6 for t in self.turns})
+                hs = next_headings(h, self.turns)
                 row.append([(nbr[v][j], j) for j in hs if valid[v][j]])
             table.append(row)
         return table
@@ -210,9 +210,8 @@ class ThroughBounds:
         src_node, slot, dst_node = src_node[ok], slot[ok], bm.nbr.ravel()[ok]
         if bm.fixed:
             allowed = np.zeros((7, 6), dtype=bool)
-            for hin in range(6):
-                allowed[hin, [(hin + t) % 6 for t in bm.turns]] = True
-            allowed[NO_HEADING] = True
+            for hin in range(7):
+                allowed[hin, next_headings(hin, bm.turns)] = True
             hin = np.repeat(np.arange(7), src_node.size)
             src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
             keep = allowed[hin, slot]
@@ -260,7 +259,7 @@ class ThroughBounds:
         dst = dst_node * Hs + (slot if bm.fixed else 0)
         alive_pen = bm.alive_pen.reshape(K, n * Hs)
         begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
-        latest = K - 1 if K >= 2 else 1
+        latest = latest_start(K)
         F = np.full((K, n * Hs), NEG)
         if self.start_state:
             s0 = p.start_nodes[1] * Hs + (p.structure.start[1] if bm.fixed else 0)
@@ -283,7 +282,7 @@ class ThroughBounds:
         if self.start_state:
             return [(0.0, 0, p.start_nodes[1], p.structure.start[1] if bm.fixed else 0)]
         h = NO_HEADING if bm.fixed else 0
-        latest = K - 1 if K >= 2 else 1
+        latest = latest_start(K)
         roots = []
         for k in range(1, latest + 1):
             col = np.asarray(V[k])[:, h]
