@@ -74,8 +74,6 @@ def test_the_model_renders_in_the_papers_notation():
     matplotlib.use("Agg")
     from matplotlib.mathtext import MathTextParser
 
-    from uavsearch.models.algebra import general_form
-
     parser = MathTextParser("agg")
     p = _tiny()
     for form in ("paper-corrected", "paper", "flow", "flow-fixed"):
@@ -84,10 +82,9 @@ def test_the_model_renders_in_the_papers_notation():
         assert tex.startswith("\\begin{align*}") and tex.endswith("\\end{align*}") and "(9)" in tex
         md = spec.to_markdown()
         for f in spec.families:
-            g = general_form(form, f.name, f.equation)
-            assert g is not None, (form, f.name)            # every family has its general form
-            assert f.equation in tex and f.equation in md
-            parser.parse(f"${g[0]}$")                       # and it is valid mathtext (a real parser)
-    corrected = general_form("paper-corrected", "kinematics", "(14)")[0]
-    printed = general_form("paper", "kinematics", "(14)")[0]
-    assert "N[v]" in corrected and "a_{vv'}" in printed
+            assert f.math is not None, (form, f.name)       # every family has its general form
+            assert f.equation in tex and f.equation in md and f.math.latex in tex
+            parser.parse(f"${f.math.display()}$")           # and it is valid mathtext (a real parser)
+    kin = {form: next(f for f in build_spec(p, form).families if f.name == "kinematics").math.latex
+           for form in ("paper-corrected", "paper")}
+    assert "N[v]" in kin["paper-corrected"] and "a_{vv'}" in kin["paper"]

@@ -1,40 +1,73 @@
-r"""The families of every formulation in general form, in the paper's notation (for ``BILPSpec.to_latex``).
+r"""Rows in the paper's notation, attached to the function that builds them.
 
-One entry per (family, equation): the row as the paper writes it, with its index set.  ``V`` is the
-reduced node set, ``E`` the elements, ``K`` the horizon, ``N[v]`` the closed and ``N(v)`` the open
-neighbourhood, ``S`` the (node, heading) states of the line graph, ``s -> s'`` its arcs.
+Every builder of a constraint family is one small function decorated with :func:`equation`: the
+decorator records the family's name, the paper's equation number, the row in LaTeX with its index
+set and the section it comes from, and turns the function's :class:`Rows` into a
+:class:`~uavsearch.models.spec.ConstraintFamily` that carries that maths (``family.math``).
+``BILPSpec.to_latex`` and ``to_markdown`` print it; nothing else holds a copy.
+
+Notation: ``V`` is the reduced node set, ``E`` the elements, ``T`` the times of the ``z_v`` block
+(``[-1, 0,] 1..K``), ``N[v]`` the closed and ``N(v)`` the open neighbourhood, ``S`` the
+(node, heading) states of the line graph and ``s -> s'`` its arcs.
 """
 
 from __future__ import annotations
 
-#: (family name, equation) -> (LaTeX of the row, index set)
-GENERAL_FORM: dict[tuple[str, str], tuple[str, str]] = {
-    ("coverage", "(10)"): (r"z_e \leq \sum_{k=1}^{K} \sum_{v \in V} l^k_{ev}\, z_v^k", r"e \in E"),
-    ("coverage", "(10')"): (r"z_e \leq \sum_{(s,s',k)} [e \in \mathrm{FOV}_{k+1}(v') \setminus \mathrm{FOV}_k(v)]\, "
-                            r"f^k_{ss'} + \sum_{s,k} [e \in \mathrm{FOV}_k(v)]\, b^k_s", r"e \in E"),
-    ("one_node_per_step", "(11)"): (r"\sum_{v \in V} z_v^t \leq 1", r"t \in T"),
-    ("walk_continues", "(12)"): (r"\sum_{v \in V} z_v^t - \sum_{v \in V} z_v^{t+1} \leq 0", r"t, t+1 \in T"),
-    ("adjacency", "(13)"): (r"z_v^t + \sum_{v' \in V} \bar a_{vv'}\, z_{v'}^{t+1} \leq 1", r"v \in V,\ t, t+1 \in T"),
-    ("adjacency", "(13')"): (r"z_v^t \leq \sum_{v' \in V} a_{vv'}\, z_{v'}^{t+1}", r"v \in V,\ t, t+1 \in T"),
-    ("relocation", "(15)"): (r"\sum_{k=1}^{K} \sum_{v \in V} \bar r_{vk}\, z_v^k = 0", ""),
-    ("connecting", "(16)"): (r"z_{v_0}^0 = 1,\quad z_{v_{-1}}^{-1} = 1", ""),
-    ("two_waypoints", "(17)"): (r"\sum_{k=1}^{K} \sum_{v \in V} z_v^k \geq 2", ""),
-    ("flow_in", "flow"): (r"y^k_{s'} = \sum_{s \to s'} f^{k-1}_{ss'} + b^k_{s'}", r"s' \in S,\ k = 1..K"),
-    ("flow_out", "flow"): (r"y^k_s = \sum_{s \to s'} f^k_{ss'}", r"s \in S,\ k = 1..K-1"),
-    ("one_walk", "(16)-(17)"): (r"\sum_{s,k} b^k_s = 1", ""),
-    ("objective_cutoff", "(cutoff)"): (r"\sum_{e \in E} w_e z_e \geq z^\ast - \varepsilon", ""),
-}
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
 
-#: kinematics (14) depends on the formulation: the printed row and the corrected one
-KINEMATICS = {
-    "paper": (r"z_v^{t-1} + \sum_{v' \in V} a_{vv'}\, z_{v'}^{t+1} \leq 1", r"v \in V,\ t-1, t+1 \in T"),
-    "corrected": (r"z_v^{t-1} + \sum_{v' \in N[v]} z_{v'}^{t+1} \leq 1", r"v \in V,\ t-1, t+1 \in T"),
-}
+import numpy as np
+import scipy.sparse as sp
 
 OBJECTIVE = r"\max \sum_{e \in E} w_e\, z_e"
 
 
-def general_form(formulation: str, name: str, equation: str) -> tuple[str, str] | None:
-    if name == "kinematics":
-        return KINEMATICS["paper" if formulation == "paper" else "corrected"]
-    return GENERAL_FORM.get((name, equation))
+@dataclass(frozen=True)
+class Rows:
+    """What an equation function returns: ``lower <= A x <= upper``, one label per row."""
+
+    A: sp.spmatrix
+    lower: np.ndarray
+    upper: np.ndarray
+    labels: tuple[str, ...]
+    description: str
+
+
+@dataclass(frozen=True)
+class Maths:
+    """A family's row in general form: LaTeX, index set and where the paper states it."""
+
+    latex: str
+    index: str = ""
+    source: str = ""
+
+    def display(self) -> str:
+        return self.latex + (rf" \quad \forall {self.index}" if self.index else "")
+
+
+#: every decorated builder, by function name (the tutorial and the docs list them)
+EQUATIONS: dict[str, Callable] = {}
+
+
+def equation(name: str, number: str, latex: str, index: str = "", source: str = "", kind: str = "model"):
+    """Declare a builder of family ``name``, equation ``number``, row ``latex`` for all ``index``."""
+    maths = Maths(latex, index, source)
+
+    def wrap(fn: Callable[..., Rows | None]):
+        @functools.wraps(fn)
+        def build(*args, **kwargs):
+            from .spec import ConstraintFamily
+
+            rows = fn(*args, **kwargs)
+            if rows is None:
+                return None
+            return ConstraintFamily(name, number, sp.csr_matrix(rows.A), np.asarray(rows.lower, dtype=float),
+                                    np.asarray(rows.upper, dtype=float), rows.description, kind=kind,
+                                    row_labels=tuple(rows.labels), math=maths)
+
+        build.maths, build.family, build.number = maths, name, number
+        EQUATIONS[fn.__name__] = build
+        return build
+
+    return wrap

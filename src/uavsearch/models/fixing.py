@@ -33,7 +33,8 @@ from ..errors import InputError
 from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.bounds import ThroughBounds
 from ..problem.walk import Walk, walk_objective
-from .spec import BILPSpec, ConstraintFamily, inf_array
+from .algebra import Rows, equation
+from .spec import BILPSpec, inf_array
 
 #: relative tolerance (of the total mass) below the incumbent that a pair's bound may fall and still be kept
 FIX_TOLERANCE = 1e-9
@@ -75,13 +76,19 @@ def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_
     return keep.reshape(problem.K, -1), info
 
 
-def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
-    """Add the objective cutoff row and the fixing's record to ``spec``."""
+@equation("objective_cutoff", "(cutoff)", r"\sum_{e \in E} w_e z_e \geq z^\ast - \varepsilon", "",
+          "bound-based state fixing (docs/solvers.md)", kind="cut")
+def objective_cutoff(spec: BILPSpec, cutoff: float) -> Rows:
+    """``sum_e w_e z_e >= z* - eps``: no walk worse than the incumbent ``z*`` (a valid cut, kind "cut")."""
     obj = sp.csr_matrix(spec.objective[None, :])
     obj.eliminate_zeros()
-    fam = ConstraintFamily("objective_cutoff", "(cutoff)", obj, np.full(1, info["cutoff"] - spec.objective_offset),
-                           inf_array(1), "no walk worse than the incumbent (a valid cut: bound-based fixing)",
-                           kind="cut", row_labels=("(cutoff)",))
+    return Rows(obj, np.full(1, cutoff - spec.objective_offset), inf_array(1), ("(cutoff)",),
+                "no walk worse than the incumbent (a valid cut: bound-based fixing)")
+
+
+def with_cutoff(spec: BILPSpec, info: dict) -> BILPSpec:
+    """Add the objective cutoff row and the fixing's record to ``spec``."""
+    fam = objective_cutoff(spec, info["cutoff"])
     kept = info["pairs_kept"]
     of = f" of {info['pairs_alive']}" if info["pairs_alive"] is not None else ""
     note = (f"state fixing against incumbent {info['incumbent_value']:.6g} ({info['incumbent_source']}): "

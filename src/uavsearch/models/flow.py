@@ -29,14 +29,111 @@ Coverage, two ways:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 
 from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING, WalkStructure
 from ..problem.problem import SearchProblem
-from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
+from .algebra import Rows, equation
+from .spec import BILPSpec, VariableBlock, inf_array
 from .transforms import merge_identical_rows
+
+
+@dataclass(frozen=True, eq=False)
+class FlowNetwork:
+    """The index sets of a flow model: the kept (state, step) pairs ``y``, the moves ``f`` between them
+    (``f_src -> f_dst``), the begin variables ``b`` (on states ``b_y``) and ``E`` merged elements.
+    Columns are laid out ``[y | f | b | z_e]``."""
+
+    K: int
+    ny: int
+    nf: int
+    nb: int
+    E: int
+    y_step: np.ndarray        # 0-based step of each y
+    f_src: np.ndarray         # y index a move leaves
+    f_dst: np.ndarray         # y index a move enters
+    b_y: np.ndarray           # y index a begin variable starts
+    state_text: tuple[str, ...]
+
+    @property
+    def nvar(self) -> int:
+        return self.ny + self.nf + self.nb + self.E
+
+    @property
+    def of(self) -> int:
+        return self.ny
+
+    @property
+    def ob(self) -> int:
+        return self.ny + self.nf
+
+    @property
+    def oz(self) -> int:
+        return self.ny + self.nf + self.nb
+
+    def rows(self, r, c, v, nrows: int) -> sp.csr_matrix:
+        return sp.csr_matrix((v, (r, c)), shape=(nrows, self.nvar))
+
+
+@equation("flow_in", "flow", r"y^k_{s'} = \sum_{s \to s'} f^{k-1}_{ss'} + b^k_{s'}", r"s' \in S,\ k = 1..K",
+          "line graph of Sect. 3.1 (Definition 3.3), time-expanded")
+def flow_in(net: FlowNetwork) -> Rows:
+    """``y^k_{s'} - sum_{s -> s'} f^{k-1}_{s,s'} - b^k_{s'} = 0``: a state is entered by a move or by the walk's
+    beginning.  With :func:`flow_out` it is the walk structure of (11)-(14): the arcs ``s -> s'`` of the
+    line graph are exactly the allowed turns, so no kinematics row is needed."""
+    ny, nf, nb = net.ny, net.nf, net.nb
+    r = np.concatenate([np.arange(ny), net.f_dst, net.b_y])
+    c = np.concatenate([np.arange(ny), net.of + np.arange(nf), net.ob + np.arange(nb)])
+    v = np.concatenate([np.ones(ny), -np.ones(nf), -np.ones(nb)])
+    return Rows(net.rows(r, c, v, ny), np.zeros(ny), np.zeros(ny), tuple(f"(flow_in)[{t}]" for t in net.state_text),
+                "a state is entered by a move or by the walk's beginning")
+
+
+@equation("flow_out", "flow", r"y^k_s = \sum_{s \to s'} f^k_{ss'}", r"s \in S,\ k = 1..K-1",
+          "eq. (12) as flow conservation")
+def flow_out(net: FlowNetwork) -> Rows:
+    """``y^k_s - sum_{s -> s'} f^k_{s,s'} = 0`` for ``k < K``: the walk goes on until step ``K`` (eq. 12)."""
+    before = np.flatnonzero(net.y_step < net.K - 1)
+    pos = np.full(net.ny, -1)
+    pos[before] = np.arange(before.size)
+    r = np.concatenate([pos[before], pos[net.f_src]])
+    c = np.concatenate([before, net.of + np.arange(net.nf)])
+    v = np.concatenate([np.ones(before.size), -np.ones(net.nf)])
+    return Rows(net.rows(r, c, v, before.size), np.zeros(before.size), np.zeros(before.size),
+                tuple(f"(flow_out)[{net.state_text[i]}]" for i in before), "the walk goes on until step K (eq. 12)")
+
+
+@equation("one_walk", "(16)-(17)", r"\sum_{s,k} b^k_s = 1", "", "eqs. (16)-(17): one walk, from the start state if any")
+def one_walk(net: FlowNetwork) -> Rows:
+    """``sum_{s,k} b^k_s = 1``: exactly one walk begins, from the start state (16) if there is one, and no later
+    than the latest start of (17)."""
+    A = net.rows(np.zeros(net.nb, np.int64), net.ob + np.arange(net.nb), np.ones(net.nb), 1)
+    return Rows(A, np.ones(1), np.ones(1), ("(one_walk)",), "exactly one walk begins (from the start state, if any)")
+
+
+@equation("coverage", "(10')", r"z_e \leq \sum_{(s,s',k)} [e \in \mathrm{FOV}_{k+1}(v') \setminus \mathrm{FOV}_k(v)]\, "
+          r"f^k_{ss'} + \sum_{s,k} [e \in \mathrm{FOV}_k(v)]\, b^k_s", r"e \in E", "eq. (10) strengthened: entries")
+def coverage_entries(net: FlowNetwork, C: sp.csr_matrix) -> Rows:
+    """(10') ``z_e <= sum of the moves and begins that enter e's FOV``: covered only if some move enters it.
+
+    Valid because a covered element is entered at least once; tighter than (10) because a walk that lingers
+    over an element is credited once per visit there."""
+    return _coverage(net, C, "(10')", "covered only if some move enters its FOV")
+
+
+@equation("coverage", "(10)", r"z_e \leq \sum_{k=1}^{K} \sum_{s \ni v} l^k_{ev}\, y^k_s", r"e \in E", "eq. (10) on states")
+def coverage_visits(net: FlowNetwork, C: sp.csr_matrix) -> Rows:
+    """(10) on states: ``z_e <= sum_{k,s} l^k_{e,v(s)} y^k_s``: covered only if some waypoint sees it."""
+    return _coverage(net, C, "(10)", "covered only if some waypoint sees it")
+
+
+def _coverage(net: FlowNetwork, C: sp.csr_matrix, eq: str, description: str) -> Rows:
+    A = sp.hstack([C, -sp.identity(net.E, format="csr")], format="csr")
+    return Rows(A, np.zeros(net.E), inf_array(net.E), tuple(f"{eq}[e={e}]" for e in range(net.E)), description)
 
 
 def build_flow(problem: SearchProblem, entry_coverage: bool = True,
@@ -100,40 +197,13 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     nvar = ny + nf + nb + E
     oy, of, ob, oz = 0, ny, ny + nf, ny + nf + nb
 
-    def rows(entries_r, entries_c, entries_v, nrows):
-        return sp.csr_matrix((entries_v, (entries_r, entries_c)), shape=(nrows, nvar))
-
     head_of = (y_state % Hs) if S.fixed_wing else np.zeros(ny, dtype=np.int64)
     y_labels = np.array([f"{k + 1}:{problem.nodes[v]}:{h}" for k, v, h in zip(y_step, y_node, head_of)])
-    state_txt = [f"k={k + 1},v={problem.nodes[v]},h={_heading_text(h, S.fixed_wing)}"
-                 for k, v, h in zip(y_step, y_node, head_of)]
-    fams = []
-    # flow_in: y - (moves in) - (begins) = 0 for every state variable
-    r_in = np.concatenate([np.arange(ny), f_dst, b_y])
-    c_in = np.concatenate([oy + np.arange(ny), of + np.arange(nf), ob + np.arange(nb)])
-    v_in = np.concatenate([np.ones(ny), -np.ones(nf), -np.ones(nb)])
-    fams.append(ConstraintFamily("flow_in", "flow", rows(r_in, c_in, v_in, ny), np.zeros(ny), np.zeros(ny),
-                                 "a state is entered by a move or by the walk's beginning",
-                                 row_labels=tuple(f"(flow_in)[{t}]" for t in state_txt)))
-    # flow_out: y - (moves out) = 0 before the last step
-    before = np.flatnonzero(y_step < K - 1)
-    pos = np.full(ny, -1)
-    pos[before] = np.arange(before.size)
-    r_out = np.concatenate([pos[before], pos[f_src]])
-    c_out = np.concatenate([oy + before, of + np.arange(nf)])
-    v_out = np.concatenate([np.ones(before.size), -np.ones(nf)])
-    fams.append(ConstraintFamily("flow_out", "flow", rows(r_out, c_out, v_out, before.size), np.zeros(before.size),
-                                 np.zeros(before.size), "the walk goes on until step K (eq. 12)",
-                                 row_labels=tuple(f"(flow_out)[{state_txt[i]}]" for i in before)))
-    fams.append(ConstraintFamily("one_walk", "(16)-(17)", rows(np.zeros(nb, np.int64), ob + np.arange(nb),
-                                                                  np.ones(nb), 1), np.ones(1), np.ones(1),
-                                 "exactly one walk begins (from the start state, if any)", row_labels=("(one_walk)",)))
-    cov = sp.hstack([C, -sp.identity(E, format="csr")], format="csr")
-    fams.append(ConstraintFamily("coverage", "(10')" if entry_coverage else "(10)", cov, np.zeros(E), inf_array(E),
-                                 "covered only if some move enters its FOV" if entry_coverage
-                                 else "covered only if some waypoint sees it",
-                                 row_labels=tuple(("(10')" if entry_coverage else "(10)") + f"[e={e}]"
-                                                  for e in range(E))))
+    net = FlowNetwork(K, ny, nf, nb, E, y_step, f_src, f_dst, b_y,
+                      tuple(f"k={k + 1},v={problem.nodes[v]},h={_heading_text(h, S.fixed_wing)}"
+                            for k, v, h in zip(y_step, y_node, head_of)))
+    coverage = coverage_entries if entry_coverage else coverage_visits
+    fams = [flow_in(net), flow_out(net), one_walk(net), coverage(net, C)]
 
     c = np.zeros(nvar)
     c[oz:] = weights

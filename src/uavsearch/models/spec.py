@@ -67,6 +67,8 @@ class ConstraintFamily:
     kind: str = "model"
     #: one readable label per row in the paper's indices, e.g. ``(13)[t=3,v=17]`` (None: ``name[i]``)
     row_labels: tuple[str, ...] | None = None
+    #: the row in general form (:class:`uavsearch.models.algebra.Maths`), set by the equation's builder
+    math: object | None = None
 
     def label(self, i: int) -> str:
         return self.row_labels[i] if self.row_labels is not None else f"{self.name}[{i}]"
@@ -185,15 +187,13 @@ class BILPSpec:
 
     def to_latex(self) -> str:
         """The whole model in the paper's notation: objective (9) and each family in general form with its
-        index set (``models/algebra.py``), as one ``align*`` environment."""
-        from .algebra import OBJECTIVE, general_form
+        index set (``family.math``, from the equation's builder), as one ``align*`` environment."""
+        from .algebra import OBJECTIVE
 
         lines = [r"\begin{align*}", rf"  & {OBJECTIVE} && \text{{(9)}} \\", r"  \text{s.t.}"]
         for f in self.families:
-            form = general_form(self.formulation, f.name, f.equation)
-            row, index = form if form else (rf"\text{{{f.description}}}", "")
-            where = rf"\quad \forall {index}" if index else ""
-            lines.append(rf"  & {row}{where} && \text{{{f.equation} {f.name.replace('_', ' ')}}} \\")
+            row = f.math.display() if f.math is not None else rf"\text{{{f.description}}}"
+            lines.append(rf"  & {row} && \text{{{f.equation} {f.name.replace('_', ' ')}}} \\")
         kinds = sorted({"binary" if b.binary else "continuous" for b in self.blocks})
         names = ", ".join(b.name.replace("_", r"\_") for b in self.blocks)
         lines.append(rf"  & \text{{{names}: {' / '.join(kinds)}}} && \text{{(18)}}")
@@ -202,17 +202,14 @@ class BILPSpec:
 
     def to_markdown(self) -> str:
         """The same as :meth:`to_latex`, one display formula per family, for a notebook or a README."""
-        from .algebra import OBJECTIVE, general_form
+        from .algebra import OBJECTIVE
 
         out = [f"**{self.formulation}** ({self.size().format()})", "", f"$$ {OBJECTIVE} \\qquad (9) $$"]
         for f in self.families:
-            form = general_form(self.formulation, f.name, f.equation)
-            if form is None:
+            if f.math is None:
                 out.append(f"- {f.equation} `{f.name}`: {f.description} ({f.rows} rows)")
-                continue
-            row, index = form
-            out.append(f"- {f.equation} `{f.name}`, {f.rows} rows: $ {row}" + (f" \\quad \\forall {index}" if index else "")
-                       + " $")
+            else:
+                out.append(f"- {f.equation} `{f.name}`, {f.rows} rows: $ {f.math.display()} $")
         return "\n".join(out)
 
     def summary(self) -> str:
