@@ -23,17 +23,17 @@ def test_printed_rows_match_rows_written_by_hand():
     ids = [int(v) for v in p.nodes]
     assert len(ids) < 12                                    # a handful of nodes: rows a student can check
     # (11) at t = 1: one waypoint per time
-    assert spec.show("one_node_per_step", [0]) == "(11)[t=1]: " + " + ".join(f"z_v[1,{v}]" for v in ids) + " <= 1"
+    assert spec.show("one_node_per_step", [0]) == "(11)[t=1]: " + " + ".join(f"z_v[t=1,v={v}]" for v in ids) + " <= 1"
     # (12) at t = 1: z^1 summed minus z^2 summed <= 0
-    row12 = " + ".join(f"z_v[1,{v}]" for v in ids) + " - " + " - ".join(f"z_v[2,{v}]" for v in ids) + " <= 0"
+    row12 = " + ".join(f"z_v[t=1,v={v}]" for v in ids) + " - " + " - ".join(f"z_v[t=2,v={v}]" for v in ids) + " <= 0"
     assert spec.show("walk_continues", [0]) == "(12)[t=1]: " + row12
     # (14) at t = 2 for the first node: z_v^1 + sum over the closed neighbourhood at t = 3
     v = ids[0]
     nbr = sorted({v, *[int(w) for w in p.lattice.neighbours()[v] if w >= 0 and int(w) in ids]})
-    expect = f"(14)[t=2,v={v}]: z_v[1,{v}] + " + " + ".join(f"z_v[3,{w}]" for w in nbr) + " <= 1"
+    expect = f"(14)[t=2,v={v}]: z_v[t=1,v={v}] + " + " + ".join(f"z_v[t=3,v={w}]" for w in nbr) + " <= 1"
     assert spec.show("kinematics", [0]) == expect
     # (17): at least two waypoints
-    assert spec.show("two_waypoints").startswith("(17): z_v[1,") and spec.show("two_waypoints").endswith(">= 2")
+    assert spec.show("two_waypoints").startswith("(17): z_v[t=1,") and spec.show("two_waypoints").endswith(">= 2")
 
 
 def test_print_spec_is_a_short_overview():

@@ -198,10 +198,10 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     oy, of, ob, oz = 0, ny, ny + nf, ny + nf + nb
 
     head_of = (y_state % Hs) if S.fixed_wing else np.zeros(ny, dtype=np.int64)
-    y_labels = np.array([f"{k + 1}:{problem.nodes[v]}:{h}" for k, v, h in zip(y_step, y_node, head_of)])
-    net = FlowNetwork(K, ny, nf, nb, E, y_step, f_src, f_dst, b_y,
-                      tuple(f"k={k + 1},v={problem.nodes[v]},h={_heading_text(h, S.fixed_wing)}"
-                            for k, v, h in zip(y_step, y_node, head_of)))
+    state_text = tuple(f"k={k + 1},v={problem.nodes[v]}" + (f",h={_heading_text(h, True)}" if S.fixed_wing else "")
+                       for k, v, h in zip(y_step, y_node, head_of))
+    y_labels = np.array(state_text)
+    net = FlowNetwork(K, ny, nf, nb, E, y_step, f_src, f_dst, b_y, state_text)
     coverage = coverage_entries if entry_coverage else coverage_visits
     fams = [flow_in(net), flow_out(net), one_walk(net), coverage(net, C)]
 
@@ -212,9 +212,10 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
     implied = ~integ
     blocks = (
         VariableBlock("y", oy, (ny,), (y_labels,), "in state (node, heading) at step k"),
-        VariableBlock("f", of, (nf,), (np.arange(nf),), "move between consecutive steps", binary=False),
+        VariableBlock("f", of, (nf,), (np.array([f"{state_text[a]}->{_after_k(state_text[b])}" for a, b in zip(f_src, f_dst)]),),
+                      "move between consecutive steps", binary=False),
         VariableBlock("b", ob, (nb,), (y_labels[b_y],), "the walk begins in this state", binary=False),
-        VariableBlock("z_e", oz, (E,), (np.arange(E),), "element covered (merged elements)", binary=False),
+        VariableBlock("z_e", oz, (E,), (np.arange(E),), "element covered (merged elements)", binary=False, axes=("e",)),
     )
     arc_of = {(int(a), int(b)): j for j, (a, b) in enumerate(zip(f_src, f_dst))}
     begin_of = {int(yy): j for j, yy in enumerate(b_y)}
@@ -247,6 +248,11 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
         # 60 s) while its interior-point solver takes 3.5 s, so backends that can choose should use IPM.
         meta={"element_group": group, "degenerate_lp": True},
     )
+
+
+def _after_k(text: str) -> str:
+    """``k=2,v=17,h=60deg`` -> ``v=17,h=60deg`` (the step of a move's head is implied)."""
+    return text.split(",", 1)[1]
 
 
 def _heading_text(h: int, fixed_wing: bool) -> str:

@@ -330,13 +330,13 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
 
 def _blocks(m: PaperModel, reduced: bool) -> tuple[VariableBlock, VariableBlock]:
     if reduced:
-        labels = np.array([f"{m.times[t]}:{m.problem.nodes[v]}" for t, v in zip(m.slot_t, m.slot_v)])
+        labels = np.array([f"t={m.times[t]},v={m.problem.nodes[v]}" for t, v in zip(m.slot_t, m.slot_v)])
         zv = VariableBlock("z_v", 0, (m.nz,), (labels,), "platform at node v at time t")
     else:
         zv = VariableBlock("z_v", 0, (len(m.times), m.n), (np.array(m.times), m.problem.nodes),
-                           "platform at node v at time t")
+                           "platform at node v at time t", axes=("t", "v"))
     return zv, VariableBlock("z_e", m.nz, (m.E,), (np.arange(m.E),),
-                             "element e covered" + (" (merged elements)" if reduced else ""))
+                             "element e covered" + (" (merged elements)" if reduced else ""), axes=("e",))
 
 
 def _decode(m: PaperModel, x: np.ndarray) -> tuple[list[int], list[int]]:

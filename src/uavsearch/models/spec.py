@@ -13,7 +13,7 @@ objective.  This is the single place where the model becomes ``A``, bounds and
 >>> [f.name for f in spec.families][:3]
 ['coverage', 'one_node_per_step', 'walk_continues']
 >>> spec.variable_name(spec.variable("z_v[1,0]"))
-'z_v[1,0]'
+'z_v[t=1,v=0]'
 """
 
 from __future__ import annotations
@@ -42,6 +42,8 @@ class VariableBlock:
     labels: tuple[np.ndarray, ...]   # label of each index along each axis (step k, lattice id, ...)
     description: str
     binary: bool = True
+    #: names of the axes (``("t", "v")`` prints ``z_v[t=1,v=17]``); empty: the labels say it themselves
+    axes: tuple[str, ...] = ()
 
     @property
     def size(self) -> int:
@@ -230,18 +232,24 @@ class BILPSpec:
         for b in self.blocks:
             if b.offset <= j < b.offset + b.size:
                 idx = np.unravel_index(j - b.offset, b.shape)
-                return f"{b.name}[{','.join(str(lab[i]) for lab, i in zip(b.labels, idx))}]"
+                names = b.axes or ("",) * len(b.shape)
+                return f"{b.name}[{','.join((f'{a}=' if a else '') + str(lab[i]) for a, lab, i in zip(names, b.labels, idx))}]"
         raise IndexError(j)
 
     def variable(self, name: str) -> int:
-        """Column of a variable given as ``block[label, label, ...]``, e.g. ``z_v[3,117]``."""
-        m = re.fullmatch(r"\s*(\w+)\s*\[([^\]]*)\]\s*", name)
+        """Column of a variable given as printed, ``z_v[t=3,v=117]``, or by its labels alone, ``z_v[3,117]``."""
+        m = re.fullmatch(r"\s*(\w+)\s*\[(.*)\]\s*", name)
         if not m:
-            raise InputError("variable", name, "must look like block[label,...], e.g. z_v[1,17]")
+            raise InputError("variable", name, "must look like block[label,...], e.g. z_v[t=1,v=17]")
         block = next((b for b in self.blocks if b.name == m.group(1)), None)
         if block is None:
             raise InputError("variable", name, f"unknown block; blocks are {', '.join(b.name for b in self.blocks)}")
-        parts = [p.strip() for p in m.group(2).split(",")]
+        if len(block.shape) == 1 and not block.axes:
+            parts = [m.group(2).strip()]               # one label that may itself hold commas (k=1,v=17,h=60deg)
+        else:
+            parts = [p.strip() for p in m.group(2).split(",")]
+            parts = [p.split("=", 1)[1].strip() if a and p.startswith(f"{a}=") else p
+                     for a, p in zip(block.axes or ("",) * len(parts), parts)]
         if len(parts) != len(block.shape):
             raise InputError("variable", name, f"{block.name} takes {len(block.shape)} labels")
         idx = []
