@@ -134,3 +134,24 @@ def test_native_bound_variants(benchmark, problem_cache, bound, K):
     bb, finished, proved = benchmark.pedantic(run, rounds=1, iterations=1)
     benchmark.extra_info.update({"status": "optimal" if finished else "feasible", "objective": bb.best_value,
                                  "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K})
+
+
+@pytest.mark.parametrize("K", grid([6, 10, 14], [3]))
+@pytest.mark.parametrize("builder", ["matrix", "algebraic"])
+def test_build_paper_corrected_matrix_vs_algebraic(benchmark, problem_cache, builder, K):
+    """Build time of paper-corrected: the matrix builder (models/paper.py) against its algebraic CVXPY twin
+    (models/algebraic.py), each up to the point a solver can take it (CVXPY: canonicalised problem data)."""
+    from uavsearch.models.algebraic import build_algebraic
+
+    p = _problem(problem_cache, "dense", 0, K)
+
+    def run():
+        if builder == "matrix":
+            spec = build_spec(p, "paper-corrected")
+            return spec.A.shape
+        prob = build_algebraic(p).cvxpy_problem
+        data, _, _ = prob.get_problem_data("HIGHS")
+        return data["A"].shape
+
+    shape = benchmark.pedantic(run, rounds=1 if K >= 10 else 3, iterations=1)
+    benchmark.extra_info.update({"builder": builder, "K": K, "rows": int(shape[0]), "columns": int(shape[1])})
