@@ -88,3 +88,23 @@ def test_the_model_renders_in_the_papers_notation():
     kin = {form: next(f for f in build_spec(p, form).families if f.name == "kinematics").math.latex
            for form in ("paper-corrected", "paper")}
     assert "N[v]" in kin["paper-corrected"] and "a_{vv'}" in kin["paper"]
+
+
+def test_solve_plot_and_without_from_the_shell(tmp_path, capsys):
+    import matplotlib.image as mpimg
+
+    png = tmp_path / "walk.png"
+    args = ["solve", "--instance", "scattered", "--seed", "3", "-K", "5", "--solver", "highs"]
+    assert main(args + ["--plot", str(png)]) == 0
+    img = mpimg.imread(png)
+    assert img.shape[0] > 300 and img.shape[1] > 600 and img[..., :3].std() > 0.05     # a real picture, not blank
+    out = capsys.readouterr().out
+    assert "breaks:" not in out
+    relaxed = tmp_path / "relaxed.png"
+    assert main(args + ["--without", "kinematics,adjacency", "--plot", str(relaxed)]) == 0
+    out = capsys.readouterr().out
+    assert "breaks: move" in out and relaxed.stat().st_size > 10_000
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--without", "kinematics"]) == 2     # bnb cannot
+    assert "without" in capsys.readouterr().err
+    assert main(args + ["--without", "nope"]) == 2
+    assert main(args + ["--plot", str(tmp_path / "walk.txt")]) == 2

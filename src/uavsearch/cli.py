@@ -87,6 +87,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_instance_args(s)
     _add_solver_args(s)
     s.add_argument("--json", action="store_true", help="print the whole result as one JSON object")
+    s.add_argument("--plot", default=None, metavar="PNG",
+                   help="draw the lattice, the drifted map at each step, the FOV discs and the walk (.png/.pdf/.svg)")
+    s.add_argument("--without", default="", metavar="FAMILY[,FAMILY]",
+                   help="drop constraint families (e.g. kinematics) and show the walk the relaxed model flies "
+                        "and the rules it breaks (MILP solvers only)")
     e = sub.add_parser("export", **_defaults, help="write the BILP of an instance as MPS or LP")
     _add_instance_args(e)
     e.add_argument("--formulation", default=None)
@@ -298,7 +303,12 @@ def cmd_solve(args) -> int:
     from .solvers.compare import compare, disagreements
     from .solvers.table import results_table
 
+    from .atomic import check_output_path
+
     forms, solvers = _formulations(args), _solvers(args)
+    if args.plot:
+        check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
+    without = tuple(w.strip() for w in args.without.split(",") if w.strip())
     sc, problem = build_from_args(args)
     warm = greedy_walk(problem) if args.warm_start else None
     options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
@@ -306,7 +316,7 @@ def cmd_solve(args) -> int:
     want_root = args.root_lp or args.formulation == "all"
     with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
         results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
-                                        progress=not args.json and sys.stderr.isatty())
+                                        progress=not args.json and sys.stderr.isatty(), without=without)
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -328,10 +338,24 @@ def cmd_solve(args) -> int:
         print(results_table(results))
         best = next((r for r in results if r.walk is not None), None)
         if best is not None:
-            print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6f}):")
+            print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")
             print(best.walk.format())
+            for rule in best.extra.get("broken_rules", []):
+                print(f"  breaks: {rule}")
         for msg in issues:
             print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
+    if args.plot:
+        from .planning.plots import walk_figure
+
+        best = next((r for r in results if r.walk is not None), None)
+        if best is None:
+            print("uavsearch: no walk to plot", file=sys.stderr)
+        else:
+            dropped = f", without {', '.join(without)}" if without else ""
+            path = walk_figure(problem, best.walk, args.plot, broken=best.extra.get("broken_rules"),
+                               title=f"{sc.name}: K = {problem.K}, {best.solver}/{best.formulation}{dropped}, "
+                                     f"POD {best.objective:.4g}")
+            print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
     if problem.reduction_may_cut(best_value):
         print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction "

@@ -86,3 +86,92 @@ def pod_curves(results: list, path: str | os.PathLike, title: str = "") -> Path:
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return save_figure_atomic(fig, path)
+
+
+def zoom_box(scenario, maps, points, margin: float) -> tuple[float, float, float, float]:
+    """``(x0, x1, y0, y1)``: the part of the area where the mass is (cells above 2 % of the peak of any map)
+    and the points are, grown by ``margin``, clipped to the area."""
+    w, h = scenario.extent
+    cs = scenario.cell_size
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    for m in maps:
+        iy, ix = np.nonzero(m >= 0.02 * max(float(m.max()), 1e-300))
+        xs += [float(ix.min()) * cs, float(ix.max() + 1) * cs] if ix.size else []
+        ys += [float(iy.min()) * cs, float(iy.max() + 1) * cs] if iy.size else []
+    if not xs:
+        return 0.0, w, 0.0, h
+    return (max(0.0, min(xs) - margin), min(w, max(xs) + margin), max(0.0, min(ys) - margin), min(h, max(ys) + margin))
+
+
+def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken: list[str] | None = None,
+                max_panels: int = 12) -> Path:
+    """One planning stage: the lattice, the drifted map at each step, the sensor discs and the walk with step numbers.
+
+    The left panel is the map at step 1 with every lattice node (grey), the reduced graph's nodes (black), the
+    whole walk numbered by step and its FOV discs; the small panels show the map drifted to each step ``k``
+    with the walk so far and the disc of waypoint ``k``.  ``broken`` (the rules a relaxed model's walk breaks,
+    from ``check_walk``) is printed under the title in red.
+    """
+    from matplotlib.patches import Circle
+
+    plt = _plt()
+    sc, lat = problem.scenario, problem.lattice
+    w, h = sc.extent
+    r = sc.sensor.fov_radius
+    xs = [wp.x for wp in walk.waypoints]
+    ys = [wp.y for wp in walk.waypoints]
+    steps = list(range(1, problem.K + 1))
+    if len(steps) > max_panels:
+        steps = sorted({int(round(s)) for s in np.linspace(1, problem.K, max_panels)})
+    ncol = min(4, len(steps))
+    nrow = -(-len(steps) // ncol)
+    fig = plt.figure(figsize=(5.6 + 2.4 * ncol, max(4.6, 2.0 * nrow + 1.0)), layout="constrained")
+    gs = fig.add_gridspec(nrow, ncol + 2, width_ratios=[1.1, 1.1] + [1.0] * ncol)
+    ax = fig.add_subplot(gs[:, :2])
+    maps = {k: sc.map_at(problem.time_offset + k) for k in range(1, problem.K + 1)}
+    vmax = max(float(max(m.max() for m in maps.values())), 1e-300)
+    x0, x1, y0, y1 = zoom_box(sc, list(maps.values()), list(zip(xs, ys)), 1.5 * r)
+    im = ax.imshow(maps[1], origin="lower", extent=(0, w, 0, h), cmap="viridis",
+                   vmin=0, vmax=vmax, interpolation="nearest")
+    ax.plot(lat.x, lat.y, ".", color="0.55", ms=2, label="lattice node")
+    ax.plot(lat.x[problem.nodes], lat.y[problem.nodes], "o", mfc="none", mec="white", mew=0.6, ms=3.5,
+            label="reduced graph node")
+    if xs:
+        ax.plot(xs, ys, "-", color="white", lw=1.6)
+        for wp in walk.waypoints:
+            ax.add_patch(Circle((wp.x, wp.y), r, fill=False, color="orange", lw=0.8))
+            ax.annotate(str(wp.k), (wp.x, wp.y), color="white", fontsize=8, ha="center", va="center",
+                        bbox={"boxstyle": "circle,pad=0.15", "fc": "crimson", "ec": "none"})
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    unit = "cells" if sc.cell_size == 1 else f"units; cell = {sc.cell_size:g}"
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit})")
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    ax.set_title("map at step 1, walk numbered by step" + (" (zoomed)" if (x1 - x0, y1 - y0) != (w, h) else ""),
+                 fontsize=9)
+    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02, label="probability per cell")
+    by_step = {wp.k: wp for wp in walk.waypoints}
+    for j, k in enumerate(steps):
+        a = fig.add_subplot(gs[j // ncol, 2 + j % ncol])
+        a.imshow(maps[k], origin="lower", extent=(0, w, 0, h), cmap="viridis",
+                 vmin=0, vmax=vmax, interpolation="nearest")
+        done = [wp for wp in walk.waypoints if wp.k <= k]
+        if done:
+            a.plot([wp.x for wp in done], [wp.y for wp in done], "-", color="white", lw=1.0)
+        if k in by_step:
+            wp = by_step[k]
+            a.add_patch(Circle((wp.x, wp.y), r, fill=False, color="orange", lw=1.2))
+            a.plot(wp.x, wp.y, "o", color="crimson", ms=4)
+        a.set_xlim(x0, x1)
+        a.set_ylim(y0, y1)
+        a.set_aspect("equal")
+        a.set_xticks([])
+        a.set_yticks([])
+        a.set_title(f"k = {k}" + ("" if k in by_step else " (no waypoint)"), fontsize=8)
+    fig.suptitle(title or f"{sc.name}: K = {problem.K}", fontsize=10)
+    if broken:
+        fig.supxlabel("breaks: " + "; ".join(broken[:4]) + (" ..." if len(broken) > 4 else ""),
+                      color="crimson", fontsize=8)
+    return save_figure_atomic(fig, path)

@@ -47,11 +47,14 @@ def disagreements(results: list[SolveResult], rel_gap: float) -> list[str]:
 
 
 def compare(problem, solvers: list[str], formulations: list[str], options: SolveOptions | None = None,
-            root_lp: bool = False, progress: bool = False) -> tuple[list[SolveResult], dict, dict]:
+            root_lp: bool = False, progress: bool = False,
+            without: tuple[str, ...] = ()) -> tuple[list[SolveResult], dict, dict]:
     """Solve one stage with every (formulation, backend) pair: ``(results, specs, root LP bounds)``.
 
     Each formulation's spec is built once and shared by its backends; a native backend, which
-    ignores the formulation, runs once.  ``progress`` shows a bar on stderr.
+    ignores the formulation, runs once.  ``progress`` shows a bar on stderr.  ``without`` drops
+    constraint families from every spec (teaching: see what the relaxed model flies); the walks are
+    then checked with ``check="warn"``, so each result names the rules its walk breaks.
     """
     from tqdm import tqdm
 
@@ -60,7 +63,12 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
     from .lp_bound import root_lp_bound
     from .registry import get_backend_class
 
+    from ..errors import InputError
+
     options = options or SolveOptions()
+    if without and any(get_backend_class(s).native for s in solvers):
+        raise InputError("without", ",".join(without), "drops rows of a BILP; choose MILP solvers (highs, scip, "
+                                                          "cpsat, cvxpy), not the native ones")
     pairs = []
     for i, form in enumerate(formulations):
         for solver in solvers:
@@ -76,10 +84,13 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
             if not native and form not in specs:
                 t0 = time.perf_counter()
                 specs[form] = build_spec(problem, form)
+                if without:
+                    specs[form] = specs[form].without(*without)
                 build_time[form] = time.perf_counter() - t0
                 if root_lp:
                     roots[form] = root_lp_bound(specs[form], time_limit=options.time_limit)[0]
-            r = solve(problem, solver, form, options, spec=None if native else specs[form])
+            r = solve(problem, solver, form, options, spec=None if native else specs[form],
+                      check="warn" if without else "error")
             if not native:   # the shared spec's build (with any state fixing) belongs to every backend's time
                 r.build_seconds += build_time[form]
                 r.extra["spec_seconds"] = build_time[form]
