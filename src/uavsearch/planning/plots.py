@@ -138,10 +138,14 @@ def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken:
             label="reduced graph node")
     if xs:
         ax.plot(xs, ys, "-", color="white", lw=1.6)
+        at: dict[int, list[int]] = {}                 # a node visited twice gets one label "3,5"
         for wp in walk.waypoints:
             ax.add_patch(Circle((wp.x, wp.y), r, fill=False, color="orange", lw=0.8))
-            ax.annotate(str(wp.k), (wp.x, wp.y), color="white", fontsize=8, ha="center", va="center",
-                        bbox={"boxstyle": "circle,pad=0.15", "fc": "crimson", "ec": "none"})
+            at.setdefault(wp.node, []).append(wp.k)
+        for wp in walk.waypoints:
+            if at[wp.node][0] == wp.k:
+                ax.annotate(",".join(map(str, at[wp.node])), (wp.x, wp.y), color="white", fontsize=8, ha="center",
+                            va="center", bbox={"boxstyle": "round,pad=0.2", "fc": "crimson", "ec": "none"})
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
