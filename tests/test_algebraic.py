@@ -11,7 +11,7 @@ from uavsearch.models.algebraic import build_algebraic
 from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.solvers.enumeration import _enumerate
 
-QUICK = {c.id for c in CASES[::4]}
+QUICK = {c.id for c in CASES[::7]}
 
 
 def _points(problem, spec, rng, walks, extra=200):

@@ -69,3 +69,23 @@ def test_highs_thread_scheduler_is_reset_between_thread_counts():
             r = solve(problem, backend, "paper-reduced", SolveOptions(threads=threads, rel_gap=0.0))
             assert r.status == Status.OPTIMAL, r.message
             assert r.objective == pytest.approx(ref, abs=1e-9)
+
+
+def test_highs_survives_a_foreign_highs_run_in_the_process():
+    """A CVXPY HiGHS solve with default options started the scheduler with another thread count; our next
+    HiGHS run then failed with "Not Set" until every run resets the scheduler."""
+    import subprocess
+    import sys
+
+    code = """
+import cvxpy as cp
+x = cp.Variable(3, boolean=True)
+cp.Problem(cp.Maximize(cp.sum(x)), [cp.sum(x) <= 2]).solve(solver="HIGHS")
+from uavsearch.scenario import scattered_instance
+from uavsearch.problem import build_problem
+from uavsearch.solvers import solve
+r = solve(build_problem(scattered_instance(1), K=3), "highs")
+print(r.status.value)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.stdout.strip().splitlines()[-1] == "optimal", out.stdout + out.stderr

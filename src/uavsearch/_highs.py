@@ -4,8 +4,8 @@
   (it would corrupt ``--json`` output): :func:`quiet_stdout`.
 * HiGHS keeps one thread scheduler per process; a model that asks for another
   thread count than the first run used fails with "Not Set".
-  :func:`new_highs` always sets the thread count and resets the scheduler when
-  it changes (CVXPY's own HiGHS runs go through :func:`prepare_threads`).
+  :func:`new_highs` always sets the thread count and resets the scheduler
+  before each run (CVXPY's HiGHS runs go through :func:`prepare_threads` too).
 """
 
 from __future__ import annotations
@@ -42,16 +42,32 @@ def quiet_stdout(active: bool = True):
     return redirect_stdout(active)
 
 
+#: presolve_rule_off bit of HiGHS's "Enumeration" presolve rule, which returns wrong optima on some of
+#: these models (``solvers/highs.py``, ``tests/test_solver_bugs.py``); every HiGHS run switches it off.
+PRESOLVE_ENUMERATION_OFF = 1 << 16
+
 _scheduler_threads: int | None = None
 
 
+def cvxpy_highs_options(threads: int = 1) -> dict:
+    """Options for ``cvxpy.Problem.solve(solver="HIGHS", **options)``: the thread count made consistent with
+    the process's scheduler, and the Enumeration presolve rule off."""
+    prepare_threads(int(threads))
+    return {"threads": int(threads), "presolve_rule_off": PRESOLVE_ENUMERATION_OFF}
+
+
 def prepare_threads(threads: int) -> None:
-    """Make the process's HiGHS scheduler match ``threads`` before a run."""
+    """Make the process's HiGHS scheduler match ``threads`` before a run.
+
+    The scheduler is reset before every run, not only when our own thread count changes: anything else
+    in the process (CVXPY's HiGHS interface, a user's own ``highspy``) may have started it with another
+    count, and the next run would then fail with "Not Set" (it did, after one CVXPY solve with default
+    options). A reset costs well under a microsecond.
+    """
     global _scheduler_threads
     import highspy
 
-    if _scheduler_threads is not None and _scheduler_threads != threads:
-        highspy.Highs.resetGlobalScheduler(True)
+    highspy.Highs.resetGlobalScheduler(True)
     _scheduler_threads = threads
 
 

@@ -36,6 +36,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from .._highs import cvxpy_highs_options, quiet_stdout
 from ..problem.problem import SearchProblem
 from .paper import paper_times
 
@@ -90,7 +91,10 @@ class AlgebraicModel:
         total = float(np.sum(self.problem.elements.weights))
         scale = 2.0 ** round(-math.log2(total)) if total > 0 and math.isfinite(total) else 1.0
         prob = cp.Problem(cp.Maximize(scale * self.objective), self.cvxpy_problem.constraints)
-        prob.solve(solver=solver, **kwargs)
+        if solver == "HIGHS":          # HiGHS's process-wide scheduler and its presolve bug, as in every HiGHS run
+            kwargs = {**cvxpy_highs_options(), **kwargs}
+        with quiet_stdout(not kwargs.get("verbose", False)):
+            prob.solve(solver=solver, **kwargs)
         if prob.status not in ("optimal", "optimal_inaccurate"):
             raise RuntimeError(f"CVXPY returned {prob.status}")
         first = self.times.index(1)

@@ -16,7 +16,7 @@ import numpy as np
 from .._highs import prepare_threads, quiet_stdout
 from ..errors import InputError, SolverNotAvailable
 from .base import SpecBackend, register
-from .highs import PRESOLVE_ENUMERATION_OFF
+from .._highs import PRESOLVE_ENUMERATION_OFF
 from .result import RawSolution, SolveOptions, Status, Termination, status_of
 
 MILP_SOLVERS = ("HIGHS", "SCIP")

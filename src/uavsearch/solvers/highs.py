@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from .._highs import new_highs
+from .._highs import PRESOLVE_ENUMERATION_OFF, new_highs
 from ..errors import InputError
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Termination, status_of
@@ -28,10 +28,6 @@ HIGHS_TERMINATION = {
     "Objective target": Termination.OTHER_LIMIT, "Interrupted by user": Termination.INTERRUPTED,
     "Memory limit reached": Termination.OTHER_LIMIT,
 }
-
-#: presolve_rule_off bit of HiGHS's "Enumeration" presolve rule (see the module docstring).
-PRESOLVE_ENUMERATION_OFF = 1 << 16
-
 
 def _known_feasible(spec) -> bool:
     structure = getattr(spec.problem, "structure", None)
