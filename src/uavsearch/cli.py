@@ -56,6 +56,21 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fov-radius", type=_positive_float, help="sensor FOV radius (default 2.5, W derived at eta)")
     g.add_argument("--sensor-w", type=_positive_float, help="sensor quality W (the paper prints 0.735)")
     g.add_argument("--eta", type=float, default=None, help="FOV threshold eta (default 0.5)")
+    geo = p.add_argument_group("position on the Earth (overrides the instance's geo section)")
+    geo.add_argument("--origin", default=None, metavar="LAT,LON",
+                     help="latitude, longitude (WGS 84) of the grid's south-west corner")
+    geo.add_argument("--cell-size-m", type=float, default=None, help="side of a cell in metres (with --origin)")
+    geo.add_argument("--altitude-m", type=float, default=None, help="flight altitude above home (default 100)")
+    geo.add_argument("--speed-kn", type=float, default=None,
+                     help="ground speed in knots; sets the step duration (default: 20 s per step)")
+
+
+def _add_export_args(p: argparse.ArgumentParser, required: bool = False) -> None:
+    p.add_argument("--export", default=None, required=required, metavar="FILE",
+                   help="write the walk as a mission file: .plan (QGroundControl), .waypoints (QGC WPL 110), "
+                        ".geojson or .kml; needs a position on the Earth (--origin or the instance's geo)")
+    p.add_argument("--format", dest="export_format", choices=["plan", "wpl", "geojson", "kml"], default=None,
+                   help="mission-file format (default: from the suffix)")
 
 
 def _add_solver_args(p: argparse.ArgumentParser) -> None:
@@ -92,6 +107,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--without", default="", metavar="FAMILY[,FAMILY]",
                    help="drop constraint families (e.g. kinematics) and show the walk the relaxed model flies "
                         "and the rules it breaks (MILP solvers only)")
+    _add_export_args(s)
+    pl = sub.add_parser("plan", **_defaults, help="plan one stage and write it as a mission file (solve with --export)")
+    _add_instance_args(pl)
+    _add_solver_args(pl)
+    pl.add_argument("--json", action="store_true", help="print the whole result as one JSON object")
+    pl.add_argument("--plot", default=None, metavar="PNG", help="draw the stage, as solve --plot")
+    pl.add_argument("--without", default="", help=argparse.SUPPRESS)
+    _add_export_args(pl, required=True)
     e = sub.add_parser("export", **_defaults, help="write the BILP of an instance as MPS or LP")
     _add_instance_args(e)
     e.add_argument("--formulation", default=None)
@@ -157,6 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--gif", default=None, help="animated GIF of the mission")
     m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
     m.add_argument("--json", action="store_true")
+    _add_export_args(m)
     x = sub.add_parser("experiment", **_defaults, help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
     x.add_argument("-o", "--output", "--out", dest="out", default="results/experiment.json",
                    help="results JSON (resumable: runs with the same options are reused)")
@@ -201,7 +225,39 @@ def load_instance(args):
         sensor = Sensor(args.sensor_w, eta)
     elif eta != sensor.eta:
         sensor = Sensor.from_fov_radius(sensor.fov_radius, eta)
-    return sc.replace(platform=plat, sensor=sensor)
+    return sc.replace(platform=plat, sensor=sensor, geo=_geo_from_args(args, sc, plat))
+
+
+def _geo_from_args(args, sc, plat):
+    """The instance's geo section, or one made (or changed) by --origin, --cell-size-m, --altitude-m, --speed-kn."""
+    origin, cell_m = getattr(args, "origin", None), getattr(args, "cell_size_m", None)
+    alt, kn = getattr(args, "altitude_m", None), getattr(args, "speed_kn", None)
+    if origin is None and cell_m is None and alt is None and kn is None:
+        return sc.geo
+    from .scenario.geo import geo_from_dict, geo_to_dict
+
+    d = geo_to_dict(sc.geo, sc.cell_size) if sc.geo is not None else {}
+    if origin is not None:
+        parts = origin.split(",")
+        try:
+            lat, lon = (float(v) for v in parts)
+        except ValueError:
+            raise InputError("origin", origin, "must be LAT,LON in degrees, e.g. 54.1,7.6") from None
+        d.pop("crs", None)
+        d.pop("origin_xy", None)
+        d["origin"] = {"lat": lat, "lon": lon}
+    if "origin" not in d and "crs" not in d:
+        raise InputError("origin", None, "is needed with --cell-size-m, --altitude-m or --speed-kn (the instance "
+                                         "has no geo section)")
+    if cell_m is not None:
+        d["cell_size_m"] = cell_m
+    d.setdefault("cell_size_m", sc.cell_size)
+    if alt is not None:
+        d["altitude_m"] = alt
+    if kn is not None:
+        d.pop("step_seconds", None)
+        d["speed_kn"] = kn
+    return geo_from_dict(d, sc.cell_size, plat.speed)
 
 
 #: refuse, with the estimate, what would take minutes or exhaust memory: target cells and (state, step) pairs
@@ -308,8 +364,13 @@ def cmd_solve(args) -> int:
     forms, solvers = _formulations(args), _solvers(args)
     if args.plot:
         check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
+    _check_export(args)
     without = tuple(w.strip() for w in args.without.split(",") if w.strip())
     sc, problem = build_from_args(args)
+    if args.export and sc.geo is None:
+        from .planning.missionfile import require_geo
+
+        require_geo(sc)
     warm = greedy_walk(problem) if args.warm_start else None
     options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
                            warm_start=warm, seed=args.solver_seed, solver_options=_solver_options(args))
@@ -324,6 +385,13 @@ def cmd_solve(args) -> int:
                "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
         if len(results) == 1:
             out = {**out, **results[0].to_dict()}
+        best = next((r for r in results if r.walk is not None), None)
+        if sc.geo is not None and best is not None:
+            from dataclasses import asdict
+
+            from .planning.missionfile import walk_waypoints
+
+            out["waypoints_geo"] = [asdict(w) for w in walk_waypoints(best.walk, sc)]
         print(json.dumps(out, indent=2, default=float))
     else:
         d = problem.describe()
@@ -339,7 +407,7 @@ def cmd_solve(args) -> int:
         best = next((r for r in results if r.walk is not None), None)
         if best is not None:
             print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")
-            print(best.walk.format())
+            print(best.walk.format(sc.geo))
             for rule in best.extra.get("broken_rules", []):
                 print(f"  breaks: {rule}")
         for msg in issues:
@@ -356,12 +424,31 @@ def cmd_solve(args) -> int:
                                title=f"{sc.name}: K = {problem.K}, {best.solver}/{best.formulation}{dropped}, "
                                      f"POD {best.objective:.4g}")
             print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+    if args.export:
+        from .planning.missionfile import walk_waypoints, write_mission
+
+        best = next((r for r in results if r.walk is not None), None)
+        if best is None:
+            raise InputError("export", args.export, "no solver returned a walk to write")
+        path = write_mission(args.export, walk_waypoints(best.walk, sc), sc, args.export_format)
+        print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
+              file=sys.stderr if args.json else sys.stdout)
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
     if problem.reduction_may_cut(best_value):
         print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction "
               f"{getattr(args, 'reduction', 'exact')}) may have cut a better walk; re-run with --tau 0 "
               "or --reduction exact to be sure", file=sys.stderr)
     return EXIT_FAIL if issues else EXIT_OK
+
+
+def _check_export(args) -> None:
+    """Refuse a bad mission-file path or format before any work."""
+    if getattr(args, "export", None):
+        from .atomic import check_output_path
+        from .planning.missionfile import format_of
+
+        format_of(args.export, args.export_format)
+        check_output_path(args.export, "export")
 
 
 def cmd_export(args) -> int:
@@ -531,6 +618,7 @@ def cmd_simulate(args) -> int:
                                   ("pod_plot", args.pod_plot, (".png", ".pdf", ".svg"))):
         if path:
             check_output_path(path, field, suffixes)    # before the mission is flown, not after
+    _check_export(args)
     names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
     sc = load_instance(args)
     start = parse_start(args.start)
@@ -551,6 +639,12 @@ def cmd_simulate(args) -> int:
         plots.animation(sc, main_r, args.gif)
     if args.pod_plot:
         plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}")
+    if args.export:
+        from .planning.missionfile import mission_waypoints, write_mission
+
+        wps = mission_waypoints(main_r, sc)
+        write_mission(args.export, wps, sc, args.export_format)
+        print(f"wrote {args.export} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
                            "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
@@ -643,15 +737,16 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
+COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
             "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 
 def _negative_values(argv: list[str]) -> list[str]:
-    """``--start -2.0,-2.0`` -> ``--start=-2.0,-2.0``: a leading minus of a value is not an option."""
+    """``--start -2.0,-2.0`` -> ``--start=-2.0,-2.0`` (and ``--origin -33.9,151.2``): a leading minus of a value
+    is not an option."""
     out, it = [], iter(argv)
     for a in it:
-        if a in ("--start",):
+        if a in ("--start", "--origin"):
             nxt = next(it, None)
             if nxt is not None and nxt.startswith("-") and len(nxt) > 1 and (nxt[1].isdigit() or nxt[1] == "."):
                 out.append(f"{a}={nxt}")

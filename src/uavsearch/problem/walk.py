@@ -37,12 +37,33 @@ class Walk:
     def to_list(self) -> list[dict]:
         return [asdict(w) for w in self.waypoints]
 
-    def format(self) -> str:
+    def format(self, geo=None) -> str:
+        """One line per waypoint: model coordinates and the lattice heading (degrees counter-clockwise from
+        east, the paper's convention), or with a :class:`~uavsearch.scenario.geo.GeoReference` latitude,
+        longitude, true bearing (degrees clockwise from north), altitude and time since the stage began."""
         parts = []
         for w in self.waypoints:
-            h = "-" if w.heading_deg is None else f"{w.heading_deg:.0f}"
-            parts.append(f"k={w.k} ({w.x:.2f}, {w.y:.2f}) hdg {h}")
+            if geo is None:
+                h = "-" if w.heading_deg is None else f"{w.heading_deg:.0f}"
+                parts.append(f"k={w.k} ({w.x:.2f}, {w.y:.2f}) hdg {h}")
+                continue
+            from ..scenario.geo import format_latlon
+
+            lon, lat = geo.to_lonlat(w.x, w.y)
+            b = self.bearing(w, geo)
+            bearing = "---" if b is None else f"{b:05.1f}"
+            parts.append(f"k={w.k} {format_latlon(float(lat), float(lon))} bearing {bearing} deg  alt {geo.altitude_m:g} m  "
+                         f"t=+{w.k * geo.step_seconds:.1f} s")
         return "\n".join(parts)
+
+    @staticmethod
+    def bearing(w: Waypoint, geo) -> float | None:
+        """True bearing of the aircraft arriving at ``w`` (the local direction of its last step), or None."""
+        if w.heading_deg is None:
+            return None
+        h = np.radians(w.heading_deg)
+        eps = 1e-3
+        return geo.bearing((w.x - eps * np.cos(h), w.y - eps * np.sin(h)), (w.x, w.y))
 
 
 def make_walk(problem, steps: list[int], model_nodes: list[int]) -> Walk:

@@ -26,6 +26,7 @@ from typing import Any
 from ..atomic import write_text_atomic
 from ..errors import InputError
 from .drift import Drift
+from .geo import geo_from_dict, geo_to_dict
 from .platform import Platform
 from .scenario import Scenario, validate_prior
 from .sensor import Sensor
@@ -51,6 +52,7 @@ def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
             "relocation_speed": "inf" if math.isinf(reloc) else reloc,
         },
         "meta": sc.meta,
+        **({"geo": geo_to_dict(sc.geo, sc.cell_size)} if sc.geo is not None else {}),
     }
 
 
@@ -127,8 +129,9 @@ def scenario_from_dict(data: Any) -> Scenario:
     name = data.get("name", "instance")
     if not isinstance(name, str):
         raise InputError("name", name, "must be a string")
+    geo = geo_from_dict(data["geo"], cell_size, platform.speed) if "geo" in data else None
     return Scenario(
-        prior=prior, cell_size=cell_size,
+        prior=prior, cell_size=cell_size, geo=geo,
         drift=Drift(_int(drift, "drift.dx", default=1), _int(drift, "drift.dy", default=0)),
         sensor=sensor, platform=platform, name=name, meta=meta,
     )

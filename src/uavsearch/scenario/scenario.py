@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from .drift import Drift
+from .geo import GeoReference
 from .platform import Platform
 from .sensor import Sensor
 
@@ -63,6 +64,8 @@ class Scenario:
     platform: Platform = field(default_factory=Platform)
     name: str = "scenario"
     meta: dict = field(default_factory=dict)
+    #: where the grid is on the Earth and the model's units (None: the abstract mode of the paper's instances)
+    geo: GeoReference | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "prior", validate_prior(self.prior))
@@ -86,6 +89,6 @@ class Scenario:
         return self.drift.advance(self.prior, steps)
 
     def replace(self, **changes: Any) -> Scenario:
-        values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta")}
+        values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta", "geo")}
         values.update(changes)
         return Scenario(**values)

@@ -1,0 +1,228 @@
+"""Mission files an autopilot or a map loads: QGroundControl ``.plan``, ``QGC WPL 110``, GeoJSON and KML.
+
+A planned walk (one stage) or a simulated mission (every step flown) becomes a list of
+:class:`GeoWaypoint` (latitude, longitude, altitude, time, true bearing) through the scenario's
+:class:`~uavsearch.scenario.geo.GeoReference`; the writers put that list into each format and the
+readers read it back (the tests check every waypoint round-trips to within 0.1 m).
+
+What the files assume of the autopilot (docs/field.md has the whole list):
+
+* altitudes are relative to the home position (MAVLink frame ``MAV_FRAME_GLOBAL_RELATIVE_ALT`` = 3,
+  QGC ``AltitudeMode`` 1); the home position is the launch point of the instance (``geo.home``, default
+  the grid's south-west corner) at altitude 0;
+* every waypoint is ``MAV_CMD_NAV_WAYPOINT`` (16) with no hold time and an acceptance radius of a tenth of
+  the lattice spacing, so a fixed wing flies through it; the first item of a ``.plan`` sets the cruise
+  speed (``MAV_CMD_DO_CHANGE_SPEED``, 178, ground speed) and ``cruiseSpeed`` says it too;
+* no take-off or landing item: the aircraft is airborne when the mission starts, as in the paper.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from ..atomic import write_text_atomic
+from ..errors import InputError
+
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_DO_CHANGE_SPEED = 178
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_MISSION = 2
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_TYPE = {"fixed-wing": 1, "rotary-wing": 2}          # MAV_TYPE_FIXED_WING, MAV_TYPE_QUADROTOR
+KML_NS = "http://www.opengis.net/kml/2.2"
+
+#: --format choices and the file suffixes that imply them
+FORMATS = {"plan": (".plan",), "wpl": (".waypoints", ".wpl", ".txt"), "geojson": (".geojson", ".json"),
+           "kml": (".kml",)}
+
+
+@dataclass(frozen=True)
+class GeoWaypoint:
+    seq: int                    # 1, 2, ... in flying order
+    step: int                   # planning step k (a walk) or mission time step t
+    lat: float
+    lon: float
+    alt_m: float                # above home
+    time_s: float               # since the stage (or mission) began
+    bearing_deg: float | None   # true bearing of the step into this waypoint; None at a free first waypoint
+    x: float                    # model coordinates, for reference
+    y: float
+
+
+def require_geo(scenario):
+    if scenario.geo is None:
+        raise InputError("origin", None, "mission files need positions on the Earth: give --origin LAT,LON and "
+                                         "--cell-size-m, or a geo section in the instance (docs/instance-format.md)")
+    return scenario.geo
+
+
+def walk_waypoints(walk, scenario) -> list[GeoWaypoint]:
+    """The waypoints of a planned walk (one stage), in flying order."""
+    geo = require_geo(scenario)
+    out = []
+    for i, w in enumerate(walk.waypoints, 1):
+        lon, lat = geo.to_lonlat(w.x, w.y)
+        out.append(GeoWaypoint(i, w.k, float(lat), float(lon), geo.altitude_m, w.k * geo.step_seconds,
+                               walk.bearing(w, geo), w.x, w.y))
+    return out
+
+
+def mission_waypoints(result, scenario) -> list[GeoWaypoint]:
+    """The waypoints of a simulated mission, one per time step flown (relocation steps left out)."""
+    geo = require_geo(scenario)
+    out, prev = [], None
+    for t, pos in enumerate(result.positions, 1):
+        if pos is None:
+            prev = None
+            continue
+        x, y = float(pos[0]), float(pos[1])
+        lon, lat = geo.to_lonlat(x, y)
+        moved = prev is not None and (abs(prev[0] - x) > 1e-9 or abs(prev[1] - y) > 1e-9)
+        bearing = geo.bearing(prev, (x, y)) if moved else None
+        out.append(GeoWaypoint(len(out) + 1, t, float(lat), float(lon), geo.altitude_m, t * geo.step_seconds,
+                               bearing, x, y))
+        prev = (x, y)
+    return out
+
+
+# -- writers ------------------------------------------------------------------------------------------------
+
+def plan_text(wps: list[GeoWaypoint], scenario) -> str:
+    """A QGroundControl plan (JSON, ``fileType`` "Plan", version 1; mission version 2)."""
+    geo = require_geo(scenario)
+    home_lon, home_lat = geo.home_lonlat()
+    speed = geo.speed_mps(scenario.platform.speed)
+    accept = 0.1 * scenario.platform.spacing * geo.metres_per_unit
+    items = [{"type": "SimpleItem", "autoContinue": True, "command": MAV_CMD_DO_CHANGE_SPEED, "doJumpId": 1,
+              "frame": MAV_FRAME_MISSION, "params": [1, speed, -1, 0, 0, 0, 0]}]
+    for w in wps:
+        items.append({"type": "SimpleItem", "autoContinue": True, "command": MAV_CMD_NAV_WAYPOINT,
+                      "doJumpId": len(items) + 1, "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                      "params": [0, accept, 0, None, w.lat, w.lon, w.alt_m], "Altitude": w.alt_m,
+                      "AltitudeMode": 1, "AMSLAltAboveTerrain": None})
+    plan = {
+        "fileType": "Plan", "version": 1, "groundStation": "uavsearch",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "rallyPoints": {"points": [], "version": 2},
+        "mission": {"version": 2, "firmwareType": 12, "vehicleType": MAV_TYPE[scenario.platform.kind],
+                    "cruiseSpeed": speed, "hoverSpeed": speed, "globalPlanAltitudeMode": 1,
+                    "plannedHomePosition": [home_lat, home_lon, 0], "items": items},
+    }
+    return json.dumps(plan, indent=2)
+
+
+def wpl_text(wps: list[GeoWaypoint], scenario) -> str:
+    """``QGC WPL 110`` (Mission Planner, QGroundControl): tab-separated; line 0 is home (absolute frame)."""
+    geo = require_geo(scenario)
+    home_lon, home_lat = geo.home_lonlat()
+    accept = 0.1 * scenario.platform.spacing * geo.metres_per_unit
+
+    def line(i, current, frame, cmd, p, lat, lon, alt):
+        cols = [str(i), str(current), str(frame), str(cmd), *(f"{v:.8f}" for v in p), f"{lat:.10f}", f"{lon:.10f}",
+                f"{alt:.6f}", "1"]
+        return "\t".join(cols)
+
+    lines = ["QGC WPL 110", line(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, (0, 0, 0, 0), home_lat, home_lon, 0.0)]
+    for w in wps:
+        lines.append(line(w.seq, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT, (0, accept, 0, 0),
+                          w.lat, w.lon, w.alt_m))
+    return "\n".join(lines) + "\n"
+
+
+def geojson_text(wps: list[GeoWaypoint], scenario) -> str:
+    """GeoJSON (RFC 7946: WGS 84 longitude, latitude[, altitude]): the path as a LineString and each waypoint
+    as a Point with its step, time and bearing."""
+    coords = [[w.lon, w.lat, w.alt_m] for w in wps]
+    feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
+              "properties": {"name": f"{scenario.name} search path", "waypoints": len(wps),
+                             "altitude_reference": "home"}}]
+    for w in wps:
+        props = {k: v for k, v in asdict(w).items() if k not in ("lat", "lon")}
+        feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [w.lon, w.lat, w.alt_m]},
+                      "properties": props})
+    return json.dumps({"type": "FeatureCollection", "features": feats}, indent=1)
+
+
+def kml_text(wps: list[GeoWaypoint], scenario) -> str:
+    """KML 2.2: the path as a LineString and one Placemark per waypoint (altitude relative to ground)."""
+    ET.register_namespace("", KML_NS)
+    q = lambda tag: f"{{{KML_NS}}}{tag}"  # noqa: E731
+    kml = ET.Element(q("kml"))
+    doc = ET.SubElement(kml, q("Document"))
+    ET.SubElement(doc, q("name")).text = f"{scenario.name} search path"
+    pm = ET.SubElement(doc, q("Placemark"))
+    ET.SubElement(pm, q("name")).text = "path"
+    ls = ET.SubElement(pm, q("LineString"))
+    ET.SubElement(ls, q("altitudeMode")).text = "relativeToGround"
+    ET.SubElement(ls, q("coordinates")).text = " ".join(f"{w.lon:.10f},{w.lat:.10f},{w.alt_m:g}" for w in wps)
+    for w in wps:
+        p = ET.SubElement(doc, q("Placemark"))
+        ET.SubElement(p, q("name")).text = f"k={w.step}"
+        b = "-" if w.bearing_deg is None else f"{w.bearing_deg:.1f}"
+        ET.SubElement(p, q("description")).text = f"step {w.step}, t=+{w.time_s:g} s, bearing {b} deg"
+        pt = ET.SubElement(p, q("Point"))
+        ET.SubElement(pt, q("altitudeMode")).text = "relativeToGround"
+        ET.SubElement(pt, q("coordinates")).text = f"{w.lon:.10f},{w.lat:.10f},{w.alt_m:g}"
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(kml, encoding="unicode")
+
+
+WRITERS = {"plan": plan_text, "wpl": wpl_text, "geojson": geojson_text, "kml": kml_text}
+
+
+def format_of(path: str | os.PathLike, fmt: str | None = None) -> str:
+    if fmt is not None:
+        if fmt not in FORMATS:
+            raise InputError("format", fmt, f"must be one of {', '.join(FORMATS)}")
+        return fmt
+    suffix = Path(path).suffix.lower()
+    for name, suffixes in FORMATS.items():
+        if suffix in suffixes:
+            return name
+    raise InputError("export", str(path), "has no mission-file suffix (.plan, .waypoints, .geojson, .kml); "
+                                          "or give --format")
+
+
+def write_mission(path: str | os.PathLike, wps: list[GeoWaypoint], scenario, fmt: str | None = None) -> Path:
+    """Write ``wps`` as a mission file, whole or not at all; the format from ``fmt`` or the suffix."""
+    if not wps:
+        raise InputError("export", str(path), "there are no waypoints to write")
+    return write_text_atomic(path, WRITERS[format_of(path, fmt)](wps, scenario), field="export")
+
+
+# -- readers (round-trip tests, and for loading a plan back) ------------------------------------------------
+
+def read_mission(path: str | os.PathLike, fmt: str | None = None) -> list[tuple[float, float, float]]:
+    """The waypoints of a mission file as ``(lat, lon, alt)``, in flying order (home and speed items left out)."""
+    fmt = format_of(path, fmt)
+    text = Path(path).read_text(encoding="utf-8")
+    if fmt == "plan":
+        data = json.loads(text)
+        if data.get("fileType") != "Plan":
+            raise InputError("plan", str(path), "is not a QGroundControl plan (fileType)")
+        return [(it["params"][4], it["params"][5], it["params"][6]) for it in data["mission"]["items"]
+                if it.get("command") == MAV_CMD_NAV_WAYPOINT]
+    if fmt == "wpl":
+        lines = text.splitlines()
+        if not lines or not lines[0].startswith("QGC WPL 110"):
+            raise InputError("wpl", str(path), "does not start with 'QGC WPL 110'")
+        rows = [ln.split("\t") for ln in lines[1:] if ln.strip()]
+        return [(float(r[8]), float(r[9]), float(r[10])) for r in rows if int(r[0]) > 0 and int(r[3]) == 16]
+    if fmt == "geojson":
+        data = json.loads(text)
+        pts = [f for f in data["features"] if f["geometry"]["type"] == "Point"]
+        pts.sort(key=lambda f: f["properties"]["seq"])
+        return [(f["geometry"]["coordinates"][1], f["geometry"]["coordinates"][0], f["geometry"]["coordinates"][2])
+                for f in pts]
+    root = ET.fromstring(text)
+    ns = {"k": KML_NS}
+    out = []
+    for pm in root.iterfind(".//k:Placemark", ns):
+        pt = pm.find("k:Point/k:coordinates", ns)
+        if pt is not None:
+            lon, lat, alt = (float(v) for v in pt.text.strip().split(","))
+            out.append((lat, lon, alt))
+    return out
