@@ -737,8 +737,9 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export, "instance": cmd_instance, "sweep": cmd_sweep,
-            "report": cmd_report, "simulate": cmd_simulate, "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
+COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export,
+            "instance": cmd_instance, "sweep": cmd_sweep, "report": cmd_report, "simulate": cmd_simulate,
+            "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
 
 def _negative_values(argv: list[str]) -> list[str]:
