@@ -56,6 +56,9 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fov-radius", type=_positive_float, help="sensor FOV radius (default 2.5, W derived at eta)")
     g.add_argument("--sensor-w", type=_positive_float, help="sensor quality W (the paper prints 0.735)")
     g.add_argument("--eta", type=float, default=None, help="FOV threshold eta (default 0.5)")
+    g.add_argument("--particles", default=None, metavar="FILE",
+                   help="target motion from a particle cloud (.csv or OpenDrift-style .nc) instead of the drift; "
+                        "the prior becomes the particles' map at step 0")
     geo = p.add_argument_group("position on the Earth (overrides the instance's geo section)")
     geo.add_argument("--origin", default=None, metavar="LAT,LON",
                      help="latitude, longitude (WGS 84) of the grid's south-west corner")
@@ -225,7 +228,15 @@ def load_instance(args):
         sensor = Sensor(args.sensor_w, eta)
     elif eta != sensor.eta:
         sensor = Sensor.from_fov_radius(sensor.fov_radius, eta)
-    return sc.replace(platform=plat, sensor=sensor, geo=_geo_from_args(args, sc, plat))
+    sc = sc.replace(platform=plat, sensor=sensor, geo=_geo_from_args(args, sc, plat))
+    if getattr(args, "particles", None):
+        from .scenario import Scenario
+        from .scenario.particles import read_particles
+
+        cloud = read_particles(args.particles, sc.geo)
+        sc = Scenario.from_particles(cloud, sc.shape, sc.cell_size, drift=sc.drift, sensor=sc.sensor,
+                                     platform=sc.platform, name=sc.name, meta=sc.meta, geo=sc.geo)
+    return sc
 
 
 def _geo_from_args(args, sc, plat):
@@ -621,6 +632,9 @@ def cmd_simulate(args) -> int:
     _check_export(args)
     names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
     sc = load_instance(args)
+    if sc.particles is not None:
+        raise InputError("particles", args.particles or args.instance, "the mission simulator updates a map, not "
+                         "particle weights, yet: plan and solve take particle clouds, simulate does not")
     start = parse_start(args.start)
     if not isinstance(start, (FreeStart, Relocation)):
         raise InputError("start", args.start, "a mission starts free or from a launch point X,Y (no heading)")

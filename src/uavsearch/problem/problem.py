@@ -21,7 +21,7 @@ from ..graphs.lattice import DIRECTIONS, HexLattice, hex_lattice
 from ..graphs.reachability import reachability_matrix, relocation_steps
 from ..graphs.reduced import adjacency_matrix, dilate, platform_graph, reduced_node_set
 from ..scenario.scenario import Scenario
-from .elements import Elements, build_elements
+from .elements import Elements, build_elements, particle_elements
 from .kinematics import WalkStructure
 from .start import FreeStart, Relocation, Start, StartState
 
@@ -174,9 +174,15 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
     reach_all, k_prime = reachability_matrix(steps_all, K)
     time_offset = k_prime - 1 if isinstance(start, Relocation) else 0
 
-    fov_all = fov_matrix(lattice.xy, scenario.shape, scenario.cell_size, scenario.sensor)
-    maps = np.stack([scenario.map_at(time_offset + k) for k in range(1, K + 1)])
-    rewards = node_rewards(fov_all, maps)
+    cloud = scenario.particles
+    if cloud is not None:     # particles: what each lattice node sees of them, exactly (no cells in between)
+        seen_all = particle_elements(cloud, lattice.xy, scenario.sensor, K, time_offset, scenario.extent, merge=False)
+        rewards = np.stack([seen_all.weights @ L for L in seen_all.location]) if seen_all.num_elements else \
+            np.zeros((K, lattice.num_nodes))
+    else:
+        fov_all = fov_matrix(lattice.xy, scenario.shape, scenario.cell_size, scenario.sensor)
+        maps = np.stack([scenario.map_at(time_offset + k) for k in range(1, K + 1)])
+        rewards = node_rewards(fov_all, maps)
     mass = float(scenario.prior.sum())
     if tau == 0:
         kept = np.arange(lattice.num_nodes)
@@ -211,7 +217,10 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
             "start closer to the probability mass, relocate (--start X,Y) or lower tau",
         )
     t2 = time.perf_counter()
-    elements = build_elements(scenario.prior, scenario.drift, fov_all[:, nodes], K, time_offset)
+    if cloud is not None:
+        elements = seen_all.on_nodes(nodes, merge=cloud.group)
+    else:
+        elements = build_elements(scenario.prior, scenario.drift, fov_all[:, nodes], K, time_offset)
     t3 = time.perf_counter()
     full = nodes.size == lattice.num_nodes
     return SearchProblem(

@@ -27,6 +27,7 @@ from ..atomic import write_text_atomic
 from ..errors import InputError
 from .drift import Drift
 from .geo import geo_from_dict, geo_to_dict
+from .particles import ParticleCloud, read_particles
 from .platform import Platform
 from .scenario import Scenario, validate_prior
 from .sensor import Sensor
@@ -36,6 +37,9 @@ VERSION = 1
 
 
 def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
+    if sc.particles is not None:
+        raise InputError("particles", sc.name, "a particle scenario is kept as its particle file and an instance "
+                                               "that names it (particles.file); it is not written as a map")
     ny, nx = sc.shape
     reloc = sc.platform.relocation_speed
     return {
@@ -86,10 +90,11 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
         raise InputError("instance", str(p), f"is not valid JSON ({exc.msg} at line {exc.lineno})") from None
     except RecursionError:
         raise InputError("instance", str(p), "is nested too deeply to be an instance file") from None
-    return scenario_from_dict(data)
+    return scenario_from_dict(data, base_dir=p.parent)
 
 
-def scenario_from_dict(data: Any) -> Scenario:
+def scenario_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> Scenario:
+    """A validated scenario; ``base_dir`` is where a ``particles.file`` named relative to the instance lives."""
     if not isinstance(data, dict):
         raise InputError("instance", type(data).__name__, "must be a JSON object")
     if data.get("format") != FORMAT:
@@ -100,11 +105,16 @@ def scenario_from_dict(data: Any) -> Scenario:
     nx = _int(grid, "grid.nx", minimum=1)
     ny = _int(grid, "grid.ny", minimum=1)
     cell_size = _number(grid, "grid.cell_size", default=1.0)
-    if "prior" not in data:
-        raise InputError("prior", None, "is missing")
-    prior = validate_prior(data["prior"])
-    if prior.shape != (ny, nx):
-        raise InputError("prior", f"shape {prior.shape}", f"must have grid.ny={ny} rows of grid.nx={nx} cells")
+    if "particles" in data and "prior" in data:
+        raise InputError("prior", "with particles", "give the prior or a particle file, not both (the particles' "
+                                                    "map at step 0 is the prior)")
+    if "prior" not in data and "particles" not in data:
+        raise InputError("prior", None, "is missing (or give particles.file)")
+    prior = None
+    if "prior" in data:
+        prior = validate_prior(data["prior"])
+        if prior.shape != (ny, nx):
+            raise InputError("prior", f"shape {prior.shape}", f"must have grid.ny={ny} rows of grid.nx={nx} cells")
     drift = _section(data, "drift")
     sensor_d = _section(data, "sensor")
     if "fov_radius" in sensor_d and "W" in sensor_d:
@@ -130,10 +140,24 @@ def scenario_from_dict(data: Any) -> Scenario:
     if not isinstance(name, str):
         raise InputError("name", name, "must be a string")
     geo = geo_from_dict(data["geo"], cell_size, platform.speed) if "geo" in data else None
+    drift_ = Drift(_int(drift, "drift.dx", default=1), _int(drift, "drift.dy", default=0))
+    if prior is None:
+        part = _section(data, "particles")
+        file = part.get("file")
+        if not isinstance(file, str) or not file:
+            raise InputError("particles.file", file, "must name a particle file (.csv or .nc)")
+        group = part.get("group", True)
+        if not isinstance(group, bool):
+            raise InputError("particles.group", group, "must be true or false")
+        path = Path(base_dir or ".") / file
+        cloud = read_particles(path, geo)
+        if not group:
+            cloud = ParticleCloud(cloud.x, cloud.y, cloud.weight, group=False)
+        return Scenario.from_particles(cloud, (ny, nx), cell_size, drift=drift_, sensor=sensor, platform=platform,
+                                       name=name, meta=meta, geo=geo)
     return Scenario(
         prior=prior, cell_size=cell_size, geo=geo,
-        drift=Drift(_int(drift, "drift.dx", default=1), _int(drift, "drift.dy", default=0)),
-        sensor=sensor, platform=platform, name=name, meta=meta,
+        drift=drift_, sensor=sensor, platform=platform, name=name, meta=meta,
     )
 
 

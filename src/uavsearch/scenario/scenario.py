@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import InputError
 from .drift import Drift
 from .geo import GeoReference
+from .particles import ParticleCloud
 from .platform import Platform
 from .sensor import Sensor
 
@@ -66,12 +67,18 @@ class Scenario:
     meta: dict = field(default_factory=dict)
     #: where the grid is on the Earth and the model's units (None: the abstract mode of the paper's instances)
     geo: GeoReference | None = None
+    #: the target's motion as particles (None: the drift of eq. 1); the prior is their map at step 0
+    particles: ParticleCloud | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "prior", validate_prior(self.prior))
         self.prior.setflags(write=False)
         if not (isinstance(self.cell_size, (int, float)) and math.isfinite(self.cell_size) and self.cell_size > 0):
             raise InputError("cell_size", self.cell_size, "must be a finite number > 0")
+        if self.particles is not None:
+            at0 = self.particles.histogram(0, self.prior.shape, self.cell_size)
+            if not np.allclose(at0, self.prior, rtol=1e-9, atol=1e-15):
+                raise InputError("prior", "particles", "must be the particles' map at step 0 (Scenario.from_particles)")
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -85,10 +92,18 @@ class Scenario:
         return nx * self.cell_size, ny * self.cell_size
 
     def map_at(self, steps: int) -> np.ndarray:
-        """The prior drifted ``steps`` steps with no observation (eq. 1)."""
+        """The prior drifted ``steps`` steps with no observation (eq. 1), or the particles' map then."""
+        if self.particles is not None:
+            return self.particles.histogram(steps, self.shape, self.cell_size)
         return self.drift.advance(self.prior, steps)
 
+    @classmethod
+    def from_particles(cls, cloud: ParticleCloud, shape: tuple[int, int], cell_size: float = 1.0, **kw) -> Scenario:
+        """A scenario whose target moves as ``cloud`` (its map at step 0 is the prior)."""
+        return cls(prior=cloud.histogram(0, shape, cell_size), cell_size=cell_size, particles=cloud, **kw)
+
     def replace(self, **changes: Any) -> Scenario:
-        values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta", "geo")}
+        values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta", "geo",
+                                                "particles")}
         values.update(changes)
         return Scenario(**values)

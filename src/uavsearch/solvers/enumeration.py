@@ -5,7 +5,8 @@ axial coordinates and headings (not from ``A``, the line graph or the spec),
 and each walk is scored by recomputing, from the scenario alone, which initial
 cells it sees: at step ``k`` a waypoint at ``(x, y)`` sees the cells whose
 centres lie within the FOV radius, and the target mass there started
-``time_offset + k`` drift steps earlier.  The shared inputs are the problem's
+``time_offset + k`` drift steps earlier (with a particle cloud: the particles within the FOV radius
+at that step).  The shared inputs are the problem's
 definition only: its node set ``V``, the reachability ``R`` and the start.
 
 The number of walks grows as ``|V| 3^K`` (fixed wing) or ``|V| 7^K``
@@ -52,6 +53,15 @@ class _Geometry:
 
     def seen(self, node: int, k: int) -> np.ndarray:
         key = (node, k)
+        if key not in self.cache and self.sc.particles is not None:
+            # a particle cloud: the particles inside the area within the FOV radius of the waypoint
+            cloud = self.sc.particles
+            px, py = cloud.at(self.offset + k)
+            x, y = float(self.lat.x[node]), float(self.lat.y[node])
+            w, h = self.sc.extent
+            with np.errstate(invalid="ignore"):
+                ok = (px >= 0) & (px < w) & (py >= 0) & (py < h) & self.sc.sensor.in_fov(np.hypot(px - x, py - y))
+            self.cache[key] = np.flatnonzero(ok)
         if key not in self.cache:
             x, y = float(self.lat.x[node]), float(self.lat.y[node])
             ix = np.arange(max(0, int((x - self.r) / self.cs) - 1), min(self.nx, int((x + self.r) / self.cs) + 2))
@@ -66,8 +76,10 @@ class _Geometry:
         return self.cache[key]
 
     def value(self, walk: list[tuple[int, int]]) -> float:
-        cells = np.unique(np.concatenate([self.seen(v, k) for k, v in walk]))
-        return float(self.sc.prior.ravel()[cells].sum())
+        found = np.unique(np.concatenate([self.seen(v, k) for k, v in walk]))
+        if self.sc.particles is not None:
+            return float(self.sc.particles.weight[found].sum())
+        return float(self.sc.prior.ravel()[found].sum())
 
 
 def _enumerate(problem, turns: tuple[int, ...]):
