@@ -652,7 +652,7 @@ def cmd_simulate(args) -> int:
     if args.gif:
         plots.animation(sc, main_r, args.gif)
     if args.pod_plot:
-        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}")
+        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}", scenario=sc)
     if args.export:
         from .planning.missionfile import mission_waypoints, write_mission
 

@@ -19,36 +19,108 @@ def _plt():
     return plt
 
 
-def _draw(ax, scenario, result, t: int, title: str | None = None) -> None:
+def _units(scenario) -> tuple[float, str]:
+    """Display unit per model length unit, and its name: km when the scenario is on the Earth."""
+    if scenario.geo is not None:
+        return scenario.geo.metres_per_unit / 1000.0, "km"
+    return 1.0, "units" if scenario.cell_size != 1 else "cells"
+
+
+def decorate_map(ax, scenario, box=None, scale: bool = True, north: bool = True) -> None:
+    """Axes an operator reads: distances east and north of the area's south-west corner (km on the Earth),
+    equal aspect, a scale bar and a north arrow; ``box`` = ``(x0, x1, y0, y1)`` zooms (model units)."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    f, unit = _units(scenario)
+    w, h = scenario.extent
+    x0, x1, y0, y1 = box or (0.0, w, 0.0, h)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    fmt = FuncFormatter(lambda v, _: f"{v * f:.3g}")
+    ax.xaxis.set_major_formatter(fmt)
+    ax.yaxis.set_major_formatter(fmt)
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.yaxis.set_major_locator(MaxNLocator(5))
+    ax.set_xlabel(f"east ({unit})", fontsize=8)
+    ax.set_ylabel(f"north ({unit})", fontsize=8)
+    ax.tick_params(labelsize=7)
+    if scale:
+        from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+        span = (x1 - x0) * f / 4                          # a round length near a quarter of the view
+        mag = 10 ** np.floor(np.log10(span))
+        length = next(m * mag for m in (5, 2, 1) if m * mag <= span)
+        label = (f"{length * 1000:g} m" if unit == "km" and length < 1 else f"{length:g} {unit}")
+        ax.add_artist(AnchoredSizeBar(ax.transData, length / f, label, "lower left", pad=0.4, color="white",
+                                      frameon=False, size_vertical=(y1 - y0) / 150, fontproperties={"size": 7}))
+    if north:
+        grid = scenario.geo is not None and scenario.geo.crs is not None
+        ax.annotate("N" if not grid else "GN", xy=(0.94, 0.95), xytext=(0.94, 0.80), xycoords="axes fraction",
+                    ha="center", va="center", color="white", fontsize=8, fontweight="bold",
+                    arrowprops={"arrowstyle": "-|>", "color": "white", "lw": 1.2})
+
+
+def _draw(ax, scenario, result, t: int, title: str | None = None, box=None, vmax=None):
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
     pc = result.maps[t - 1] if result.maps else scenario.prior
     w, h = scenario.extent
-    ax.imshow(pc, origin="lower", extent=(0, w, 0, h), cmap="viridis", interpolation="nearest")
+    im = ax.imshow(pc, origin="lower", extent=(0, w, 0, h), cmap="viridis", interpolation="nearest", vmin=0,
+                   vmax=vmax)
     pts = [p for p in result.positions[:t] if p is not None]
     if pts:
         xs, ys = zip(*pts)
         ax.plot(xs, ys, "-", color="white", lw=1.0, alpha=0.9)
-        ax.plot(xs[-1], ys[-1], "o", color="red", ms=4)
+        ax.plot(xs[0], ys[0], "^", color="deepskyblue", ms=6, mec="black", mew=0.5)
+        ax.plot(xs[-1], ys[-1], "o", color="red", ms=5, mec="black", mew=0.5)
         for x, y in pts[-6:]:
             ax.add_patch(Circle((x, y), scenario.sensor.fov_radius, fill=False, color="orange", lw=0.8))
-    ax.set_xlim(0, w)
-    ax.set_ylim(0, h)
-    ax.set_title(title or f"t = {t}, POD = {result.cumulative_pod[t - 1]:.3f}", fontsize=9)
-    ax.set_xticks([])
-    ax.set_yticks([])
+    det = result.detected_at
+    if det is not None and det <= t and result.positions[det - 1] is not None:
+        ax.plot(*result.positions[det - 1], "*", color="magenta", ms=13, mec="white", mew=0.6)
+    decorate_map(ax, scenario, box)
+    ax.set_title(title or f"t = {t}{_clock(scenario, t)}, POS = {result.cumulative_pod[t - 1]:.3f}", fontsize=9)
+    handles = [Line2D([], [], color="white", lw=1, label="path"),
+               Line2D([], [], color="orange", marker="o", mfc="none", ls="", ms=8, label="sensor FOV"),
+               Line2D([], [], color="deepskyblue", marker="^", ls="", label="start"),
+               Line2D([], [], color="red", marker="o", ls="", label="aircraft")]
+    if det is not None:
+        handles.append(Line2D([], [], color="magenta", marker="*", ls="", ms=10, label="detection"))
+    return im, handles
+
+
+def _clock(scenario, t: int) -> str:
+    """`` (0:03:20 elapsed)`` on the Earth, nothing in the abstract mode."""
+    if scenario.geo is None:
+        return ""
+    s = t * scenario.geo.step_seconds
+    return f" ({int(s // 3600):d}:{int(s % 3600 // 60):02d}:{int(s % 60):02d} elapsed)"
+
+
+def _mission_box(scenario, result):
+    r = scenario.sensor.fov_radius
+    pts = [p for p in result.positions if p is not None]
+    return zoom_box(scenario, [scenario.prior] + list(result.maps[:: max(1, len(result.maps) // 8)]), pts, 2 * r)
 
 
 def snapshots(scenario, result, path: str | os.PathLike, times: list[int] | None = None) -> Path:
-    """A row of map snapshots (the remaining probability after observations), path and footprints."""
+    """A row of map snapshots (the probability not yet detected, after the observations), with the path, the
+    FOV footprints, a colour bar, a scale bar, a north arrow and a legend, zoomed to where the mass is."""
     plt = _plt()
     times = times or sorted({max(1, result.steps // 4), max(1, result.steps // 2), max(1, 3 * result.steps // 4),
                              result.steps})
-    fig, axes = plt.subplots(1, len(times), figsize=(3.2 * len(times), 3.4))
+    fig, axes = plt.subplots(1, len(times), figsize=(3.4 * len(times) + 1.0, 3.9), layout="constrained")
+    box = _mission_box(scenario, result)
+    vmax = max(float(scenario.prior.max()), 1e-300)
+    im = handles = None
     for ax, t in zip(np.atleast_1d(axes), times):
-        _draw(ax, scenario, result, t)
-    fig.suptitle(f"{result.planner}: {scenario.name}", fontsize=10)
-    fig.tight_layout()
+        im, handles = _draw(ax, scenario, result, t, box=box, vmax=vmax)
+    fig.colorbar(im, ax=list(np.atleast_1d(axes)), fraction=0.025, pad=0.01, label="probability per cell (undetected)")
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=7, facecolor="0.3",
+               labelcolor="white", framealpha=1.0)
+    fig.suptitle(f"{result.planner}: {scenario.name}, POS {result.pod:.3f} after {result.steps} steps", fontsize=10)
     return save_figure_atomic(fig, path)
 
 
@@ -57,12 +129,15 @@ def animation(scenario, result, path: str | os.PathLike, every: int = 1) -> Path
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(4.2, 4.2))
+    fig, ax = plt.subplots(figsize=(4.6, 4.6))
     frames = list(range(1, result.steps + 1, every))
+    box = _mission_box(scenario, result)
+    vmax = max(float(scenario.prior.max()), 1e-300)
 
     def update(t):
         ax.clear()
-        _draw(ax, scenario, result, t)
+        _, handles = _draw(ax, scenario, result, t, box=box, vmax=vmax)
+        ax.legend(handles=handles, loc="upper left", fontsize=6, facecolor="0.3", labelcolor="white", framealpha=0.8)
 
     anim = FuncAnimation(fig, update, frames=frames)
     path = Path(path)
@@ -73,14 +148,21 @@ def animation(scenario, result, path: str | os.PathLike, every: int = 1) -> Path
     return path
 
 
-def pod_curves(results: list, path: str | os.PathLike, title: str = "") -> Path:
-    """Cumulative probability of detection over time, one curve per planner."""
+def pod_curves(results: list, path: str | os.PathLike, title: str = "", scenario=None) -> Path:
+    """The cumulative probability of success over time, one curve per planner.
+
+    In IAMSAR's terms the chance of finding the target so far is the probability of success
+    ``POS = sum_t POC_t x POD_t`` (the probability of containment of what was searched at step ``t`` times
+    the sensor's probability of detection there), which is what the paper calls the cumulative probability
+    of detection (eq. 7)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    step_s = scenario.geo.step_seconds if scenario is not None and scenario.geo is not None else None
     for r in results:
-        ax.plot(np.arange(1, r.steps + 1), r.cumulative_pod, label=f"{r.planner} ({r.pod:.3f})")
-    ax.set_xlabel("time step")
-    ax.set_ylabel("cumulative probability of detection")
+        t = np.arange(1, r.steps + 1) * (step_s / 60.0 if step_s else 1.0)
+        ax.plot(t, r.cumulative_pod, label=f"{r.planner} (POS {r.pod:.3f})")
+    ax.set_xlabel("time (min)" if step_s else "time step")
+    ax.set_ylabel("cumulative POS (probability of success)")
     ax.grid(alpha=0.3)
     ax.legend()
     ax.set_title(title, fontsize=10)
