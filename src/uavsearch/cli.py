@@ -69,6 +69,8 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
 
 
 def _add_export_args(p: argparse.ArgumentParser, required: bool = False) -> None:
+    p.add_argument("--html", default=None, metavar="FILE",
+                   help="an interactive map of the result (one HTML file, works offline: Leaflet inlined, no tiles)")
     p.add_argument("--export", default=None, required=required, metavar="FILE",
                    help="write the walk as a mission file: .plan (QGroundControl), .waypoints (QGC WPL 110), "
                         ".geojson or .kml; needs a position on the Earth (--origin or the instance's geo)")
@@ -444,6 +446,15 @@ def cmd_solve(args) -> int:
         path = write_mission(args.export, walk_waypoints(best.walk, sc), sc, args.export_format)
         print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
               file=sys.stderr if args.json else sys.stdout)
+    if args.html:
+        from .planning.htmlmap import write_html_map
+
+        best = next((r for r in results if r.walk is not None), None)
+        if best is None:
+            raise InputError("html", args.html, "no solver returned a walk to draw")
+        path = write_html_map(args.html, sc, walk=best.walk,
+                              title=f"{sc.name}: K = {problem.K}, {best.solver}, POD {best.objective:.4g}")
+        print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
     if problem.reduction_may_cut(best_value):
         print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction "
@@ -453,7 +464,11 @@ def cmd_solve(args) -> int:
 
 
 def _check_export(args) -> None:
-    """Refuse a bad mission-file path or format before any work."""
+    """Refuse a bad mission-file or HTML path or format before any work."""
+    if getattr(args, "html", None):
+        from .atomic import check_output_path
+
+        check_output_path(args.html, "html", (".html", ".htm"))
     if getattr(args, "export", None):
         from .atomic import check_output_path
         from .planning.missionfile import format_of
@@ -659,6 +674,11 @@ def cmd_simulate(args) -> int:
         wps = mission_waypoints(main_r, sc)
         write_mission(args.export, wps, sc, args.export_format)
         print(f"wrote {args.export} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
+    if args.html:
+        from .planning.htmlmap import write_html_map
+
+        write_html_map(args.html, sc, result=main_r, title=f"{sc.name}: {main_r.planner}, POS {main_r.pod:.3f}")
+        print(f"wrote {args.html}", file=sys.stderr if args.json else sys.stdout)
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
                            "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,

@@ -1,0 +1,60 @@
+"""The offline HTML map, opened in a real browser (headless Chromium): it renders the path, the steps and the map."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from uavsearch.cli import main
+
+BROWSER = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
+if BROWSER is None:
+    if os.environ.get("UAVSEARCH_REQUIRE_BROWSER"):            # CI installs Chromium: there a missing one fails
+        raise RuntimeError("UAVSEARCH_REQUIRE_BROWSER is set but no chromium is installed")
+    pytest.skip("no headless Chromium here (Debian: apt-get install chromium)", allow_module_level=True)
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--virtual-time-budget=4000",
+         "--window-size=1000,700"]
+
+
+def _browser(*args, timeout=90):
+    return subprocess.run([BROWSER, *FLAGS, *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("geo", [True, False], ids=["earth", "abstract"])
+def test_the_map_renders_the_path_and_every_step(tmp_path, geo):
+    page = tmp_path / "map.html"
+    args = ["plan" if geo else "solve", "--instance", "scattered", "--seed", "3", "-K", "7", "--html", str(page)]
+    if geo:
+        args += ["--origin", "54.2,-10.4", "--cell-size-m", "40", "--export", str(tmp_path / "m.plan")]
+    assert main(args) == 0
+    text = page.read_text()
+    assert not re.search(r"<(script|link|img)[^>]+(src|href)=\"https?:", text)      # nothing loaded from a network
+    dom = _browser("--dump-dom", page.as_uri()).stdout
+    assert 'data-ready="1"' in dom and 'data-steps="7"' in dom
+    assert dom.count("uavsearch-step") >= 7
+    d = re.search(r'<path class="uavsearch-path[^"]*"[^>]* d="([^"]+)"', dom)
+    assert d is not None and d.group(1).count("L") == 6                              # 7 points: M and 6 L
+    shot = tmp_path / "map.png"
+    _browser(f"--screenshot={shot}", page.as_uri())
+    import matplotlib.image as mpimg
+
+    img = (mpimg.imread(shot)[..., :3] * 255).astype(int)
+    dark = np.all(img < 40, axis=2).sum()                                           # the path, #111
+    blue = np.all(np.abs(img - [30, 144, 255]) < 30, axis=2).sum()                   # the first step's marker
+    orange = np.all(np.abs(img - [230, 126, 0]) < 40, axis=2).sum()                  # FOV discs
+    assert dark > 300 and blue > 40 and orange > 300, (dark, blue, orange)
+
+
+def test_a_simulated_mission_map(tmp_path):
+    page = tmp_path / "mission.html"
+    assert main(["simulate", "--instance", "dense", "--planner", "greedy", "--steps", "12", "--origin", "-33.9,151.3",
+                 "--cell-size-m", "30", "--html", str(page)]) == 0
+    dom = _browser("--dump-dom", page.as_uri()).stdout
+    assert 'data-ready="1"' in dom and 'data-steps="12"' in dom
+    assert main(["simulate", "--instance", "dense", "--steps", "3", "--html", str(tmp_path / "x.txt")]) == 2
