@@ -185,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--gif", default=None, help="animated GIF of the mission")
     m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
     m.add_argument("--json", action="store_true")
+    m.add_argument("--trials", type=int, default=None,
+                   help="with --mode sampled: draw this many seeded targets and report the time to detection")
+    m.add_argument("--trials-plot", default=None, metavar="PNG", help="POS over time and time to detection, per planner")
     _add_export_args(m)
     x = sub.add_parser("experiment", **_defaults, help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
     x.add_argument("-o", "--output", "--out", dest="out", default="results/experiment.json",
@@ -640,8 +643,13 @@ def cmd_simulate(args) -> int:
     from .atomic import check_output_path
     from .problem import DEFAULT_TAU, FreeStart, Relocation, parse_start
 
+    if args.trials is not None and args.mode != "sampled":
+        raise InputError("trials", args.trials, "needs --mode sampled")
+    if args.trials_plot and args.trials is None:
+        raise InputError("trials_plot", args.trials_plot, "needs --trials N")
     for field, path, suffixes in (("plot", args.plot, (".png", ".pdf", ".svg")), ("gif", args.gif, (".gif",)),
-                                  ("pod_plot", args.pod_plot, (".png", ".pdf", ".svg"))):
+                                  ("pod_plot", args.pod_plot, (".png", ".pdf", ".svg")),
+                                  ("trials_plot", args.trials_plot, (".png", ".pdf", ".svg"))):
         if path:
             check_output_path(path, field, suffixes)    # before the mission is flown, not after
     _check_export(args)
@@ -659,8 +667,12 @@ def cmd_simulate(args) -> int:
     for name in names:
         planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step, tau=tau,
                                launch=launch, dilated=args.reduction == "exact")
-        results.append(simulate(sc, planner, args.steps, args.mode, seed=args.seed, keep_maps=True,
+        # trials fly the expected mission once and draw the targets against it (planning/trials.py)
+        mode = "expected" if args.trials is not None else args.mode
+        results.append(simulate(sc, planner, args.steps, mode, seed=args.seed, keep_maps=True,
                                 sensor_range=args.sensor_range))
+    if args.trials is not None:
+        return _report_trials(args, sc, results)
     main_r = results[0]
     if args.plot:
         plots.snapshots(sc, main_r, args.plot)
@@ -695,6 +707,32 @@ def cmd_simulate(args) -> int:
         for p in (args.plot, args.gif, args.pod_plot):
             if p:
                 print(f"wrote {p}")
+    return EXIT_OK
+
+
+def _report_trials(args, sc, results) -> int:
+    from .planning import plots
+    from .planning.trials import run_trials
+
+    trials = [run_trials(sc, r, args.trials, seed=args.seed, sensor_range=args.sensor_range) for r in results]
+    rows = [t.summary() for t in trials]
+    if args.trials_plot:
+        plots.trials_figure(trials, args.trials_plot, sc, title=f"{sc.name}: {args.trials} sampled targets, K={args.K}")
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return EXIT_OK
+    unit = "min" if sc.geo is not None else "steps"
+    scale = sc.geo.step_seconds / 60 if sc.geo is not None else 1.0
+    print(f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, {args.trials} sampled targets (seed {args.seed})")
+    print(f"| planner | found | POS (95 % CI) | expected POS | time to detection ({unit}): mean | quartiles |")
+    print("|---|---:|---|---:|---:|---|")
+    for r in rows:
+        q = "-" if r["ttd_mean"] is None else " / ".join(f"{v * scale:.3g}" for v in r["ttd_quartiles"])
+        mean = "-" if r["ttd_mean"] is None else f"{r['ttd_mean'] * scale:.3g}"
+        print(f"| {r['planner']} | {r['detected']}/{r['trials']} | {r['pos']:.3f} ({r['pos_95ci'][0]:.3f}-"
+              f"{r['pos_95ci'][1]:.3f}) | {r['expected_pos']:.3f} | {mean} | {q} |")
+    if args.trials_plot:
+        print(f"wrote {args.trials_plot}")
     return EXIT_OK
 
 

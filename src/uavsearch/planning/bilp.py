@@ -68,16 +68,15 @@ class BILPPlanner:
         budget = self.K * self.seconds_per_step
         r = solve(problem, self.solver, self.formulation, SolveOptions(time_limit=budget))
         walk, value, source = r.walk, r.objective, "solver optimum" if r.status == Status.OPTIMAL else "solver incumbent"
-        if r.status != Status.OPTIMAL:
-            # not proved: fly the better of the solver's walk and the greedy walk, and say which it is
-            g = greedy_walk(problem, formulation_turns(self.formulation))
-            if g is not None:
-                gv = walk_objective(problem, g)
-                if walk is None or value is None or gv > value:
-                    walk, value, source = g, gv, "greedy (better than the solver's walk)"
+        # the greedy walk of the same stage: the floor every stage's plan must reach (it is logged, and a
+        # walk that is not proved optimal is replaced by it when it is better)
+        g = greedy_walk(problem, formulation_turns(self.formulation))
+        gv = walk_objective(problem, g) if g is not None else None
+        if r.status != Status.OPTIMAL and g is not None and (walk is None or value is None or gv > value):
+            walk, value, source = g, gv, "greedy (better than the solver's walk)"
         self.log.append({"t": state.t, "start": start.describe(), "relocated": relocated, "status": r.status.value,
                          "termination": r.termination.value, "objective": value, "solver_objective": r.objective,
-                         "plan_source": source, "solve_seconds": r.solve_seconds})
+                         "plan_source": source, "solve_seconds": r.solve_seconds, "greedy_objective": gv})
         if walk is None:
             return None
         return [(problem.time_offset + w.k, w.node) for w in walk.waypoints]

@@ -261,3 +261,28 @@ def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken:
         fig.supxlabel("breaks: " + "; ".join(broken[:4]) + (" ..." if len(broken) > 4 else ""),
                       color="crimson", fontsize=8)
     return save_figure_atomic(fig, path)
+
+
+def trials_figure(trials: list, path: str | os.PathLike, scenario=None, title: str = "") -> Path:
+    """Sampled targets: the empirical probability of success over time (solid; the expected mission's POS
+    dashed) and the distribution of the time to detection of the targets found, one per planner."""
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10.5, 4.0), layout="constrained", width_ratios=[1.5, 1])
+    step_s = scenario.geo.step_seconds if scenario is not None and scenario.geo is not None else None
+    scale, unit = (step_s / 60.0, "min") if step_s else (1.0, "steps")
+    for i, tr in enumerate(trials):
+        colour = f"C{i}"
+        t = np.arange(1, tr.steps + 1) * scale
+        a.step(t, tr.empirical_pos, where="post", color=colour, label=f"{tr.planner}: {tr.found.size}/{tr.trials} found")
+        a.plot(t, tr.expected_pos, "--", color=colour, lw=0.9)
+    a.set_xlabel(f"time ({unit})")
+    a.set_ylabel("POS: fraction of targets detected")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8, title="solid: sampled targets, dashed: expected POS", title_fontsize=7)
+    data = [tr.found * scale for tr in trials]
+    b.boxplot([d if d.size else np.array([np.nan]) for d in data], showmeans=True)
+    b.set_xticks(range(1, len(trials) + 1), [tr.planner for tr in trials], fontsize=8)
+    b.set_ylabel(f"time to detection ({unit}), targets found")
+    b.grid(alpha=0.3, axis="y")
+    fig.suptitle(title or "time to detection over sampled targets", fontsize=10)
+    return save_figure_atomic(fig, path)
