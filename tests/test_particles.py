@@ -109,3 +109,33 @@ def test_a_horizon_beyond_the_particle_data_is_refused():
     sc = load_scenario(DATA / "particles-instance.json")
     with pytest.raises(InputError, match="particle data cover steps"):
         build_problem(sc, 45)
+
+
+@pytest.mark.parametrize("planner", ["greedy", "bilp"])
+def test_a_mission_on_one_particle_per_cell_flies_as_on_the_map(planner):
+    from uavsearch.planning import make_planner, simulate
+
+    sc = scattered_instance(3)
+    steps, K = 16, 4
+    part = Scenario.from_particles(from_drift(sc.prior, sc.drift.dx, sc.drift.dy, sc.cell_size, steps + K + 2),
+                                   sc.shape, sc.cell_size, drift=sc.drift, sensor=sc.sensor, platform=sc.platform)
+    a = simulate(sc, make_planner(planner, K=K), steps)
+    b = simulate(part, make_planner(planner, K=K), steps)
+    assert b.positions == a.positions
+    assert np.allclose(b.p_detect, a.p_detect, rtol=1e-12, atol=1e-15)
+
+
+def test_a_particle_mission_and_its_trials(capsys):
+    from uavsearch.planning import make_planner, simulate
+    from uavsearch.planning.trials import run_trials
+
+    sc = load_scenario(DATA / "particles-instance.json")
+    r = simulate(sc, make_planner("greedy"), steps=30, keep_maps=True)
+    assert 0 < r.pod <= sc.particles.weight.sum() + 1e-12
+    assert r.maps[-1].sum() <= sc.particles.weight.sum() - r.pod + 1e-9        # what is left, inside the area
+    tr = run_trials(sc, r, 3000, seed=2)
+    se = np.sqrt(max(r.pod * (1 - r.pod), 1e-9) / 3000)
+    assert abs(tr.empirical_pos[-1] - r.pod) < 4.5 * se
+    s = simulate(sc, make_planner("greedy"), steps=30, mode="sampled", seed=1)
+    assert s.positions == r.positions[:len(s.positions)]
+    assert main(["simulate", "--instance", str(DATA / "particles-instance.json"), "-K", "5", "--steps", "10"]) == 0

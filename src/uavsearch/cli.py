@@ -655,9 +655,6 @@ def cmd_simulate(args) -> int:
     _check_export(args)
     names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
     sc = load_instance(args)
-    if sc.particles is not None:
-        raise InputError("particles", args.particles or args.instance, "the mission simulator updates a map, not "
-                         "particle weights, yet: plan and solve take particle clouds, simulate does not")
     start = parse_start(args.start)
     if not isinstance(start, (FreeStart, Relocation)):
         raise InputError("start", args.start, "a mission starts free or from a launch point X,Y (no heading)")

@@ -9,6 +9,9 @@ cumulative probability of detection is the sum over steps of
 Modes: ``expected`` (no true target: the POD is that sum) and ``sampled`` (a
 true target drawn from the prior drifts deterministically; each step it is
 detected with probability ``pg`` at its cell; the mission stops at detection).
+
+With a particle cloud as the target model the same loop runs on particle weights
+(:mod:`uavsearch.planning.belief`).
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ from ..errors import InputError
 from ..graphs.lattice import hex_lattice
 from ..scenario import Scenario
 from .baselines import APFPlanner
-from .state import MissionState, detection_map
+from .belief import belief_of
+from .state import MissionState
 
 MODES = ("expected", "sampled")
 
@@ -60,17 +64,10 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
         raise InputError("mode", mode, f"must be one of {', '.join(MODES)}")
     fallback = fallback or APFPlanner()
     lat = hex_lattice(*scenario.extent, scenario.platform.spacing)
-    pc = np.array(scenario.prior, dtype=float)
+    belief = belief_of(scenario, sensor_range)
     state = MissionState(scenario, lat, 0)
     rng = np.random.default_rng(seed)
-    ny, nx = scenario.shape
-    target = None
-    if mode == "sampled":
-        total = pc.sum()
-        if total <= 0:
-            raise InputError("prior", "empty map", "sampled mode needs probability mass")
-        c = rng.choice(pc.size, p=(pc / total).ravel())
-        target = divmod(int(c), nx)  # (iy, ix)
+    target = belief.draw_target(rng) if mode == "sampled" else None
     positions, p_det, sources, maps, cells = [], [], [], [], []
     detected_at = None
     t = 0
@@ -86,18 +83,15 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
         for dt, node in plan:
             while t < t0 + dt and t < steps:
                 t += 1
-                pc = scenario.drift.advance(pc, 1)
+                belief.advance()
                 if target is not None:
-                    target = (target[0] + scenario.drift.dy, target[1] + scenario.drift.dx)
+                    target = belief.move_target(target)
                 here = t == t0 + dt
                 if here:
                     xy = (float(lat.x[node]), float(lat.y[node]))
-                    pg = detection_map(scenario, xy, sensor_range)
-                    p = float((pc * pg).sum())
-                    if target is not None and 0 <= target[0] < ny and 0 <= target[1] < nx:
-                        if rng.random() < pg[target]:
-                            detected_at = t
-                    pc = pc * (1.0 - pg)
+                    p, pg = belief.observe(xy)
+                    if target is not None and belief.detects(target, pg, rng):
+                        detected_at = t
                     positions.append(xy)
                     # after a relocation the previous waypoint is no kinematic predecessor
                     linked = last_waypoint_t is not None and last_waypoint_t == t - 1
@@ -110,13 +104,13 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
                 sources.append(source if here else "relocation")
                 cells.append(target)
                 if keep_maps:
-                    maps.append(pc.copy())
+                    maps.append(belief.map())
                 if detected_at is not None:
                     break
             if t >= steps or detected_at is not None:
                 break
         state.t = t
-        state.scenario = scenario.replace(prior=np.clip(pc, 0.0, None))
+        state.scenario = belief.scenario_now()
     return MissionResult(planner=planner.name, steps=t, positions=positions, p_detect=np.array(p_det),
                          sources=sources, maps=maps, detected_at=detected_at,
                          target_cells=cells if mode == "sampled" else None,

@@ -58,6 +58,8 @@ def run_trials(scenario, result, trials: int, seed: int = 0, sensor_range: float
     """``trials`` seeded targets against the waypoints of the expected-mode mission ``result``."""
     if isinstance(trials, bool) or not isinstance(trials, int) or not 1 <= trials <= MAX_TRIALS:
         raise InputError("trials", trials, f"must be an integer in 1..{MAX_TRIALS}")
+    if scenario.particles is not None:
+        return _particle_trials(scenario, result, trials, seed, sensor_range)
     pc = np.asarray(scenario.prior, dtype=float)
     total = float(pc.sum())
     if total <= 0:
@@ -79,6 +81,31 @@ def run_trials(scenario, result, trials: int, seed: int = 0, sensor_range: float
         on = alive & (iy >= 0) & (iy < ny) & (ix >= 0) & (ix < nx)
         idx = np.flatnonzero(on)
         hit = rng.random(idx.size) < pg[iy[idx], ix[idx]]
+        detected[idx[hit]] = t
+        alive[idx[hit]] = False
+    return TrialsResult(result.planner, trials, len(result.positions), detected, result.cumulative_pod.copy())
+
+
+def _particle_trials(scenario, result, trials: int, seed: int, sensor_range) -> TrialsResult:
+    """The same with a particle cloud: each target is a particle drawn by weight, seen with ``pg`` at its position."""
+    from .belief import ParticleBelief
+
+    belief = ParticleBelief(scenario, sensor_range)
+    w = belief.w
+    total = float(w.sum())
+    if total <= 0:
+        raise InputError("particles", "no weight", "sampled trials need probability mass")
+    rng = np.random.default_rng(seed)
+    who = rng.choice(w.size, size=trials, p=w / total)
+    alive = rng.random(trials) < total
+    detected = np.zeros(trials, dtype=np.int64)
+    for t, pos in enumerate(result.positions, 1):
+        belief.advance()
+        if pos is None or not alive.any():
+            continue
+        pg = belief.glimpse(pos)
+        idx = np.flatnonzero(alive)
+        hit = rng.random(idx.size) < pg[who[idx]]
         detected[idx[hit]] = t
         alive[idx[hit]] = False
     return TrialsResult(result.planner, trials, len(result.positions), detected, result.cumulative_pod.copy())
