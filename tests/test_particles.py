@@ -139,3 +139,31 @@ def test_a_particle_mission_and_its_trials(capsys):
     s = simulate(sc, make_planner("greedy"), steps=30, mode="sampled", seed=1)
     assert s.positions == r.positions[:len(s.positions)]
     assert main(["simulate", "--instance", str(DATA / "particles-instance.json"), "-K", "5", "--steps", "10"]) == 0
+
+
+def test_a_time_varying_drift_sequence(tmp_path):
+    from uavsearch.scenario import save_scenario
+
+    sc = scattered_instance(3)
+    path = save_scenario(sc, tmp_path / "s.json")
+    data = json.loads(path.read_text())
+    data["drift"] = {"sequence": [[1, 0]] * 7}                          # the same as the constant drift (1, 0)
+    path.write_text(json.dumps(data))
+    seq = load_scenario(path)
+    a, b = solve(build_problem(sc, 6), "bnb"), solve(build_problem(seq, 6), "bnb")
+    assert b.objective == pytest.approx(a.objective, rel=1e-12)
+    data["drift"] = {"sequence": [[1, 0], [1, 0], [0, 1], [0, 1], [-1, 0], [0, 0], [0, 0]]}   # the current turns
+    path.write_text(json.dumps(data))
+    turned = load_scenario(path)
+    m3 = turned.map_at(3)                                               # moved (+2, +1) cells after three steps
+    expect = np.zeros_like(sc.prior)
+    expect[1:, 2:] = sc.prior[:-1, :-2]
+    assert np.allclose(m3, expect)
+    p = build_problem(turned, 5, tau=0.0)
+    best, _, _ = enumerate_optimum(p, FIXED_WING_TURNS)
+    assert solve(p, "bnb").objective == pytest.approx(best, abs=1e-12)
+    with pytest.raises(InputError, match="particle data cover"):
+        build_problem(turned, 8)
+    data["drift"] = {"sequence": [[0.5, 0]]}
+    path.write_text(json.dumps(data))
+    assert main(["solve", "--instance", str(path), "-K", "1"]) == 2

@@ -140,6 +140,15 @@ def scenario_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> 
     if not isinstance(name, str):
         raise InputError("name", name, "must be a string")
     geo = geo_from_dict(data["geo"], cell_size, platform.speed) if "geo" in data else None
+    if "sequence" in drift:
+        if prior is None:
+            raise InputError("drift.sequence", "with particles", "a drift sequence moves the prior; particles move "
+                                                                 "themselves")
+        from .particles import from_drift_sequence
+
+        cloud = from_drift_sequence(prior, drift["sequence"], cell_size)
+        return Scenario.from_particles(cloud, (ny, nx), cell_size, drift=Drift(0, 0), sensor=sensor, platform=platform,
+                                       name=name, meta=meta, geo=geo)
     drift_ = Drift(_int(drift, "drift.dx", default=1), _int(drift, "drift.dy", default=0))
     if prior is None:
         part = _section(data, "particles")

@@ -9,7 +9,8 @@ the planning problem makes one element per particle, or per group of particles e
 particle is found once".
 
 The deterministic drift of eq. (1) is the case of one particle per cell, at the cell's centre, moving
-``(dx, dy)`` cells per step (:func:`from_drift`); ``tests/test_particles.py`` checks that both give the
+``(dx, dy)`` cells per step (:func:`from_drift`); a drift that changes from step to step (a time-varying
+map sequence whose mass keeps its identity) is :func:`from_drift_sequence`; ``tests/test_particles.py`` checks that both give the
 same model and the same optimum on the paper's instances.  A particle outside the grid is outside the
 search area: it counts as lost, as mass drifted off the map does in eq. (1).
 
@@ -112,6 +113,22 @@ def from_drift(prior: np.ndarray, dx: int, dy: int, cell_size: float, steps: int
     x = (ix[None, :] + 0.5 + dx * t) * cell_size
     y = (iy[None, :] + 0.5 + dy * t) * cell_size
     return ParticleCloud(x.astype(float), y.astype(float), prior.ravel()[cells].astype(float), group=False)
+
+
+def from_drift_sequence(prior: np.ndarray, shifts, cell_size: float) -> ParticleCloud:
+    """A time-varying drift: step ``t`` moves the map by ``shifts[t-1] = (dx, dy)`` whole cells (eq. 1 with a
+    current that changes over time); the map sequence is ``histogram(t)``, and each element keeps its identity,
+    so "counted once" stays defined.  Steps beyond the sequence are refused."""
+    s = np.asarray(shifts, dtype=float)
+    if s.ndim != 2 or s.shape[1] != 2 or s.shape[0] < 1 or not np.isfinite(s).all() or (s != np.round(s)).any():
+        raise InputError("drift.sequence", f"shape {s.shape}", "must be a list of [dx, dy] whole-cell shifts per step")
+    ny, nx = prior.shape
+    cells = np.flatnonzero(prior.ravel() > 0)
+    iy, ix = np.divmod(cells, nx)
+    off = np.vstack([np.zeros((1, 2)), np.cumsum(s, axis=0)])          # (T, 2) cumulative shift at step t
+    x = (ix[None, :] + 0.5 + off[:, [0]]) * cell_size
+    y = (iy[None, :] + 0.5 + off[:, [1]]) * cell_size
+    return ParticleCloud(x, y, prior.ravel()[cells].astype(float), group=False)
 
 
 # -- files --------------------------------------------------------------------------------------------------
