@@ -113,6 +113,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="drop constraint families (e.g. kinematics) and show the walk the relaxed model flies "
                         "and the rules it breaks (MILP solvers only)")
     _add_export_args(s)
+    tg = s.add_argument_group("a team of aircraft (joint plan; the solver may be highs, scip, cpsat, cvxpy, sequential)")
+    tg.add_argument("--team", default=None, metavar="FILE",
+                    help='JSON {"aircraft": [{"kind": "fixed-wing", "speed": 4, "start": "free"}, ...], '
+                         '"separation": true}')
+    tg.add_argument("--aircraft", type=int, default=None, help="a team of N copies of the instance's platform, free starts")
+    tg.add_argument("--no-separation", action="store_true", help="allow two aircraft on one node at one step")
     pl = sub.add_parser("plan", **_defaults, help="plan one stage and write it as a mission file (solve with --export)")
     _add_instance_args(pl)
     _add_solver_args(pl)
@@ -369,6 +375,97 @@ def _solvers(args) -> list[str]:
     return [args.solver]
 
 
+def _team_from_args(args, sc):
+    from .problem import parse_start
+    from .problem.team import MAX_TEAM
+    from .scenario import Platform
+
+    separation = not args.no_separation
+    if args.aircraft is not None:
+        if not 1 <= args.aircraft <= MAX_TEAM:
+            raise InputError("aircraft", args.aircraft, f"a team has 1 to {MAX_TEAM} aircraft")
+        return [sc.platform] * args.aircraft, None, separation
+    try:
+        data = json.loads(Path(args.team).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError("team", args.team, f"cannot be read ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError("team", args.team, f"is not a JSON file ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("aircraft"), list) or not data["aircraft"]:
+        raise InputError("team", args.team, 'must be {"aircraft": [{...}, ...]}')
+    if len(data["aircraft"]) > MAX_TEAM:
+        raise InputError("team.aircraft", len(data["aircraft"]), f"a team has 1 to {MAX_TEAM} aircraft")
+    platforms, starts = [], []
+    for i, a in enumerate(data["aircraft"]):
+        if not isinstance(a, dict):
+            raise InputError(f"team.aircraft[{i}]", a, "must be an object")
+        extra = sorted(set(a) - {"kind", "speed", "relocation_speed", "start"})
+        if extra:
+            raise InputError(f"team.aircraft[{i}].{extra[0]}", a[extra[0]], "is not an aircraft field")
+        try:
+            platforms.append(Platform(kind=a.get("kind", sc.platform.kind), speed=a.get("speed", sc.platform.speed),
+                                      relocation_speed=float(a.get("relocation_speed", sc.platform.relocation_speed))))
+        except InputError as exc:
+            raise InputError(f"team.aircraft[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
+        starts.append(parse_start(str(a.get("start", "free"))))
+    sep = data.get("separation", True)
+    if not isinstance(sep, bool):
+        raise InputError("team.separation", sep, "must be true or false")
+    return platforms, starts, sep and separation
+
+
+def cmd_team(args) -> int:
+    """``solve --team FILE`` / ``--aircraft N``: the joint plan of a team, with each solver asked."""
+    from .problem.team import build_team
+    from .solvers.team import solve_team
+
+    sc = load_instance(args)
+    guard_size(sc, args.K)
+    platforms, starts, separation = _team_from_args(args, sc)
+    from .problem import DEFAULT_TAU
+
+    tau = DEFAULT_TAU if args.tau is None else args.tau
+    team = build_team(sc, platforms, args.K, starts, tau, dilated=args.reduction == "exact", separation=separation)
+    from .models.team import TEAM_FORMULATIONS
+
+    forms = list(TEAM_FORMULATIONS) if args.formulation == "all" else _formulations(args)
+    solvers = [s.strip() for s in args.solver.split(",") if s.strip()]
+    if args.solver == "bnb":
+        solvers = ["highs"]                      # the default single-aircraft solver has no team version
+    options = _team_options(args)
+    results = []
+    with _stdout_to_stderr(args.json):
+        for solver in solvers:
+            for form in (forms if solver not in ("sequential", "enumerate") else forms[:1]):
+                results.append(solve_team(team, solver, form, options))
+    if args.json:
+        print(json.dumps({"team": team.describe(), "results": [r.to_dict() for r in results]}, indent=1, default=float))
+        return EXIT_OK
+    d = team.describe()
+    print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
+          f"separation {'on' if d['separation'] else 'off'}")
+    print("| solver | formulation | status | objective | bound | gap | build s | solve s |")
+    print("|---|---|---|---:|---:|---:|---:|---:|")
+    for r in results:
+        fmt = (lambda v: "-" if v is None else f"{v:.8g}")
+        print(f"| {r.solver} | {r.formulation or '-'} | {r.status.value} | {fmt(r.objective)} | {fmt(r.bound)} | "
+              f"{'-' if r.gap is None else f'{r.gap:.2e}'} | {r.build_seconds:.3f} | {r.solve_seconds:.3f} |")
+    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
+    if best is not None:
+        print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
+        for j, w in enumerate(best.walks, 1):
+            print(f"aircraft {j} ({team.members[j - 1].scenario.platform.kind}):")
+            print("  " + w.format(sc.geo).replace("\n", "\n  "))
+    return EXIT_OK
+
+
+def _team_options(args):
+    from .solvers import SolveOptions
+
+    return SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
+                        seed=args.solver_seed, solver_options=_solver_options(args))
+
+
 def cmd_solve(args) -> int:
     from .solvers import SolveOptions
     from .solvers.bnb import greedy_walk
@@ -377,6 +474,8 @@ def cmd_solve(args) -> int:
 
     from .atomic import check_output_path
 
+    if getattr(args, "team", None) or getattr(args, "aircraft", None) is not None:
+        return cmd_team(args)
     forms, solvers = _formulations(args), _solvers(args)
     if args.plot:
         check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))

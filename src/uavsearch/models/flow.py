@@ -246,7 +246,7 @@ def build_flow(problem: SearchProblem, entry_coverage: bool = True,
         decode_path=decode, encode_walk=encode, problem=problem, notes=notes,
         # Flow LPs are highly degenerate: HiGHS's dual simplex stalls on them (dense-0, K=6: no root LP in
         # 60 s) while its interior-point solver takes 3.5 s, so backends that can choose should use IPM.
-        meta={"element_group": group, "degenerate_lp": True},
+        meta={"element_group": group, "degenerate_lp": True, "occupancy": (y_step + 1, y_node, np.arange(ny))},
     )
 
 

@@ -324,8 +324,14 @@ def build_paper(problem: SearchProblem, corrected: bool = True, reduced: bool = 
         blocks=_blocks(m, reduced), families=tuple(fams), objective=np.concatenate([np.zeros(m.nz), m.weights]),
         col_lower=np.zeros(m.nvar), col_upper=np.ones(m.nvar), integrality=np.ones(m.nvar, dtype=bool),
         decode_path=lambda x: _decode(m, x), encode_walk=lambda steps, nodes: _encode(m, steps, nodes),
-        problem=problem, notes=tuple(notes), meta={"element_group": m.group},
+        problem=problem, notes=tuple(notes), meta={"element_group": m.group, "occupancy": _occupancy(m)},
     )
+
+
+def _occupancy(m: PaperModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(k, model node, column)`` of every variable that says "the platform is at this node at planning step k"."""
+    on = np.flatnonzero(m.slot_t >= m.first)
+    return np.asarray(m.times)[m.slot_t[on]], m.slot_v[on], on
 
 
 def _blocks(m: PaperModel, reduced: bool) -> tuple[VariableBlock, VariableBlock]:

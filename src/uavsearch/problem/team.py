@@ -1,0 +1,133 @@
+"""A team of aircraft planning one K-step stage together over the same map.
+
+Each member is a platform (fixed or rotary wing, its own speed and sensor lattice) with its own start;
+each gets its own :class:`~uavsearch.problem.SearchProblem` (reduced graph, reachability, walk
+structure) built on the same scenario.  The members' elements are mapped onto one shared element set
+(the union, keyed by the element's source: its initial cell, or its particle), so an element counts
+once however many aircraft see it: the objective stays max coverage.
+
+Separation (on by default): no two members on one lattice node at one step.  It is defined when the
+members fly the same lattice (the same spacing); members on different lattices cannot share a node.
+
+>>> from uavsearch.scenario import scattered_instance, Platform
+>>> team = build_team(scattered_instance(3), [Platform(), Platform()], K=3)
+>>> len(team.members), team.num_elements > 0, team.separation
+(2, True, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import InputError
+from .elements import Elements
+from .kinematics import WalkStructure
+from .problem import DEFAULT_TAU, SearchProblem, build_problem
+from .start import FreeStart, Start
+from .walk import Walk, check_walk, model_path
+
+#: a team of more than this many aircraft is refused (the joint model grows linearly, the enumeration
+#: exponentially; real searches fly a handful)
+MAX_TEAM = 8
+
+
+@dataclass(frozen=True, eq=False)
+class TeamProblem:
+    members: tuple[SearchProblem, ...]
+    sources: np.ndarray            # (E,) the shared elements' sources (initial cell or particle)
+    weights: np.ndarray            # (E,) w_e
+    member_elements: tuple[np.ndarray, ...]   # per member: its element i -> shared element index
+    separation: bool
+
+    @property
+    def K(self) -> int:
+        return self.members[0].K
+
+    @property
+    def num_elements(self) -> int:
+        return int(self.weights.size)
+
+    @property
+    def scenario(self):
+        return self.members[0].scenario
+
+    @property
+    def same_lattice(self) -> bool:
+        sp = {m.lattice.spacing for m in self.members}
+        return len(sp) == 1
+
+    def covered(self, walks: list[Walk]) -> np.ndarray:
+        """Shared elements some member's walk sees (eq. 10 over the team)."""
+        out = np.zeros(self.num_elements, dtype=bool)
+        for m, idx, walk in zip(self.members, self.member_elements, walks):
+            for k, i in zip(walk.steps, model_path(m, walk)):
+                out[idx[m.elements.location[k - 1][:, i].nonzero()[0]]] = True
+        return out
+
+    def objective(self, walks: list[Walk]) -> float:
+        return float(self.weights[self.covered(walks)].sum())
+
+    def check(self, walks: list[Walk]) -> list[str]:
+        """Every rule the team's walks break: each member's kinematics, and separation."""
+        if len(walks) != len(self.members):
+            return [f"{len(walks)} walks for {len(self.members)} aircraft"]
+        errs = []
+        for j, (m, w) in enumerate(zip(self.members, walks)):
+            errs += [f"aircraft {j + 1}: {e}" for e in check_walk(m, w)]
+        if self.separation and self.same_lattice:
+            seen: dict = {}
+            for j, w in enumerate(walks):
+                for wp in w.waypoints:
+                    other = seen.setdefault((wp.k, wp.node), j)
+                    if other != j:
+                        errs.append(f"aircraft {other + 1} and {j + 1} both at node {wp.node} at step {wp.k} (separation)")
+        return errs
+
+    def describe(self) -> dict:
+        return {"aircraft": len(self.members), "K": self.K, "elements": self.num_elements,
+                "separation": self.separation and self.same_lattice,
+                "members": [{"platform": m.scenario.platform.kind, "speed": m.scenario.platform.speed,
+                             "start": m.start.describe(), "nodes": int(m.n)} for m in self.members]}
+
+
+def build_team(scenario, platforms, K: int, starts: list[Start] | None = None, tau: float = DEFAULT_TAU,
+               dilated: bool = True, separation: bool = True) -> TeamProblem:
+    """The team's problem: one member problem per platform (with its start), elements shared."""
+    platforms = list(platforms)
+    if not 1 <= len(platforms) <= MAX_TEAM:
+        raise InputError("team", len(platforms), f"a team has 1 to {MAX_TEAM} aircraft")
+    starts = [FreeStart()] * len(platforms) if starts is None else list(starts)
+    if len(starts) != len(platforms):
+        raise InputError("team.starts", len(starts), f"needs one start per aircraft ({len(platforms)})")
+    if scenario.particles is not None and scenario.particles.group:
+        # members group particles differently; the team keeps one element per particle and merges later
+        from ..scenario.particles import ParticleCloud
+
+        c = scenario.particles
+        scenario = scenario.replace(particles=ParticleCloud(c.x, c.y, c.weight, group=False))
+    members = tuple(build_problem(scenario.replace(platform=p), K, s, tau, dilated) for p, s in zip(platforms, starts))
+    src = np.unique(np.concatenate([m.elements.cells for m in members]))
+    maps = tuple(np.searchsorted(src, m.elements.cells) for m in members)
+    weights = np.zeros(src.size)
+    for m, idx in zip(members, maps):
+        weights[idx] = m.elements.weights
+    return TeamProblem(members, src, weights, maps, bool(separation))
+
+
+def residual(member: SearchProblem, covered_sources: np.ndarray, taken: list[tuple[int, int]] = ()) -> SearchProblem:
+    """The member's problem on the residual map: elements already covered (by their sources) weigh 0, and the
+    (step, lattice node) pairs in ``taken`` are out of reach (separation)."""
+    w = np.where(np.isin(member.elements.cells, covered_sources), 0.0, member.elements.weights)
+    elements = Elements(cells=member.elements.cells, weights=w, location=member.elements.location)
+    reach = member.reach.copy()
+    for k, node in taken:
+        hit = np.flatnonzero(member.nodes == node)
+        if hit.size:
+            reach[k - 1, hit[0]] = False
+    S = member.structure
+    structure = WalkStructure(S.neighbours, reach, S.fixed_wing, S.start, S.turns)
+    if not structure.has_walk:
+        raise InputError("team", "separation", "a member has no walk left that keeps clear of the others")
+    return replace(member, elements=elements, reach=reach, structure=structure)

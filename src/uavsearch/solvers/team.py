@@ -1,0 +1,197 @@
+"""Solving a team's stage: the joint BILP on any MILP backend, exhaustive enumeration, and the sequential heuristic.
+
+* ``solve_team(team, "highs" | "scip" | "cpsat" | "cvxpy", formulation)``: the joint model of
+  :mod:`uavsearch.models.team`, compiled like any spec; the walks are checked (each aircraft's
+  kinematics, separation) and the objective recomputed over the shared elements.
+* ``solve_team(team, "enumerate")``: every combination of the members' walks (the oracle of the team
+  conformance tests), scored from the scenario alone (cells or particles seen), independent of the spec.
+* ``solve_team(team, "sequential")``: plan one aircraft at a time with the exact native solver on the map
+  the ones before left (their elements weigh nothing, their (step, node) pairs are taken): a feasible
+  team plan, the incumbent a joint solve can start from and the baseline whose gap the benchmark
+  reports.  It is no proof: its status is ``feasible``.
+
+The native exact solver (``bnb``) plans single aircraft; a joint branch and bound for teams is not
+built yet, so ``solve_team(team, "bnb")`` is refused with that reason.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .result import PROOF_GAP, SolveOptions, Status, relative_gap
+
+#: refuse an enumeration of more walk combinations than this
+MAX_COMBINATIONS = 20_000_000
+
+
+@dataclass
+class TeamResult:
+    solver: str
+    formulation: str | None
+    status: Status
+    objective: float | None
+    bound: float | None
+    walks: list | None
+    build_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    nodes: int | None = None
+    message: str = ""
+    size: object = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def gap(self) -> float | None:
+        return relative_gap(self.objective, self.bound)
+
+    def to_dict(self) -> dict:
+        return {"solver": self.solver, "formulation": self.formulation, "status": self.status.value,
+                "objective": self.objective, "bound": self.bound, "gap": self.gap, "nodes": self.nodes,
+                "build_seconds": self.build_seconds, "solve_seconds": self.solve_seconds, "message": self.message,
+                "walks": None if self.walks is None else [w.to_list() for w in self.walks]}
+
+
+def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected",
+               options: SolveOptions | None = None) -> TeamResult:
+    options = options or SolveOptions()
+    if solver == "enumerate":
+        return _enumerate_team(team)
+    if solver == "sequential":
+        return sequential(team)
+    from .registry import get_backend, get_backend_class
+
+    if get_backend_class(solver).native:
+        raise InputError("solver", solver, "plans single aircraft only; for a team use highs, scip, cpsat, cvxpy, "
+                                           "sequential or enumerate")
+    from ..models.team import build_team_spec
+    from .api import enforce_supports
+
+    backend = get_backend(solver)
+    enforce_supports(backend, options)
+    t0 = time.perf_counter()
+    spec = build_team_spec(team, formulation)
+    t_spec = time.perf_counter() - t0
+    scale = spec.objective_scale()
+    raw = backend.solve_spec(spec.scaled(scale), options)
+    bound = None if raw.bound is None else raw.bound / scale
+    walks = objective = None
+    status, message = raw.status, raw.message
+    if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
+        walks = spec.decode(raw.x)
+        broken = team.check(walks)
+        if broken:
+            status, message, walks = Status.ERROR, "solver returned an infeasible team plan: " + "; ".join(broken), None
+        else:
+            objective = team.objective(walks)
+    if objective is not None and (bound is None and status == Status.OPTIMAL or bound is not None and bound < objective):
+        bound = objective
+    if status == Status.OPTIMAL and (relative_gap(objective, bound) or 0.0) > PROOF_GAP:
+        status = Status.FEASIBLE
+    return TeamResult(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
+                      raw.solve_seconds, raw.nodes, message, spec.size())
+
+
+def sequential(team) -> TeamResult:
+    """One aircraft at a time, each optimal (bnb) on the residual map; separation by taking the pairs flown."""
+    from ..problem.team import residual
+    from .api import solve
+
+    t0 = time.perf_counter()
+    walks, covered, taken = [], np.empty(0, dtype=np.int64), []
+    for m in team.members:
+        p = residual(m, covered, taken if team.separation and team.same_lattice else [])
+        r = solve(p, "bnb")
+        if r.walk is None:
+            return TeamResult("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
+                              time.perf_counter() - t0, message=f"an aircraft found no walk: {r.message}")
+        walks.append(r.walk)
+        seen = team.covered(walks)
+        covered = team.sources[seen]
+        taken += [(w.k, w.node) for w in r.walk.waypoints]
+    return TeamResult("sequential", None, Status.FEASIBLE, team.objective(walks), None, walks, 0.0,
+                      time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)")
+
+
+def _enumerate_team(team) -> TeamResult:
+    """Every combination of walks, scored by what the scenario says each waypoint sees (cells or particles)."""
+    from ..problem.kinematics import FIXED_WING_TURNS
+    from ..problem.walk import make_walk
+    from .enumeration import _enumerate, _Geometry, walk_count_bound
+
+    t0 = time.perf_counter()
+    total = float(np.prod([walk_count_bound(m, FIXED_WING_TURNS) for m in team.members]))
+    if total > MAX_COMBINATIONS:
+        raise InputError("K", team.K, f"team enumeration would visit up to {total:.3g} combinations "
+                                      f"(limit {MAX_COMBINATIONS:.0e}); it is the oracle of small cases")
+    sc = team.scenario
+    weight = (sc.particles.weight if sc.particles is not None else sc.prior.ravel())
+    universe: dict[int, int] = {}
+    per_member = []
+    for m in team.members:
+        geo = _Geometry(m)
+        walks, masks = [], []
+        for w in _enumerate(m, FIXED_WING_TURNS):
+            ids = np.unique(np.concatenate([geo.seen(v, k) for k, v in w]))
+            masks.append(ids)
+            walks.append(list(w))
+        per_member.append((walks, masks))
+        for ids in masks:
+            for i in ids:
+                universe.setdefault(int(i), len(universe))
+    E = len(universe)
+    wvec = np.array([weight[i] for i in universe]) if E else np.zeros(0)
+    bits = []
+    for walks, masks in per_member:
+        B = np.zeros((len(walks), E), dtype=bool)
+        for j, ids in enumerate(masks):
+            B[j, [universe[int(i)] for i in ids]] = True
+        bits.append(B)
+    sep = team.separation and team.same_lattice
+    # (step, node) occupancy of every walk, as 0/1 rows over the pairs any walk uses (separation)
+    keys: dict = {}
+    for walks, _ in per_member:
+        for w in walks:
+            for kv in w:
+                keys.setdefault(kv, len(keys))
+    occ = []
+    for walks, _ in per_member:
+        O = np.zeros((len(walks), len(keys)), dtype=bool)
+        for j, w in enumerate(walks):
+            O[j, [keys[kv] for kv in w]] = True
+        occ.append(O)
+    # every combination of the first n-1 members; the last member's walks at once (vectorised)
+    last_bits, last_occ = bits[-1].astype(np.float64), occ[-1].astype(np.float64)
+    best, best_combo, count = -1.0, None, 0
+    for combo in itertools.product(*[range(len(w)) for w, _ in per_member[:-1]]):
+        cover = np.zeros(E, dtype=bool)
+        used = np.zeros(len(keys), dtype=bool)
+        clash = False
+        for j, c in enumerate(combo):
+            if sep and (used & occ[j][c]).any():
+                clash = True
+                break
+            cover |= bits[j][c]
+            used |= occ[j][c]
+        count += bits[-1].shape[0]
+        if clash:
+            continue
+        # value of (combo, each last walk): the prefix's cover plus what the last walk adds
+        rest = np.where(cover, 0.0, wvec)
+        values = float(wvec[cover].sum()) + last_bits @ rest
+        if sep:
+            values = np.where(last_occ @ used.astype(np.float64) > 0, -1.0, values)
+        j = int(np.argmax(values))
+        if values[j] > best:
+            best, best_combo = float(values[j]), combo + (j,)
+    if best_combo is None:
+        return TeamResult("enumerate", None, Status.INFEASIBLE, None, None, None, solve_seconds=time.perf_counter() - t0)
+    walks = []
+    for m, (ws, _), c in zip(team.members, per_member, best_combo):
+        path = ws[c]
+        walks.append(make_walk(m, [k for k, _ in path], [m.index_of(v) for _, v in path]))
+    return TeamResult("enumerate", None, Status.OPTIMAL, best, best, walks, solve_seconds=time.perf_counter() - t0,
+                      nodes=count, message=f"{count} combinations")

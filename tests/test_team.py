@@ -1,0 +1,129 @@
+"""Teams of aircraft: the joint model on every MILP backend equals exhaustive enumeration of walk combinations."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from cases import CASES
+from conftest import MILP_BACKENDS
+
+from uavsearch.cli import main
+from uavsearch.errors import InputError
+from uavsearch.models.team import TEAM_FORMULATIONS, build_team_spec
+from uavsearch.problem import FreeStart, Relocation
+from uavsearch.problem.team import build_team
+from uavsearch.scenario import Platform, scattered_instance
+from uavsearch.solvers.team import solve_team
+
+def _pick(kind, map_kind, start):
+    return next(c for c in CASES if c.kind == kind and map_kind in c.id and c.start == start and "scaled" not in c.id)
+
+
+#: fixed and rotary wing, dense and scattered maps, free start and a start state
+TEAM_CASES = [_pick("fixed-wing", "scattered", "free"), _pick("fixed-wing", "dense", "free"),
+              _pick("rotary-wing", "dense", "free"), _pick("rotary-wing", "scattered", "state")]
+
+
+def _team(case, n=2, K=3, separation=True):
+    sc = case.problem().scenario
+    return build_team(sc, [sc.platform] * n, K, separation=separation)
+
+
+@pytest.fixture(scope="module")
+def oracle():
+    cache = {}
+
+    def get(key, team):
+        if key not in cache:
+            cache[key] = solve_team(team, "enumerate")
+        return cache[key]
+
+    return get
+
+
+def _params():
+    out = []
+    for c in TEAM_CASES:
+        for b in MILP_BACKENDS:
+            for f in ("paper-corrected", "flow"):
+                quick = b == "highs" and c is TEAM_CASES[0]
+                out.append(pytest.param(c, b, f, id=f"{c.id}-{b}-{f}", marks=() if quick else pytest.mark.slow))
+    return out
+
+
+@pytest.mark.parametrize("case,backend,formulation", _params())
+def test_team_of_two_equals_enumeration(case, backend, formulation, oracle):
+    team = _team(case)
+    best = oracle(case.id, team)
+    r = solve_team(team, backend, formulation)
+    assert r.status.value == "optimal", r.message
+    assert r.objective == pytest.approx(best.objective, rel=1e-6, abs=1e-9)
+    assert team.check(r.walks) == [] and r.bound >= r.objective - 1e-9
+
+
+def test_team_of_three_on_a_tiny_case():
+    case = next(c for c in CASES if c.kind == "rotary-wing" and c.start == "free")
+    sc = case.problem().scenario
+    team = build_team(sc, [sc.platform] * 3, 2, tau=0.0)
+    best = solve_team(team, "enumerate")
+    for form in ("paper-corrected", "flow"):
+        r = solve_team(team, "highs", form)
+        assert r.objective == pytest.approx(best.objective, abs=1e-9) and team.check(r.walks) == []
+
+
+def test_each_element_counts_once_and_separation_binds():
+    sc = scattered_instance(3)
+    on = build_team(sc, [Platform(), Platform()], 3)
+    off = build_team(sc, [Platform(), Platform()], 3, separation=False)
+    r_on, r_off = solve_team(on, "highs"), solve_team(off, "highs")
+    assert r_off.objective >= r_on.objective - 1e-12
+    # the same walk twice adds nothing: each element counts once
+    from uavsearch.problem import walk_objective
+
+    w = r_on.walks[0]
+    assert off.objective([w, w]) == pytest.approx(walk_objective(on.members[0], w))
+    assert on.check([w, w]) and "separation" in on.check([w, w])[0]
+    spec = build_team_spec(on, "flow")
+    assert any(f.name == "separation" for f in spec.families)
+    assert not any(f.name == "separation" for f in build_team_spec(off, "flow").families)
+
+
+def test_sequential_is_feasible_and_no_better_than_the_joint_optimum():
+    sc = scattered_instance(3)
+    team = build_team(sc, [Platform(), Platform()], 4, starts=[FreeStart(), Relocation(2.0, 2.0)])
+    seq = solve_team(team, "sequential")
+    joint = solve_team(team, "highs", "flow")
+    assert seq.status.value == "feasible" and team.check(seq.walks) == []
+    assert seq.objective <= joint.objective + 1e-12
+    assert seq.objective == pytest.approx(team.objective(seq.walks))
+
+
+def test_team_formulations_and_refusals():
+    sc = scattered_instance(1)
+    team = build_team(sc, [Platform(), Platform(kind="rotary-wing", speed=4.0)], 3)
+    for form in TEAM_FORMULATIONS:
+        s = build_team_spec(team, form)
+        assert s.families[-1].name in ("coverage", "separation")
+    with pytest.raises(InputError, match="no team version"):
+        build_team_spec(team, "flow-fixed")
+    with pytest.raises(InputError, match="single aircraft"):
+        solve_team(team, "bnb")
+    with pytest.raises(InputError, match="1 to"):
+        build_team(sc, [], 3)
+
+
+def test_cli_team(tmp_path, capsys):
+    f = tmp_path / "team.json"
+    f.write_text(json.dumps({"aircraft": [{"kind": "fixed-wing"}, {"kind": "rotary-wing", "start": "30,10"}]}))
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--team", str(f),
+                 "--solver", "highs,sequential"]) == 0
+    out = capsys.readouterr().out
+    assert "aircraft 1" in out and "aircraft 2" in out and "sequential" in out
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "3", "--aircraft", "2", "--solver", "highs",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["results"][0]["walks"]) == 2
+    f.write_text(json.dumps({"aircraft": [{"kind": "jet"}]}))
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--team", str(f)]) == 2
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "0"]) == 2
