@@ -97,6 +97,7 @@ def test_sequential_is_feasible_and_no_better_than_the_joint_optimum():
     assert seq.status.value == "feasible" and team.check(seq.walks) == []
     assert seq.objective <= joint.objective + 1e-12
     assert seq.objective == pytest.approx(team.objective(seq.walks))
+    assert joint.extra["mip_start"] == "sequential" and joint.extra["warm_start_used"]
 
 
 def test_team_formulations_and_refusals():

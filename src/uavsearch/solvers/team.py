@@ -1,8 +1,9 @@
 """Solving a team's stage: the joint BILP on any MILP backend, exhaustive enumeration, and the sequential heuristic.
 
 * ``solve_team(team, "highs" | "scip" | "cpsat" | "cvxpy", formulation)``: the joint model of
-  :mod:`uavsearch.models.team`, compiled like any spec; the walks are checked (each aircraft's
-  kinematics, separation) and the objective recomputed over the shared elements.
+  :mod:`uavsearch.models.team`, compiled like any spec, with the sequential plan as MIP start; the walks
+  are checked (each aircraft's kinematics, separation) and the objective recomputed over the shared
+  elements.
 * ``solve_team(team, "enumerate")``: every combination of the members' walks (the oracle of the team
   conformance tests), scored from the scenario alone (cells or particles seen), independent of the spec.
 * ``solve_team(team, "sequential")``: plan one aircraft at a time with the exact native solver on the map
@@ -74,6 +75,15 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
     enforce_supports(backend, options)
     t0 = time.perf_counter()
     spec = build_team_spec(team, formulation)
+    seed_plan = None
+    if options.warm_start is None and "warm_start" in backend.supports:
+        # the sequential plan as MIP start (as the fixed formulations hand over their incumbent): a joint
+        # solve stopped at its limit then returns at least the sequential plan, and says so
+        seed_plan = sequential(team)
+        if seed_plan.walks is not None:
+            from dataclasses import replace
+
+            options = replace(options, warm_start=seed_plan.walks)
     t_spec = time.perf_counter() - t0
     scale = spec.objective_scale()
     raw = backend.solve_spec(spec.scaled(scale), options)
@@ -91,8 +101,12 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
         bound = objective
     if status == Status.OPTIMAL and (relative_gap(objective, bound) or 0.0) > PROOF_GAP:
         status = Status.FEASIBLE
+    extra = {}
+    if seed_plan is not None and seed_plan.objective is not None:
+        extra = {"mip_start": "sequential", "mip_start_objective": seed_plan.objective,
+                 "warm_start_used": raw.warm_start_used}
     return TeamResult(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
-                      raw.solve_seconds, raw.nodes, message, spec.size())
+                      raw.solve_seconds, raw.nodes, message, spec.size(), extra)
 
 
 def sequential(team) -> TeamResult:
