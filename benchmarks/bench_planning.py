@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.special import ndtr
 
-from conftest import grid
+from conftest import SMOKE, grid
 from uavsearch.models import build_spec
 from uavsearch.problem import StartState, build_problem
 from uavsearch.scenario import Platform, Scenario, Sensor, dense_instance, scattered_instance
@@ -47,7 +47,8 @@ def _record(benchmark, result, **more):
     benchmark.extra_info.update({
         "status": result.status.value, "objective": result.objective, "bound": result.bound, "gap": result.gap,
         "nodes": result.nodes, "build_seconds": result.build_seconds, "solve_seconds": result.solve_seconds,
-        "model_size": None if result.size is None else vars(result.size), "time_limit": TIME_LIMIT, **more,
+        "model_size": None if result.size is None else vars(result.size), "time_limit": TIME_LIMIT,
+        "root_bound": result.extra.get("root_bound") if hasattr(result, "extra") else None, **more,
     })
 
 
@@ -155,3 +156,50 @@ def test_build_paper_corrected_matrix_vs_algebraic(benchmark, problem_cache, bui
 
     shape = benchmark.pedantic(run, rounds=1 if K >= 10 else 3, iterations=1)
     benchmark.extra_info.update({"builder": builder, "K": K, "rows": int(shape[0]), "columns": int(shape[1])})
+
+
+# -- issue 10: the native solver at long horizons and on large areas (time, nodes, root bound, final gap) ---------
+
+LONG_LIMIT = float(os.environ.get("UAVSEARCH_BENCH_LONG_LIMIT", "480"))   # the paper's K x 20 s at K = 24
+
+
+@pytest.mark.parametrize("seed", grid([0, 1, 2], [0]))
+@pytest.mark.parametrize("kind", grid(["dense", "scattered"], ["scattered"]))
+@pytest.mark.parametrize("K", grid([16, 18, 20, 24], [5]))
+def test_native_long_horizon(benchmark, problem_cache, kind, K, seed):
+    problem = _problem(problem_cache, kind, seed, K)
+    solve(problem, "bnb", options=SolveOptions(time_limit=1.0))  # compile the kernels outside the timing
+    result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": SolveOptions(time_limit=LONG_LIMIT)},
+                                rounds=1, iterations=1)
+    _record(benchmark, result, kind=kind, K=K, seed=seed, backend="bnb", long_limit=LONG_LIMIT)
+
+
+@pytest.mark.parametrize("size", grid([(500, 500)], [(40, 40)]))
+def test_native_large_area(benchmark, size):
+    """The dense prior scaled to a 500 x 500 grid (sigma^2 in proportion), K = 14: the issue's larger area."""
+    ny, nx = size
+    ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
+    ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
+    prior = np.outer(np.diff(ey), np.diff(ex))
+    problem = build_problem(Scenario(prior=prior / prior.sum()), grid(14, 4), dilated=False)
+    solve(problem, "bnb", options=SolveOptions(time_limit=1.0))
+    result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": SolveOptions(time_limit=LONG_LIMIT)},
+                                rounds=1, iterations=1)
+    _record(benchmark, result, grid=f"{nx}x{ny}", reduced_nodes=problem.n, backend="bnb")
+
+
+# -- issue 13: a team of two aircraft (joint model vs the sequential heuristic) -------------------------------------
+
+@pytest.mark.parametrize("K", grid([6, 8, 10], [3]))
+@pytest.mark.parametrize("solver", ["highs", "sequential"])
+def test_team_of_two(benchmark, K, solver):
+    from uavsearch.problem.team import build_team
+    from uavsearch.solvers.team import solve_team
+
+    sc = scattered_instance(3) if SMOKE else dense_instance(0)
+    team = build_team(sc, [Platform(), Platform()], K, dilated=False)
+    result = benchmark.pedantic(solve_team, args=(team, solver, "flow"), kwargs={"options": SolveOptions(time_limit=TIME_LIMIT)},
+                                rounds=1, iterations=1)
+    benchmark.extra_info.update({"status": result.status.value, "objective": result.objective, "bound": result.bound,
+                                 "gap": result.gap, "K": K, "solver": solver, "time_limit": TIME_LIMIT,
+                                 "model_size": None if result.size is None else vars(result.size)})
