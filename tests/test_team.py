@@ -128,3 +128,16 @@ def test_cli_team(tmp_path, capsys):
     f.write_text(json.dumps({"aircraft": [{"kind": "jet"}]}))
     assert main(["solve", "--instance", "scattered", "-K", "3", "--team", str(f)]) == 2
     assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "0"]) == 2
+
+
+def test_cli_team_plot_and_one_mission_file_per_aircraft(tmp_path, capsys):
+    from uavsearch.planning.missionfile import read_mission
+
+    png, plan = tmp_path / "team.png", tmp_path / "team.plan"
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--aircraft", "2", "--solver",
+                 "sequential", "--plot", str(png), "--origin", "54.2,-10.4", "--cell-size-m", "40",
+                 "--export", str(plan)]) == 0
+    assert png.stat().st_size > 20_000
+    for j in (1, 2):
+        assert len(read_mission(tmp_path / f"team-a{j}.plan")) == 4
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "2", "--html", str(tmp_path / "m.html")]) == 2

@@ -419,6 +419,13 @@ def cmd_team(args) -> int:
     from .problem.team import build_team
     from .solvers.team import solve_team
 
+    from .atomic import check_output_path
+
+    if args.plot:
+        check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
+    _check_export(args)
+    if args.html:
+        raise InputError("html", args.html, "the HTML map draws one aircraft; use --plot for a team")
     sc = load_instance(args)
     guard_size(sc, args.K)
     platforms, starts, separation = _team_from_args(args, sc)
@@ -438,8 +445,25 @@ def cmd_team(args) -> int:
         for solver in solvers:
             for form in (forms if solver not in ("sequential", "enumerate") else forms[:1]):
                 results.append(solve_team(team, solver, form, options))
+    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
+    written = []
+    if best is not None and args.plot:
+        from .planning.plots import team_figure
+
+        written.append(team_figure(team, best.walks, args.plot,
+                                   title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
+                                         f"POD {best.objective:.4g}"))
+    if best is not None and args.export:
+        from .planning.missionfile import walk_waypoints, write_mission
+
+        base = Path(args.export)
+        for j, (m, w) in enumerate(zip(team.members, best.walks), 1):
+            one = base.with_name(f"{base.stem}-a{j}{base.suffix}")       # one mission file per aircraft
+            written.append(write_mission(one, walk_waypoints(w, m.scenario), m.scenario, args.export_format))
     if args.json:
         print(json.dumps({"team": team.describe(), "results": [r.to_dict() for r in results]}, indent=1, default=float))
+        for p in written:
+            print(f"wrote {p}", file=sys.stderr)
         return EXIT_OK
     d = team.describe()
     print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
@@ -450,12 +474,13 @@ def cmd_team(args) -> int:
         fmt = (lambda v: "-" if v is None else f"{v:.8g}")
         print(f"| {r.solver} | {r.formulation or '-'} | {r.status.value} | {fmt(r.objective)} | {fmt(r.bound)} | "
               f"{'-' if r.gap is None else f'{r.gap:.2e}'} | {r.build_seconds:.3f} | {r.solve_seconds:.3f} |")
-    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
     if best is not None:
         print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
         for j, w in enumerate(best.walks, 1):
             print(f"aircraft {j} ({team.members[j - 1].scenario.platform.kind}):")
             print("  " + w.format(sc.geo).replace("\n", "\n  "))
+    for p in written:
+        print(f"wrote {p}")
     return EXIT_OK
 
 

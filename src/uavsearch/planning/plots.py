@@ -286,3 +286,40 @@ def trials_figure(trials: list, path: str | os.PathLike, scenario=None, title: s
     b.grid(alpha=0.3, axis="y")
     fig.suptitle(title or "time to detection over sampled targets", fontsize=10)
     return save_figure_atomic(fig, path)
+
+
+#: one colour per aircraft, chosen to stand out on viridis (no blues or greens)
+TEAM_COLOURS = ("#ff7f0e", "#ffffff", "#e377c2", "#d62728", "#bcbd22", "#17becf", "#8c564b", "#7f7f7f")
+
+
+def team_figure(team, walks, path: str | os.PathLike, title: str = "") -> Path:
+    """A team's stage: the map at step 1 and every aircraft's walk in its own colour, numbered by step, with FOV
+    discs; zoomed to the mass and the walks."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle
+
+    plt = _plt()
+    sc = team.scenario
+    w, h = sc.extent
+    fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
+    prob = sc.map_at(team.members[0].time_offset + 1)
+    im = ax.imshow(prob, origin="lower", extent=(0, w, 0, h), cmap="viridis", interpolation="nearest", vmin=0)
+    pts = [(wp.x, wp.y) for walk in walks for wp in walk.waypoints]
+    box = zoom_box(sc, [prob], pts, 2 * sc.sensor.fov_radius)
+    handles = []
+    for j, (m, walk) in enumerate(zip(team.members, walks)):
+        c = TEAM_COLOURS[j % len(TEAM_COLOURS)]
+        text = "black" if c in ("#ffffff", "#bcbd22") else "white"
+        xs, ys = [wp.x for wp in walk.waypoints], [wp.y for wp in walk.waypoints]
+        ax.plot(xs, ys, "-", color=c, lw=2)
+        for wp in walk.waypoints:
+            ax.add_patch(Circle((wp.x, wp.y), sc.sensor.fov_radius, fill=False, color=c, lw=0.7, alpha=0.7))
+            # aircraft j's labels sit a little up and right of the node, so shared nodes show every label
+            ax.annotate(str(wp.k), (wp.x, wp.y), xytext=(7 * j, 7 * j), textcoords="offset points", color=text,
+                        fontsize=7, ha="center", va="center", bbox={"boxstyle": "circle,pad=0.15", "fc": c, "ec": "none"})
+        handles.append(Line2D([], [], color=c, lw=2, label=f"aircraft {j + 1} ({m.scenario.platform.kind})"))
+    decorate_map(ax, sc, box)
+    fig.colorbar(im, ax=ax, fraction=0.04, pad=0.02, label="probability per cell at step 1")
+    ax.legend(handles=handles, loc="upper left", fontsize=8)
+    ax.set_title(title or f"{sc.name}: team of {len(walks)}, K = {team.K}", fontsize=10)
+    return save_figure_atomic(fig, path)
