@@ -5,7 +5,7 @@
 * HiGHS keeps one thread scheduler per process; a model that asks for another
   thread count than the first run used fails with "Not Set".
   :func:`new_highs` always sets the thread count and resets the scheduler
-  before each run (CVXPY's HiGHS runs go through :func:`prepare_threads` too).
+  before each run (CVXPY's HiGHS runs go through :func:`cvxpy_highs_options`).
 """
 
 from __future__ import annotations
@@ -46,36 +46,30 @@ def quiet_stdout(active: bool = True):
 #: these models (``solvers/highs.py``, ``tests/test_solver_bugs.py``); every HiGHS run switches it off.
 PRESOLVE_ENUMERATION_OFF = 1 << 16
 
-_scheduler_threads: int | None = None
-
-
 def cvxpy_highs_options(threads: int = 1) -> dict:
-    """Options for ``cvxpy.Problem.solve(solver="HIGHS", **options)``: the thread count made consistent with
-    the process's scheduler, and the Enumeration presolve rule off."""
-    prepare_threads(int(threads))
+    """Options for ``cvxpy.Problem.solve(solver="HIGHS", **options)`` (the CVXPY backend and the algebraic
+    twin): the scheduler reset for this run's thread count, and the Enumeration presolve rule off."""
+    reset_scheduler()
     return {"threads": int(threads), "presolve_rule_off": PRESOLVE_ENUMERATION_OFF}
 
 
-def prepare_threads(threads: int) -> None:
-    """Make the process's HiGHS scheduler match ``threads`` before a run.
+def reset_scheduler() -> None:
+    """Reset the process's HiGHS thread scheduler; called before every HiGHS run.
 
-    The scheduler is reset before every run, not only when our own thread count changes: anything else
-    in the process (CVXPY's HiGHS interface, a user's own ``highspy``) may have started it with another
-    count, and the next run would then fail with "Not Set" (it did, after one CVXPY solve with default
-    options). A reset costs well under a microsecond.
+    Not only when our own thread count changes: anything else in the process (CVXPY's HiGHS interface, a
+    user's own ``highspy``) may have started it with another count, and the next run would then fail with
+    "Not Set" (it did, after one CVXPY solve with default options). A reset costs well under a microsecond.
     """
-    global _scheduler_threads
     import highspy
 
     highspy.Highs.resetGlobalScheduler(True)
-    _scheduler_threads = threads
 
 
 def new_highs(verbose: bool = False, threads: int = 1):
     """A silent ``Highs`` object whose thread count is consistent with the process's scheduler."""
     import highspy
 
-    prepare_threads(threads)
+    reset_scheduler()
     with quiet_stdout(not verbose):
         h = highspy.Highs()
         h.setOptionValue("output_flag", bool(verbose))

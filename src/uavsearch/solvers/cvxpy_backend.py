@@ -13,10 +13,9 @@ import warnings
 
 import numpy as np
 
-from .._highs import prepare_threads, quiet_stdout
+from .._highs import cvxpy_highs_options, quiet_stdout
 from ..errors import InputError, SolverNotAvailable
 from .base import SpecBackend, register
-from .._highs import PRESOLVE_ENUMERATION_OFF
 from .result import RawSolution, SolveOptions, Status, Termination, status_of
 
 MILP_SOLVERS = ("HIGHS", "SCIP")
@@ -77,9 +76,7 @@ class CvxpyBackend(SpecBackend):
         prob = cp.Problem(sense(spec.objective @ x + spec.objective_offset), cons)
         opts: dict = {}
         if inner == "HIGHS":
-            # Same HiGHS presolve bug as in the highs backend: switch the Enumeration rule off.
-            opts.update(mip_rel_gap=float(options.rel_gap), mip_abs_gap=1e-10, threads=int(options.threads),
-                        presolve_rule_off=PRESOLVE_ENUMERATION_OFF)
+            opts.update(mip_rel_gap=float(options.rel_gap), mip_abs_gap=1e-10)
             if options.time_limit is not None:
                 opts["time_limit"] = float(options.time_limit)
         else:
@@ -87,9 +84,10 @@ class CvxpyBackend(SpecBackend):
             if options.time_limit is not None:
                 params["limits/time"] = float(options.time_limit)
             opts["scip_params"] = params
-        opts.update(options.solver_options)
         if inner == "HIGHS":
-            prepare_threads(int(options.threads))
+            # the process's scheduler reset, and the same HiGHS presolve bug as in the highs backend
+            opts.update(cvxpy_highs_options(int(options.threads)))
+        opts.update(options.solver_options)
         t1 = time.perf_counter()
         try:
             with quiet_stdout(not options.verbose), warnings.catch_warnings(record=True) as caught:
