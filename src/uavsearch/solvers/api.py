@@ -30,6 +30,31 @@ def enforce_supports(backend, options: SolveOptions) -> None:
         raise InputError("time_limit", options.time_limit, f"{backend.name} cannot stop at a time limit")
 
 
+def settle(status: Status, termination: Termination, objective: float | None, bound: float | None,
+           proof: bool = True) -> tuple[Status, Termination, float | None, bool]:
+    """The last word on a MILP backend's answer, for one aircraft or a team: ``(status, termination, bound,
+    proved)``.
+
+    * a bound below the exact value of the returned plan is a tolerance artefact of the solver (it
+      evaluated its incumbent with 1e-6-fractional ``z_e``): the plan proves the optimum is at least its value;
+    * "optimal" at a gap above ``PROOF_GAP`` (the looser gap the caller asked for) is a good plan and a bound,
+      not a proof: ``feasible`` with termination ``gap_limit``; ``proof=False`` (a changed model) skips this;
+    * an interrupted solve raises KeyboardInterrupt: SCIP and CP-SAT catch Ctrl-C themselves, this passes it on.
+    """
+    if objective is not None and (bound is None and status == Status.OPTIMAL or bound is not None and bound < objective):
+        bound = objective
+    proved = False
+    if status == Status.OPTIMAL and proof:
+        gap = relative_gap(objective, bound)
+        if gap is not None and gap > PROOF_GAP:
+            status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
+        else:
+            proved = True
+    if termination == Termination.INTERRUPTED:
+        raise KeyboardInterrupt
+    return status, termination, bound, proved
+
+
 def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
           options: SolveOptions | None = None, spec=None, check: str = "error") -> SolveResult:
     """Solve one planning stage.
@@ -100,21 +125,9 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
         # build_problem proved a feasible walk exists: an "infeasible" verdict is a solver bug.
         status, message = Status.ERROR, f"solver claims infeasibility of a feasible model ({message})"
         termination = Termination.ERROR
-    bound = raw.bound
-    if objective is not None and (bound is None and status == Status.OPTIMAL or
-                                  bound is not None and bound < objective):
-        # A bound below a walk's exact value is a tolerance artefact of the solver (it evaluated its
-        # incumbent with 1e-6-fractional z_e); the walk proves the optimum is at least its value.
-        bound = objective
-    if status == Status.OPTIMAL and not extra_rules:
-        gap = relative_gap(objective, bound)
-        if gap is not None and gap > PROOF_GAP:
-            # stopped at the (looser) gap the caller asked for: a good walk and a bound, not a proof
-            status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
-        else:
-            primal = Primal.OPTIMUM
-    if termination == Termination.INTERRUPTED:
-        raise KeyboardInterrupt   # SCIP and CP-SAT catch Ctrl-C themselves; pass it on
+    status, termination, bound, proved = settle(status, termination, objective, raw.bound, not extra_rules)
+    if proved:
+        primal = Primal.OPTIMUM
     if walk is None and status == Status.NO_SOLUTION:
         # Anytime: a limit without an incumbent still returns a walk (the warm start, else greedy),
         # marked as a fallback: it is not the solver's.

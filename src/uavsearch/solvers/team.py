@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .result import PROOF_GAP, SolveOptions, Status, relative_gap
+from .result import SolveOptions, Status, relative_gap, termination_of
 
 #: refuse an enumeration of more walk combinations than this
 MAX_COMBINATIONS = 20_000_000
@@ -69,7 +69,7 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
         raise InputError("solver", solver, "plans single aircraft only; for a team use highs, scip, cpsat, cvxpy, "
                                            "sequential or enumerate")
     from ..models.team import build_team_spec
-    from .api import enforce_supports
+    from .api import enforce_supports, settle
 
     backend = get_backend(solver)
     enforce_supports(backend, options)
@@ -90,6 +90,7 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
     bound = None if raw.bound is None else raw.bound / scale
     walks = objective = None
     status, message = raw.status, raw.message
+    termination = raw.termination or termination_of(status)
     if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
         walks = spec.decode(raw.x)
         broken = team.check(walks)
@@ -97,10 +98,7 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
             status, message, walks = Status.ERROR, "solver returned an infeasible team plan: " + "; ".join(broken), None
         else:
             objective = team.objective(walks)
-    if objective is not None and (bound is None and status == Status.OPTIMAL or bound is not None and bound < objective):
-        bound = objective
-    if status == Status.OPTIMAL and (relative_gap(objective, bound) or 0.0) > PROOF_GAP:
-        status = Status.FEASIBLE
+    status, _, bound, _ = settle(status, termination, objective, bound)
     extra = {}
     if seed_plan is not None and seed_plan.objective is not None:
         extra = {"mip_start": "sequential", "mip_start_objective": seed_plan.objective,
