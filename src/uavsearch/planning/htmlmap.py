@@ -102,20 +102,12 @@ def write_html_map(path: str | os.PathLike, scenario, walk=None, result=None, ti
     """Write the map of a planned walk or of a simulated mission (``result``), whole or not at all."""
     if (walk is None) == (result is None):
         raise ValueError("give a walk or a mission result")
+    from .missionfile import mission_steps, walk_steps
+
     if walk is not None:
-        steps = [(w.k, w.x, w.y, walk.bearing(w, scenario.geo) if scenario.geo is not None else None)
-                 for w in walk.waypoints]
-        prob = scenario.map_at(1)
+        steps, prob = walk_steps(walk, scenario.geo), scenario.map_at(1)
     else:
-        steps, prev = [], None
-        for t, pos in enumerate(result.positions, 1):
-            if pos is None:
-                prev = None
-                continue
-            moved = prev is not None and (prev != tuple(pos))
-            b = scenario.geo.bearing(prev, pos) if (moved and scenario.geo is not None) else None
-            steps.append((t, float(pos[0]), float(pos[1]), b))
-            prev = tuple(pos)
+        steps = mission_steps(result, scenario.geo)
         prob = result.maps[-1] if result.maps else scenario.prior
     return write_text_atomic(path, page(scenario, steps, np.asarray(prob, dtype=float), title or scenario.name),
                              field="html")

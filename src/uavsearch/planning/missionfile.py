@@ -60,33 +60,44 @@ def require_geo(scenario):
     return scenario.geo
 
 
-def walk_waypoints(walk, scenario) -> list[GeoWaypoint]:
-    """The waypoints of a planned walk (one stage), in flying order."""
-    geo = require_geo(scenario)
-    out = []
-    for i, w in enumerate(walk.waypoints, 1):
-        lon, lat = geo.to_lonlat(w.x, w.y)
-        out.append(GeoWaypoint(i, w.k, float(lat), float(lon), geo.altitude_m, w.k * geo.step_seconds,
-                               walk.bearing(w, geo), w.x, w.y))
-    return out
+def walk_steps(walk, geo=None) -> list[tuple[int, float, float, float | None]]:
+    """``(step, x, y, true bearing or None)`` of each waypoint of a planned walk (no bearing without ``geo``)."""
+    return [(w.k, w.x, w.y, walk.bearing(w, geo) if geo is not None else None) for w in walk.waypoints]
 
 
-def mission_waypoints(result, scenario) -> list[GeoWaypoint]:
-    """The waypoints of a simulated mission, one per time step flown (relocation steps left out)."""
-    geo = require_geo(scenario)
+def mission_steps(result, geo=None) -> list[tuple[int, float, float, float | None]]:
+    """The same for a simulated mission, one per time step flown (relocation steps left out; the bearing of the
+    step from the previous waypoint, none after a relocation or a hover)."""
     out, prev = [], None
     for t, pos in enumerate(result.positions, 1):
         if pos is None:
             prev = None
             continue
         x, y = float(pos[0]), float(pos[1])
-        lon, lat = geo.to_lonlat(x, y)
         moved = prev is not None and (abs(prev[0] - x) > 1e-9 or abs(prev[1] - y) > 1e-9)
-        bearing = geo.bearing(prev, (x, y)) if moved else None
-        out.append(GeoWaypoint(len(out) + 1, t, float(lat), float(lon), geo.altitude_m, t * geo.step_seconds,
-                               bearing, x, y))
+        out.append((t, x, y, geo.bearing(prev, (x, y)) if moved and geo is not None else None))
         prev = (x, y)
     return out
+
+
+def _on_earth(steps, geo) -> list[GeoWaypoint]:
+    out = []
+    for i, (t, x, y, bearing) in enumerate(steps, 1):
+        lon, lat = geo.to_lonlat(x, y)
+        out.append(GeoWaypoint(i, t, float(lat), float(lon), geo.altitude_m, t * geo.step_seconds, bearing, x, y))
+    return out
+
+
+def walk_waypoints(walk, scenario) -> list[GeoWaypoint]:
+    """The waypoints of a planned walk (one stage), in flying order."""
+    geo = require_geo(scenario)
+    return _on_earth(walk_steps(walk, geo), geo)
+
+
+def mission_waypoints(result, scenario) -> list[GeoWaypoint]:
+    """The waypoints of a simulated mission, one per time step flown (relocation steps left out)."""
+    geo = require_geo(scenario)
+    return _on_earth(mission_steps(result, geo), geo)
 
 
 # -- writers ------------------------------------------------------------------------------------------------
