@@ -140,7 +140,8 @@ def build_team_spec(team, formulation: str = "paper-corrected") -> TeamSpec:
                           format="csr")
             labels = tuple(f"a{j + 1}:{f.label(i)}" for i in range(f.rows))
             fams.append(replace(f, name=f"{f.name}[a{j + 1}]", A=A, row_labels=labels))
-    fams.append(team_coverage(team, lay))
+    coverage = team_coverage(team, lay)
+    fams.append(coverage)
     sep = separation(team, lay)
     if sep is not None:
         fams.append(sep)
@@ -164,8 +165,7 @@ def build_team_spec(team, formulation: str = "paper-corrected") -> TeamSpec:
         x = np.zeros(lay.nvar)
         for s, off, nw, (steps, nodes) in zip(specs, offsets, walk_cols, paths):
             x[off:off + nw] = s.encode_walk(steps, nodes)[:nw]
-        cov = fams[-2 if sep is not None else -1].A
-        x[lay.oz:] = (cov[:, :lay.oz] @ x[:lay.oz] > 0.5).astype(float)
+        x[lay.oz:] = (coverage.A[:, :lay.oz] @ x[:lay.oz] > 0.5).astype(float)
         return x
 
     spec = TeamSpec(
