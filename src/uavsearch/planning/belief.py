@@ -58,6 +58,22 @@ class MapBelief:
         ny, nx = self.sc.shape
         return 0 <= target[0] < ny and 0 <= target[1] < nx and rng.random() < pg[target]
 
+    # -- many sampled targets at once (planning/trials.py) ---------------------------------------------
+    def target_weights(self) -> np.ndarray:
+        """What a target is drawn from: the mass of each initial cell."""
+        return self.pc.ravel()
+
+    def target_glimpse(self, cells: np.ndarray, xy) -> np.ndarray:
+        """``pg`` now, from ``xy``, of targets that started in ``cells`` and drifted with the map (eq. 1); NaN for
+        a target that has drifted off the map (it can no longer be looked for)."""
+        ny, nx = self.sc.shape
+        iy, ix = np.divmod(cells, nx)
+        iy, ix = iy + self.t * self.sc.drift.dy, ix + self.t * self.sc.drift.dx
+        on = (iy >= 0) & (iy < ny) & (ix >= 0) & (ix < nx)
+        out = np.full(cells.size, np.nan)
+        out[on] = detection_map(self.sc, xy, self.range)[iy[on], ix[on]]
+        return out
+
 
 class ParticleBelief:
     def __init__(self, scenario, sensor_range: float | None):
@@ -112,6 +128,12 @@ class ParticleBelief:
 
     def detects(self, target, pg, rng) -> bool:
         return rng.random() < pg[target]
+
+    def target_weights(self) -> np.ndarray:
+        return self.w
+
+    def target_glimpse(self, particles: np.ndarray, xy) -> np.ndarray:
+        return self.glimpse(xy)[particles]
 
 
 def belief_of(scenario, sensor_range: float | None):

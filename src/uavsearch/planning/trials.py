@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .state import detection_map
+from .belief import belief_of
 
 #: refuse more trials than this (each is cheap, but the result holds them all)
 MAX_TRIALS = 1_000_000
@@ -55,57 +55,30 @@ class TrialsResult:
 
 
 def run_trials(scenario, result, trials: int, seed: int = 0, sensor_range: float | None = None) -> TrialsResult:
-    """``trials`` seeded targets against the waypoints of the expected-mode mission ``result``."""
+    """``trials`` seeded targets against the waypoints of the expected-mode mission ``result``: each drawn from the
+    map's cells (or the cloud's particles) by mass, moved and seen as the mission's belief says."""
     if isinstance(trials, bool) or not isinstance(trials, int) or not 1 <= trials <= MAX_TRIALS:
         raise InputError("trials", trials, f"must be an integer in 1..{MAX_TRIALS}")
-    if scenario.particles is not None:
-        return _particle_trials(scenario, result, trials, seed, sensor_range)
-    pc = np.asarray(scenario.prior, dtype=float)
-    total = float(pc.sum())
-    if total <= 0:
-        raise InputError("prior", "empty map", "sampled trials need probability mass")
-    ny, nx = scenario.shape
-    rng = np.random.default_rng(seed)
-    cells = rng.choice(pc.size, size=trials, p=(pc / total).ravel())
-    # a target is in the map with probability `total` (a map after some search sums below 1)
-    inside = rng.random(trials) < total
-    iy, ix = np.divmod(cells, nx)
-    detected = np.zeros(trials, dtype=np.int64)
-    alive = inside.copy()
-    dx, dy = scenario.drift.dx, scenario.drift.dy
-    for t, pos in enumerate(result.positions, 1):
-        iy, ix = iy + dy, ix + dx                   # the drift of eq. (1), one step
-        if pos is None or not alive.any():
-            continue
-        pg = detection_map(scenario, pos, sensor_range)
-        on = alive & (iy >= 0) & (iy < ny) & (ix >= 0) & (ix < nx)
-        idx = np.flatnonzero(on)
-        hit = rng.random(idx.size) < pg[iy[idx], ix[idx]]
-        detected[idx[hit]] = t
-        alive[idx[hit]] = False
-    return TrialsResult(result.planner, trials, len(result.positions), detected, result.cumulative_pod.copy())
-
-
-def _particle_trials(scenario, result, trials: int, seed: int, sensor_range) -> TrialsResult:
-    """The same with a particle cloud: each target is a particle drawn by weight, seen with ``pg`` at its position."""
-    from .belief import ParticleBelief
-
-    belief = ParticleBelief(scenario, sensor_range)
-    w = belief.w
+    belief = belief_of(scenario, sensor_range)
+    w = np.asarray(belief.target_weights(), dtype=float)
     total = float(w.sum())
     if total <= 0:
-        raise InputError("particles", "no weight", "sampled trials need probability mass")
+        raise InputError("particles" if scenario.particles is not None else "prior", "no mass",
+                         "sampled trials need probability mass")
     rng = np.random.default_rng(seed)
     who = rng.choice(w.size, size=trials, p=w / total)
+    # a target is in the area with probability `total` (a map after some search sums below 1)
     alive = rng.random(trials) < total
     detected = np.zeros(trials, dtype=np.int64)
     for t, pos in enumerate(result.positions, 1):
         belief.advance()
         if pos is None or not alive.any():
             continue
-        pg = belief.glimpse(pos)
         idx = np.flatnonzero(alive)
-        hit = rng.random(idx.size) < pg[who[idx]]
+        pg = belief.target_glimpse(who[idx], pos)
+        here = ~np.isnan(pg)                        # a target that left the map is not looked for
+        idx, pg = idx[here], pg[here]
+        hit = rng.random(idx.size) < pg
         detected[idx[hit]] = t
         alive[idx[hit]] = False
     return TrialsResult(result.planner, trials, len(result.positions), detected, result.cumulative_pod.copy())
