@@ -108,8 +108,8 @@ def test_team_formulations_and_refusals():
         assert s.families[-1].name in ("coverage", "separation")
     with pytest.raises(InputError, match="no team version"):
         build_team_spec(team, "flow-fixed")
-    with pytest.raises(InputError, match="single aircraft"):
-        solve_team(team, "bnb")
+    with pytest.raises(InputError, match="solver"):
+        solve_team(team, "gurobi")
     with pytest.raises(InputError, match="1 to"):
         build_team(sc, [], 3)
 

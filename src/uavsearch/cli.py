@@ -43,7 +43,9 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--instance", default="dense", help="dense | scattered | path to an instance JSON file")
     g.add_argument("--seed", type=int, default=0, help="generator seed (dense/scattered)")
     g.add_argument("-K", "--lookahead", dest="K", type=int, default=8, help="planning horizon K (>= 1)")
-    g.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], help="override the instance's platform")
+    g.add_argument("--platform", action="append", default=None, metavar="KIND[:SPEED[:START]]",
+                   help="override the instance's platform (fixed-wing | rotary-wing); repeated: a team, one aircraft "
+                        "each, e.g. --platform fixed-wing:4 --platform rotary-wing:4:30,10")
     g.add_argument("--start", default="free",
                    help="free (s_reloc = M, the paper's setting) | X,Y (relocate from a point) | "
                         "X,Y,HEADING (start state: connecting constraints)")
@@ -113,12 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="drop constraint families (e.g. kinematics) and show the walk the relaxed model flies "
                         "and the rules it breaks (MILP solvers only)")
     _add_export_args(s)
-    tg = s.add_argument_group("a team of aircraft (joint plan; the solver may be highs, scip, cpsat, cvxpy, sequential)")
-    tg.add_argument("--team", default=None, metavar="FILE",
-                    help='JSON {"aircraft": [{"kind": "fixed-wing", "speed": 4, "start": "free"}, ...], '
-                         '"separation": true}')
-    tg.add_argument("--aircraft", type=int, default=None, help="a team of N copies of the instance's platform, free starts")
-    tg.add_argument("--no-separation", action="store_true", help="allow two aircraft on one node at one step")
+    _add_team_args(s, "a team of aircraft (joint plan; the solver may be bnb, highs, scip, cpsat, cvxpy, "
+                      "sequential, enumerate)")
     pl = sub.add_parser("plan", **_defaults, help="plan one stage and write it as a mission file (solve with --export)")
     _add_instance_args(pl)
     _add_solver_args(pl)
@@ -195,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --mode sampled: draw this many seeded targets and report the time to detection")
     m.add_argument("--trials-plot", default=None, metavar="PNG", help="POS over time and time to detection, per planner")
     _add_export_args(m)
+    _add_team_args(m, "a team of aircraft (planners: joint, sequential, independent, parallel; bilp means joint)")
     x = sub.add_parser("experiment", **_defaults, help="the paper's Figs. 10-11: BILP against APF on 200 instances (resumable)")
     x.add_argument("-o", "--output", "--out", dest="out", default="results/experiment.json",
                    help="results JSON (resumable: runs with the same options are reused)")
@@ -208,6 +207,37 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
     return parser
+
+
+def _add_team_args(parser, title: str) -> None:
+    tg = parser.add_argument_group(title)
+    tg.add_argument("--team", default=None, metavar="FILE",
+                    help='JSON {"aircraft": [{"kind": "fixed-wing", "speed": 4, "start": "free"}, ...], '
+                         '"separation": true}')
+    tg.add_argument("--aircraft", type=int, default=None, help="a team of N copies of the instance's platform, free starts")
+    tg.add_argument("--no-separation", action="store_true", help="allow two aircraft on one node at one step")
+
+
+def _is_team(args) -> bool:
+    return bool(getattr(args, "team", None) or getattr(args, "aircraft", None) is not None
+                or getattr(args, "team_platforms", None))
+
+
+def _split_platform_option(args) -> None:
+    """One ``--platform KIND`` overrides the instance's platform; two or more make a team (``team_platforms``)."""
+    specs = getattr(args, "platform", None)
+    args.team_platforms = None
+    if not isinstance(specs, list):          # commands whose --platform is one kind (instance, sweep)
+        return
+    if len(specs) == 1:
+        if specs[0] not in ("fixed-wing", "rotary-wing"):
+            raise InputError("platform", specs[0], "must be fixed-wing or rotary-wing (KIND:SPEED:START specs are "
+                                                   "for a team: give --platform once per aircraft)")
+        args.platform = specs[0]
+        return
+    if not hasattr(args, "no_separation"):
+        raise InputError("platform", ",".join(specs), f"is given once: {args.command} plans one aircraft")
+    args.team_platforms, args.platform = specs, None
 
 
 def load_instance(args):
@@ -381,6 +411,12 @@ def _team_from_args(args, sc):
     from .scenario import Platform
 
     separation = not args.no_separation
+    given = [(o, v) for o, v in (("team", args.team), ("aircraft", args.aircraft),
+                                 ("platform", args.team_platforms)) if v is not None]
+    if len(given) > 1:
+        raise InputError(given[1][0], given[1][1], f"give a team one way: --{given[0][0]} or --{given[1][0]}, not both")
+    if args.team_platforms:
+        return _platform_specs(args.team_platforms, sc) + (separation,)
     if args.aircraft is not None:
         if not 1 <= args.aircraft <= MAX_TEAM:
             raise InputError("aircraft", args.aircraft, f"a team has 1 to {MAX_TEAM} aircraft")
@@ -414,6 +450,31 @@ def _team_from_args(args, sc):
     return platforms, starts, sep and separation
 
 
+def _platform_specs(specs: list[str], sc):
+    """``--platform KIND[:SPEED[:START]]`` (repeated): the team's platforms and starts."""
+    from .problem import parse_start
+    from .problem.team import MAX_TEAM
+    from .scenario import Platform
+
+    if len(specs) > MAX_TEAM:
+        raise InputError("platform", len(specs), f"a team has 1 to {MAX_TEAM} aircraft")
+    platforms, starts = [], []
+    for i, spec in enumerate(specs):
+        parts = spec.split(":")
+        if len(parts) > 3 or not parts[0]:
+            raise InputError(f"platform[{i}]", spec, "must be KIND[:SPEED[:START]], e.g. fixed-wing:4:30,10,60")
+        try:
+            speed = float(parts[1]) if len(parts) > 1 and parts[1] else sc.platform.speed
+        except ValueError:
+            raise InputError(f"platform[{i}].speed", parts[1], "must be a number") from None
+        try:
+            platforms.append(Platform(kind=parts[0], speed=speed, relocation_speed=sc.platform.relocation_speed))
+        except InputError as exc:
+            raise InputError(f"platform[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
+        starts.append(parse_start(parts[2]) if len(parts) > 2 else parse_start("free"))
+    return platforms, starts
+
+
 def cmd_team(args) -> int:
     """``solve --team FILE`` / ``--aircraft N``: the joint plan of a team, with each solver asked."""
     from .problem.team import build_team
@@ -437,13 +498,12 @@ def cmd_team(args) -> int:
 
     forms = list(TEAM_FORMULATIONS) if args.formulation == "all" else _formulations(args)
     solvers = [s.strip() for s in args.solver.split(",") if s.strip()]
-    if args.solver == "bnb":
-        solvers = ["highs"]                      # the default single-aircraft solver has no team version
     options = _team_options(args)
     results = []
     with _stdout_to_stderr(args.json):
         for solver in solvers:
-            for form in (forms if solver not in ("sequential", "enumerate") else forms[:1]):
+            # the native searches read only the turn rule of the formulation: one run each
+            for form in (forms if solver not in ("bnb", "sequential", "enumerate") else forms[:1]):
                 results.append(solve_team(team, solver, form, options))
     best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
     written = []
@@ -499,7 +559,7 @@ def cmd_solve(args) -> int:
 
     from .atomic import check_output_path
 
-    if getattr(args, "team", None) or getattr(args, "aircraft", None) is not None:
+    if _is_team(args):
         return cmd_team(args)
     forms, solvers = _formulations(args), _solvers(args)
     if args.plot:
@@ -755,9 +815,72 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_team_simulate(args) -> int:
+    """``simulate --aircraft N`` / ``--team FILE`` / ``--platform ...``: a team's mission, with each planner asked."""
+    from .planning import plots
+    from .planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
+    from .problem import DEFAULT_TAU, FreeStart
+
+    for field in ("plot", "gif", "export", "html", "trials"):
+        if getattr(args, field, None):
+            raise InputError(field, getattr(args, field), "is drawn for one aircraft; a team's mission prints its POD "
+                                                          "and draws --pod-plot")
+    if args.pod_plot:
+        from .atomic import check_output_path
+
+        check_output_path(args.pod_plot, "pod_plot", (".png", ".pdf", ".svg"))
+    sc = load_instance(args)
+    platforms, starts, separation = _team_from_args(args, sc)
+    if starts is not None and any(not isinstance(st, FreeStart) for st in starts):
+        raise InputError("start", "team", "a team's mission starts free (each aircraft's start is planned)")
+    tau = DEFAULT_TAU if args.tau is None else args.tau
+    names = [args.planner] + (_csv(args.compare, "compare") if args.compare else [])
+    n = len(platforms)
+    results = []
+    with _stdout_to_stderr(args.json):
+        for name in names:
+            if name in ("bilp", "joint"):
+                planner = JointPlanner(args.K, solver=args.solver, seconds_per_step=args.seconds_per_step, tau=tau,
+                                       separation=separation, dilated=args.reduction == "exact")
+            elif name == "sequential":
+                planner = JointPlanner(args.K, solver="sequential", tau=tau, separation=separation,
+                                       dilated=args.reduction == "exact")
+            elif name == "independent":
+                planner = IndependentPlanner(args.K, n, solver=args.solver, seconds_per_step=args.seconds_per_step,
+                                             tau=tau, dilated=args.reduction == "exact")
+            elif name in ("parallel", "sweep", "parallel-split"):
+                planner = SplitPatternPlanner(n)
+            else:
+                raise InputError("planner", name, "a team flies joint, sequential, independent or parallel")
+            results.append(simulate_team(sc, platforms, planner, args.steps, args.mode, seed=args.seed,
+                                         sensor_range=args.sensor_range))
+    if args.pod_plot:
+        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, team of {n}, K={args.K}", scenario=sc)
+    if args.json:
+        print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
+                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
+                           "stages": r.stage_log} for r in results], indent=1, default=float))
+        return EXIT_OK
+    print(f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), {args.steps} steps, "
+          f"mode {args.mode}")
+    for r in results:
+        extra = ""
+        if args.mode == "sampled":
+            extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
+                     else ", target not detected")
+        fb = r.fallbacks
+        print(f"{r.planner:14s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
+    if args.pod_plot:
+        print(f"wrote {args.pod_plot}")
+    return EXIT_OK
+
+
 def cmd_simulate(args) -> int:
     from .planning import make_planner, simulate
     from .planning import plots
+
+    if _is_team(args):
+        return cmd_team_simulate(args)
 
     _check_steps(args.steps)
     if not args.seconds_per_step > 0:
@@ -974,6 +1097,7 @@ def _main(argv: list[str]) -> int:
         print(f"uavsearch: error: time_limit={args.time_limit}: must be a number of seconds > 0", file=sys.stderr)
         return EXIT_INPUT
     try:
+        _split_platform_option(args)
         return COMMANDS[args.command](args)
     except (InputError, SolverNotAvailable) as exc:
         print(f"uavsearch: error: {exc}", file=sys.stderr)

@@ -73,10 +73,13 @@ class GreedyPlanner:
 class PatternPlanner:
     """IAMSAR patterns: ``kind="parallel"`` (track spacing 2 r) or ``kind="square"`` (expanding square)."""
 
-    def __init__(self, kind: str = "parallel") -> None:
+    def __init__(self, kind: str = "parallel", part: tuple[int, int] = (0, 1)) -> None:
         if kind not in ("parallel", "square"):
             raise ValueError(kind)
-        self.kind = kind
+        i, n = part
+        if not 0 <= i < n or (n > 1 and kind != "parallel"):
+            raise ValueError(f"part {part} of a {kind} pattern")
+        self.kind, self.part = kind, (i, n)
         self.name = "parallel" if kind == "parallel" else "square"
         self.points: list[tuple[float, float]] | None = None
         self.i = 0
@@ -94,6 +97,11 @@ class PatternPlanner:
             # IAMSAR places the sweep box on the probable area: here the 2.5-97.5 % mass quantiles
             x0, x1 = _quantiles(pc.sum(axis=0), sc.cell_size)
             y0, y1 = _quantiles(pc.sum(axis=1), sc.cell_size)
+            i, n = self.part
+            if n > 1:
+                # a team splits the box into n strips across the tracks, one per aircraft (IAMSAR: adjacent
+                # sub-areas, one search unit each)
+                y0, y1 = y0 + i * (y1 - y0) / n, y0 + (i + 1) * (y1 - y0) / n
             track = 2 * r
             ys = np.arange(y0 + track / 2, max(y1, y0 + track), track)
             pts = []

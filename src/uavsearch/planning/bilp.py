@@ -22,6 +22,29 @@ from ..solvers.bnb import greedy_walk
 from .state import MissionState
 
 
+def stage_start(state: MissionState, launch: tuple[float, float] | None = None):
+    """How a stage begins: free (or relocating from ``launch``) before the first waypoint, else from the last two
+    waypoints (a start state; a fixed wing without a heading relocates from where it is)."""
+    lat = state.lattice
+    if state.cur is None:
+        if launch is None or math.isinf(state.scenario.platform.relocation_speed):
+            return FreeStart()
+        return Relocation(*launch)
+    x, y = float(lat.x[state.cur]), float(lat.y[state.cur])
+    h = state.heading()
+    if state.fixed_wing and h is None:
+        return Relocation(x, y)
+    return StartState(x, y, 60.0 * (h or 0))
+
+
+def restart(state: MissionState):
+    """The start of a stage that cannot continue from the last two waypoints: relocate from where it is."""
+    lat = state.lattice
+    if state.cur is None or math.isinf(state.scenario.platform.relocation_speed):
+        return FreeStart()
+    return Relocation(float(lat.x[state.cur]), float(lat.y[state.cur]))
+
+
 class BILPPlanner:
     name = "bilp"
 
@@ -36,16 +59,7 @@ class BILPPlanner:
         self.log: list[dict] = []
 
     def _start(self, state: MissionState):
-        lat = state.lattice
-        if state.cur is None:
-            if self.launch is None or math.isinf(state.scenario.platform.relocation_speed):
-                return FreeStart()
-            return Relocation(*self.launch)
-        x, y = float(lat.x[state.cur]), float(lat.y[state.cur])
-        h = state.heading()
-        if state.fixed_wing and h is None:
-            return Relocation(x, y)
-        return StartState(x, y, 60.0 * (h or 0))
+        return stage_start(state, self.launch)
 
     def plan(self, state: MissionState, steps: int) -> list[tuple[int, int]] | None:
         """``[(steps from now, lattice id), ...]`` for the next stage, or None (use the fallback)."""
@@ -56,10 +70,7 @@ class BILPPlanner:
         except InputError:
             if state.cur is None:
                 return None
-            lat = state.lattice
-            start = Relocation(float(lat.x[state.cur]), float(lat.y[state.cur]))
-            if math.isinf(state.scenario.platform.relocation_speed):
-                start = FreeStart()
+            start = restart(state)
             relocated = True
             try:
                 problem = build_problem(state.scenario, self.K, start, self.tau, self.dilated)

@@ -113,7 +113,7 @@ class BranchAndBound:
             self._offer(path)
             g = self.bm.runs(path) - (self.lam < self.w * (1 - 1e-12))
             norm = float(g @ g)
-            if norm == 0 or b - self.best_value <= 10 * self.eps:
+            if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
                 break
             step = theta * (b - self.best_value) / norm
             self.lam = np.clip(self.lam - step * g, 0.0, self.w)
@@ -128,6 +128,8 @@ class BranchAndBound:
             self.best_value, self.best_path = value, list(path)
 
     def _threshold(self) -> float:
+        if self.best_value == NEG:
+            return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
         return self.best_value + self.rel_gap * abs(self.best_value) + self.eps
 
     # -- incumbents -----------------------------------------------------------------------------------------
@@ -370,6 +372,9 @@ class BranchAndBoundBackend(NativeBackend):
         else:
             status = Status.FEASIBLE if walk is not None else Status.NO_SOLUTION
             termination = Termination.TIME_LIMIT
+            if walk is not None and options.rel_gap > 0:
+                # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
+                bound = max(bound, solver.best_value * (1 + options.rel_gap) + solver.eps)
         return SolveResult(
             solver=self.name, formulation=formulation, status=status,
             objective=solver.best_value if walk is not None else None, bound=float(bound) if bound > NEG else None,

@@ -11,8 +11,8 @@
   team plan, the incumbent a joint solve can start from and the baseline whose gap the benchmark
   reports.  It is no proof: its status is ``feasible``.
 
-The native exact solver (``bnb``) plans single aircraft; a joint branch and bound for teams is not
-built yet, so ``solve_team(team, "bnb")`` is refused with that reason.
+* ``solve_team(team, "bnb")``: the native joint branch and bound of :mod:`uavsearch.solvers.team_bnb`
+  (exact; the sequential plan is its first incumbent).
 """
 
 from __future__ import annotations
@@ -63,11 +63,13 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
         return _enumerate_team(team)
     if solver == "sequential":
         return sequential(team)
+    if solver == "bnb":
+        return _bnb_team(team, options, formulation)
     from .registry import get_backend, get_backend_class
 
     if get_backend_class(solver).native:
-        raise InputError("solver", solver, "plans single aircraft only; for a team use highs, scip, cpsat, cvxpy, "
-                                           "sequential or enumerate")
+        raise InputError("solver", solver, "plans single aircraft only; for a team use bnb, highs, scip, cpsat, "
+                                           "cvxpy, sequential or enumerate")
     from ..models.team import build_team_spec
     from .api import enforce_supports, settle
 
@@ -105,6 +107,57 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
                  "warm_start_used": raw.warm_start_used}
     return TeamResult(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
                       raw.solve_seconds, raw.nodes, message, spec.size(), extra)
+
+
+def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResult:
+    """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
+    from ..models.registry import formulation_turns
+    from ..problem.walk import make_walk
+    from .api import enforce_supports
+    from .bnb import BranchAndBoundBackend
+    from .result import PROOF_GAP
+    from .team_bnb import TeamBranchAndBound
+
+    enforce_supports(BranchAndBoundBackend(), options)
+    t0 = time.perf_counter()
+    search = TeamBranchAndBound(team, formulation_turns(formulation or "paper-corrected"),
+                                time_limit=options.time_limit, rel_gap=options.rel_gap)
+    seed = sequential(team)
+    if seed.walks is not None:
+        search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
+                      for m, w in zip(team.members, seed.walks)])
+    t1 = time.perf_counter()
+    finished, bound = search.solve()
+    t2 = time.perf_counter()
+    walks = None
+    if search.best_paths is not None:
+        walks = [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
+                 for m, p in zip(team.members, search.best_paths)]
+    extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
+             "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed}
+    if finished and walks is None:
+        status, message = Status.INFEASIBLE, "search finished: no team plan"
+    elif finished and options.rel_gap <= PROOF_GAP:
+        status, message = Status.OPTIMAL, "search finished"
+        bound = search.best_value
+    elif finished:
+        status, message = Status.FEASIBLE, "search finished within the relative gap"
+        bound = max(bound, search.best_value * (1 + options.rel_gap) + search.eps)
+    else:
+        status = Status.FEASIBLE if walks is not None else Status.NO_SOLUTION
+        message = "time limit reached"
+        if walks is not None and options.rel_gap > 0:
+            # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
+            bound = max(bound, search.best_value * (1 + options.rel_gap) + search.eps)
+    objective = None
+    if walks is not None:
+        broken = team.check(walks)
+        if broken:
+            return TeamResult("bnb", formulation, Status.ERROR, None, None, None, t1 - t0, t2 - t1, search.nodes,
+                              "the search built an infeasible team plan: " + "; ".join(broken), extra=extra)
+        objective = team.objective(walks)
+    return TeamResult("bnb", formulation, status, objective, float(bound) if bound > -np.inf else None, walks,
+                      t1 - t0, t2 - t1, search.nodes, message, extra=extra)
 
 
 def sequential(team) -> TeamResult:

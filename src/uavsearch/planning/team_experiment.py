@@ -1,0 +1,141 @@
+"""The paper's experiment (Sect. 5, Figs. 10-11) flown by a team of two aircraft.
+
+Per instance (dense or scattered, a seed, a lookahead K; free starts, expected mode) five missions of
+the same length over the same map:
+
+* ``joint``: the joint K-step plan each stage (:class:`~uavsearch.planning.team_mission.JointPlanner`,
+  the native team branch and bound with the stage budget ``K x seconds_per_step``);
+* ``sequential``: one aircraft after the other on the residual map, each optimal;
+* ``independent``: each aircraft plans alone (two single-aircraft plans on the shared map);
+* ``parallel-split``: IAMSAR parallel tracks, the sweep box split into one strip per aircraft;
+* ``single``: one aircraft (the paper's planner), for scale.
+
+Each stage of the joint mission also records the sequential plan's value on the same stage problem, so
+the sequential heuristic's gap to the joint optimum is measured where the joint solve is proved.
+Each finished instance is written at once (atomically): an interrupted run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import save_figure_atomic, write_text_atomic
+from ..scenario import generate
+from .bilp import BILPPlanner
+from .mission import simulate
+from .team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
+
+PLANNERS = ("joint", "sequential", "independent", "parallel-split", "single")
+
+
+def stage_gaps(stage_log: list[dict]) -> list[float]:
+    """Per proved joint stage: ``(joint - sequential) / joint`` on the same stage problem."""
+    out = []
+    for g in stage_log:
+        if g["status"] == "optimal" and g.get("sequential_objective") is not None and g["objective"]:
+            out.append((g["objective"] - g["sequential_objective"]) / g["objective"])
+    return out
+
+
+def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=(6, 8), seeds=range(10),
+                        steps: int = 60, aircraft: int = 2, seconds_per_step: float = 20.0,
+                        progress: bool = True) -> list[dict]:
+    from tqdm import tqdm
+
+    from .. import __version__
+
+    out = Path(out)
+    rows = json.loads(out.read_text())["runs"] if out.exists() else []
+    options = {"steps": steps, "aircraft": aircraft, "seconds_per_step": seconds_per_step, "version": __version__}
+
+    def key(r):
+        return (r["instance"], r["K"], r["seed"], *(r.get(k) for k in options))
+
+    done = {key(r) for r in rows}
+    plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
+    todo = [p for p in plan if key({"instance": p[0], "K": p[1], "seed": p[2], **options}) not in done]
+    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), disable=not progress, unit="instance",
+               desc="team experiment")
+    for inst, K, seed in todo:
+        sc = generate(inst, seed)
+        team = [sc.platform] * aircraft
+        runs = {
+            "joint": simulate_team(sc, team, JointPlanner(K, seconds_per_step=seconds_per_step), steps),
+            "sequential": simulate_team(sc, team, JointPlanner(K, solver="sequential"), steps),
+            "independent": simulate_team(sc, team, IndependentPlanner(K, aircraft, seconds_per_step=seconds_per_step),
+                                         steps),
+            "parallel-split": simulate_team(sc, team, SplitPatternPlanner(aircraft), steps),
+            "single": simulate(sc, BILPPlanner(K, seconds_per_step=seconds_per_step), steps),
+        }
+        log = runs["joint"].stage_log
+        gaps = stage_gaps(log)
+        rows.append({"instance": inst, "K": K, "seed": seed, **options,
+                     **{f"pod_{name}": r.pod for name, r in runs.items()},
+                     "joint_stages": len(log), "joint_stages_optimal": sum(g["status"] == "optimal" for g in log),
+                     "joint_stage_seconds_max": max((g["solve_seconds"] for g in log), default=0.0),
+                     "sequential_stage_gap_mean": float(np.mean(gaps)) if gaps else None,
+                     "sequential_stage_gap_max": float(np.max(gaps)) if gaps else None,
+                     "fallbacks": {name: (r.fallbacks if hasattr(r, "fallbacks") else
+                                          sum("fallback" in s for s in r.sources)) for name, r in runs.items()}})
+        write_text_atomic(out, json.dumps({"options": options, "runs": rows}, indent=1))
+        bar.update(1)
+    bar.close()
+    wanted = {key({"instance": i, "K": K, "seed": sd, **options}) for i, K, sd in plan}
+    return [r for r in rows if key(r) in wanted]
+
+
+def summary_table(rows: list[dict]) -> str:
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["instance"], r["K"])].append(r)
+    head = " | ".join(f"POD {p}" for p in PLANNERS)
+    lines = [f"| type | K | instances | {head} | joint vs independent % | joint vs parallel-split % | "
+             "sequential stage gap mean / max % | joint stages proved |",
+             "|---|---:|---:|" + "---:|" * len(PLANNERS) + "---:|---:|---:|---:|"]
+    for (inst, K), rs in sorted(groups.items()):
+        pods = " | ".join(f"{np.mean([r[f'pod_{p}'] for r in rs]):.4f}" for p in PLANNERS)
+        vs_ind = np.mean([100 * (r["pod_joint"] - r["pod_independent"]) / r["pod_independent"] for r in rs])
+        vs_par = np.mean([100 * (r["pod_joint"] - r["pod_parallel-split"]) / r["pod_parallel-split"] for r in rs])
+        gm = [r["sequential_stage_gap_mean"] for r in rs if r["sequential_stage_gap_mean"] is not None]
+        gx = [r["sequential_stage_gap_max"] for r in rs if r["sequential_stage_gap_max"] is not None]
+        gap = f"{100 * np.mean(gm):.2f} / {100 * np.max(gx):.2f}" if gm else "n/a"
+        proved = f"{sum(r['joint_stages_optimal'] for r in rs)}/{sum(r['joint_stages'] for r in rs)}"
+        lines.append(f"| {inst} | {K} | {len(rs)} | {pods} | {vs_ind:+.1f} | {vs_par:+.1f} | {gap} | {proved} |")
+    return "\n".join(lines)
+
+
+def figure(rows: list[dict], path: str | os.PathLike) -> Path:
+    """Cumulative POD of each team planner per K (box per planner), dense and scattered side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kinds = sorted({r["instance"] for r in rows})
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.4 * len(kinds), 4.2), squeeze=False)
+    colours = dict(zip(PLANNERS, ("tab:red", "tab:orange", "tab:blue", "tab:grey", "tab:green")))
+    for ax, kind in zip(axes[0], kinds):
+        rs = [r for r in rows if r["instance"] == kind]
+        Ks = sorted({r["K"] for r in rs})
+        width = 0.8 / len(PLANNERS)
+        for p_i, p in enumerate(PLANNERS):
+            data = [[r[f"pod_{p}"] for r in rs if r["K"] == K] for K in Ks]
+            pos = np.arange(len(Ks)) + (p_i - (len(PLANNERS) - 1) / 2) * width
+            b = ax.boxplot(data, positions=pos, widths=width * 0.85, patch_artist=True, showfliers=False)
+            for patch in b["boxes"]:
+                patch.set_facecolor(colours[p])
+                patch.set_alpha(0.55)
+            ax.plot([], [], "s", color=colours[p], alpha=0.7, label=p)
+        ax.set_xticks(range(len(Ks)), [str(k) for k in Ks])
+        ax.set_xlabel("lookahead K (steps per stage)")
+        ax.set_ylabel("cumulative probability of detection")
+        ax.set_title(f"{kind} map, two aircraft ({len(rs)} instances)")
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return save_figure_atomic(fig, path)

@@ -1,0 +1,456 @@
+"""Native exact solver for a team: branch and bound over the aircraft's waypoints, one aircraft after another.
+
+The search fixes aircraft 1's walk waypoint by waypoint, then aircraft 2's on what aircraft 1 left, and so
+on; a node is a prefix of the team plan.  Its bound is::
+
+    value so far + (the current aircraft's longest path from its state, on the mass still uncovered)
+                 + sum over the aircraft still to plan of their longest paths from their roots
+
+each path the pairwise-overlap DP of :class:`~uavsearch.problem.bounds.StateBound`.  Summing them
+counts mass two aircraft could both reach twice; **Lagrangian prices** remove that overlap.  With
+``z_e <= sum_m c^m_e`` dualised by prices ``0 <= lam_e <= u_e`` (``u`` the uncovered weights)::
+
+    team optimum <= sum_e (u_e - lam_e) + sum_m max_{walk of m} sum_e lam_e c^m_e
+
+and every member's term is a longest path priced with ``lam`` (the single-aircraft bound with weights
+``lam``).  ``lam = u`` is the plain sum; a subgradient method at the root lowers the price of the mass the
+members' best walks share (and that a walk sees twice), and every node uses ``min(lam, u)``.  The node
+bound is the smaller of the plain and the priced one.
+
+* The bound of the aircraft still to plan is computed lazily: a node first tries its parent's (larger,
+  still valid, since the prices ``min(lam, u)`` only fall down the tree) value and recomputes only when
+  that does not prune.
+* At the first waypoints of every aircraft but the last (``node_price_depth``) a few more subgradient
+  steps re-split the prices for the subtree (its DP walks are offered as plans); below, the subtree
+  keeps them, and the stale-bound rule above holds again.
+* Searched aircraft by aircraft, not step by step: interleaving the aircraft by time, measured on dense-0
+  (two fixed wings), took 17.0k nodes (6.3 s) at K = 6 and 156k (56 s) at K = 8, against 1.2k (4.0 s)
+  and 9.2k (11.7 s) here, because the second aircraft's ~100 free-start roots are then branched on before
+  the first aircraft's walk has told the bound which mass is left.
+* Symmetry: interchangeable aircraft (same platform and start) fly walks whose roots ``(k0, v, h)`` are in
+  order, which keeps one of the two mirror images of every plan.
+* A free start at ``k0 >= 2`` is skipped when every first move has more predecessors than there are other
+  aircraft (:meth:`TeamBranchAndBound._dominated`): prepending one keeps the plan feasible, separation
+  included, and covers a superset.
+* Separation: a child on a (step, node) another aircraft occupies is not generated; the bounds ignore it
+  (a relaxation).
+* Incumbent: the sequential heuristic's plan (:func:`uavsearch.solvers.team.sequential`), then every
+  completed plan the search reaches.  Time limit: the incumbent with status ``feasible`` and the largest
+  bound of a subtree not explored; never ``optimal``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..problem.bounds import NEG
+from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
+from .bnb import BranchAndBound
+
+
+class _Timeout(Exception):
+    pass
+
+
+def interchangeable(a, b) -> bool:
+    """Two members whose problems are the same (platform and start): their walks may be swapped."""
+    return a.scenario.platform == b.scenario.platform and a.start == b.start and a.K == b.K
+
+
+class _Member:
+    """One aircraft's precomputed pieces: its bound operators, its root states and the element map."""
+
+    def __init__(self, problem, idx: np.ndarray, turns, n_team: int, separation: bool) -> None:
+        self.p = problem
+        self.solo = BranchAndBound(problem, turns, lagrangian_iterations=0)   # moves, DP walks, starts
+        self.bm = self.solo.bm
+        self.idx = idx
+        self.fixed = self.bm.fixed
+        self.k_from = 0 if problem.start_nodes is not None else 1
+        roots = [s for s in self.solo._starts() if not self._dominated(*s, n_team, separation)]
+        roots.sort()                                  # the symmetry order: (k0, v, h)
+        self.roots = roots
+        self.rk = np.array([r[0] for r in roots], dtype=np.int64)
+        self.rv = np.array([r[1] for r in roots], dtype=np.int64)
+        self.rh = np.array([r[2] if self.fixed else 0 for r in roots], dtype=np.int64)
+        self.groups = [(int(k0), np.flatnonzero(self.rk == k0)) for k0 in np.unique(self.rk)]
+        self.lattice = problem.nodes
+        self.root_lattice = problem.nodes[self.rv] if len(roots) else np.empty(0, dtype=np.int64)
+
+    def _dominated(self, k0: int, v: int, h: int, n_team: int, separation: bool) -> bool:
+        """A free start at ``k0 >= 2`` whose every first move has more preceding nodes than other aircraft.
+
+        Prepending a waypoint at ``k0 - 1`` keeps the walk feasible and covers a superset; the other
+        aircraft occupy at most ``n_team - 1`` nodes at that step, so one predecessor stays free.
+        """
+        p = self.p
+        if p.start_nodes is not None or k0 < 2:
+            return False
+        need = n_team if separation else 1
+        reach = p.reach[k0 - 2]
+        nbr = p.structure.neighbours
+        if not self.fixed:
+            preds = int(reach[v]) + sum(int(reach[u]) for u in nbr[v] if u >= 0)   # hover or move in
+            return preds >= need
+        for _, h1 in self.bm.moves(v, NO_HEADING):
+            preds = 0
+            for h0 in range(6):
+                u = nbr[v, (h0 + 3) % 6]
+                if u >= 0 and reach[u] and turn_allowed(h0, h1, self.bm.turns):
+                    preds += 1
+            if preds < need:
+                return False
+        return True
+
+    def root_values(self, weights: np.ndarray):
+        """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights."""
+        V, r = self.bm.value_to_go(weights, self.k_from)
+        vals = np.empty(len(self.roots))
+        for k0, sel in self.groups:
+            vals[sel] = V[k0][self.rv[sel], self.rh[sel]] + (r[k0 - 1, self.rv[sel]] if k0 > 0 else 0.0)
+        return vals, V, r
+
+
+class TeamBranchAndBound:
+    def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
+                 rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
+                 symmetry: bool = True, node_price_depth: int = 1, node_price_iterations: int = 5) -> None:
+        self.team = team
+        self.sep = team.separation and team.same_lattice
+        n = len(team.members)
+        self.members = [_Member(m, idx, turns, n, self.sep) for m, idx in zip(team.members, team.member_elements)]
+        self.n, self.K = n, team.K
+        self.w = team.weights
+        self.E = self.w.size
+        self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
+        self.counts = np.zeros(self.E, dtype=np.int32)
+        self.occupied: set[tuple[int, int]] = set()          # (step, lattice node) of the aircraft planned so far
+        # twin[j]: aircraft j may be swapped with j - 1, so its root comes no earlier in the order
+        self.twin = [False] + [symmetry and interchangeable(team.members[j - 1], team.members[j])
+                               for j in range(1, n)]
+        self.root_pos = [0] * n                             # each aircraft's root position in its order
+        self.lam = self.w.copy()
+        self.lagrangian_iterations = lagrangian_iterations
+        self.priced = priced
+        self.node_price_depth = node_price_depth if priced else 0
+        self.node_price_iterations = node_price_iterations
+        self.time_limit = time_limit
+        self.rel_gap = rel_gap
+        self.paths: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+        self.best_value = NEG
+        self.best_paths: list[list[tuple[int, int]]] | None = None
+        self.nodes = 0
+        self.tail_recomputed = 0
+        self.pending: list[list[float]] = []
+        self.t0 = time.perf_counter()
+
+    # -- coverage bookkeeping over the shared elements ----------------------------------------------------------
+    def _add(self, j: int, k: int, v: int) -> float:
+        m = self.members[j]
+        idx = m.idx[m.bm.seen(k, v)]
+        gain = float(self.w[idx[self.counts[idx] == 0]].sum())
+        self.counts[idx] += 1
+        if self.sep:
+            self.occupied.add((k, int(m.lattice[v])))
+        return gain
+
+    def _remove(self, j: int, k: int, v: int) -> None:
+        m = self.members[j]
+        self.counts[m.idx[m.bm.seen(k, v)]] -= 1
+        if self.sep:
+            self.occupied.discard((k, int(m.lattice[v])))
+
+    def _uncovered(self) -> np.ndarray:
+        return np.where(self.counts == 0, self.w, 0.0)
+
+    def _weights(self):
+        """The plain weights ``u`` and, when priced, ``(min(lam, u), sum(u - min(lam, u)))``."""
+        u = self._uncovered()
+        if not self.priced:
+            return u, None
+        lam = np.minimum(self.lam, u)
+        return u, (lam, float((u - lam).sum()))
+
+    def _threshold(self) -> float:
+        if self.best_value == NEG:
+            return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
+        return self.best_value + self.rel_gap * abs(self.best_value) + self.eps
+
+    def _expired(self) -> bool:
+        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
+
+    def offer(self, paths, value: float | None = None) -> None:
+        if value is None:
+            value = self._paths_value(paths)
+        if value > self.best_value + 1e-2 * self.eps:
+            self.best_value, self.best_paths = value, [list(p) for p in paths]
+
+    def _paths_value(self, paths) -> float:
+        cover = np.zeros(self.E, dtype=bool)
+        for m, path in zip(self.members, paths):
+            for k, v in path:
+                if k > 0:
+                    cover[m.idx[m.bm.seen(k, v)]] = True
+        return float(self.w[cover].sum())
+
+    # -- the bound of the aircraft still to plan ------------------------------------------------------------------
+    def _tail(self, j: int, weights: np.ndarray, upto: int | None = None) -> float:
+        """Sum over aircraft ``j+1..n`` of their best root bound for these (shared) weights, the roots of
+        aircraft ``0..upto`` (default ``j``) fixed."""
+        total = 0.0
+        upto = j if upto is None else upto
+        for jj in range(j + 1, self.n):
+            m = self.members[jj]
+            vals, _, _ = m.root_values(weights[m.idx])
+            lo = self._min_root(jj, upto=upto)
+            best = vals[lo:].max(initial=NEG)
+            if best == NEG:
+                return NEG
+            total += best
+        return total
+
+    def _min_root(self, jj: int, upto: int) -> int:
+        """The first root position aircraft ``jj`` may take given the roots of aircraft ``0..upto`` fixed."""
+        lo = 0
+        while jj > 0 and self.twin[jj] and jj - 1 > upto:
+            jj -= 1                      # a chain of twins: no earlier than the last fixed one's root
+        if jj > 0 and self.twin[jj] and jj - 1 <= upto:
+            lo = self.root_pos[jj - 1]
+        return lo
+
+    def _bounds(self, j: int):
+        """Fresh (plain, priced) tails for aircraft after ``j`` at the current coverage."""
+        u, pr = self._weights()
+        plain = self._tail(j, u)
+        if pr is None:
+            return plain, None
+        lam, const = pr
+        return plain, const + self._tail(j, lam)
+
+    # -- root prices ------------------------------------------------------------------------------------------------
+    def _tighten_prices(self) -> None:
+        """Subgradient steps on ``lam`` at the root against the incumbent (Polyak step)."""
+        if not self.priced or self.lagrangian_iterations <= 0:
+            return
+        best_bound, best_lam, theta = np.inf, self.lam.copy(), 1.0
+        for _ in range(self.lagrangian_iterations):
+            lam = self.lam
+            b = float((self.w - lam).sum())
+            g = -(lam < self.w * (1 - 1e-12)).astype(np.float64)
+            paths = []
+            for m in self.members:
+                vals, V, r = m.root_values(lam[m.idx])
+                if not vals.size or vals.max() == NEG:
+                    return
+                i = int(np.argmax(vals))
+                b += float(vals[i])
+                k0, v, h = m.roots[i]
+                path = m.solo._dp_path(V, r, [(k0, v)] if k0 > 0 else [], k0, v, h)
+                if path is None:
+                    return
+                paths.append(path)
+                np.add.at(g, m.idx, m.bm.runs(path))
+            self._offer_if_feasible(paths)
+            if b < best_bound - 10 * self.eps:
+                best_bound, best_lam = b, self.lam.copy()
+            else:
+                theta *= 0.7
+            norm = float(g @ g)
+            if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
+                break
+            self.lam = np.clip(self.lam - theta * (b - self.best_value) / norm * g, 0.0, self.w)
+        self.lam = best_lam
+
+    def _offer_if_feasible(self, paths) -> None:
+        if self.sep:
+            seen = set()
+            for m, path in zip(self.members, paths):
+                for k, v in path:
+                    key = (k, int(m.lattice[v]))
+                    if k > 0 and key in seen:
+                        return
+                    seen.add(key)
+        self.offer(paths)
+
+    # -- search -------------------------------------------------------------------------------------------------------
+    def solve(self):
+        self.t0 = time.perf_counter()
+        u, pr = self._weights()
+        self.plain_root_bound = self._tail(-1, u)
+        self._tighten_prices()
+        plain, priced = self._bounds(-1)
+        self.root_bound = plain if priced is None else min(plain, priced)
+        finished = True
+        try:
+            self._start_member(0, 0.0)
+        except _Timeout:
+            finished = False
+        bound = max([self.best_value] + [b for level in self.pending for b in level])
+        return finished, bound
+
+    def _start_member(self, j: int, value: float) -> None:
+        """Branch over aircraft ``j``'s roots (its walk's first state) with the prefix fixed so far."""
+        if j == self.n:
+            self.offer(self.paths, value)
+            return
+        m = self.members[j]
+        u, pr = self._weights()
+        vals, _, _ = m.root_values(u[m.idx])
+        tail = self._tail(j, u, upto=j - 1)          # aircraft j's root is not chosen yet
+        pvals = ptail = None
+        if pr is not None:
+            lam, const = pr
+            pvals, _, _ = m.root_values(lam[m.idx])
+            ptail = const + self._tail(j, lam, upto=j - 1)
+        lo = self._min_root(j, upto=j - 1)
+        b = value + vals + tail
+        if pr is not None:
+            b = np.minimum(b, value + pvals + ptail)
+        b[:lo] = NEG
+        if self.sep and self.occupied:
+            taken = np.zeros(b.size, dtype=bool)
+            for k, node in self.occupied:
+                taken |= (m.rk == k) & (m.root_lattice == node)
+            b[taken] = NEG
+        keep = np.flatnonzero(b > self._threshold())
+        keep = keep[np.argsort(-b[keep], kind="stable")]
+        children = [(float(b[i]), int(i), *m.roots[i]) for i in keep]
+        level = [c[0] for c in children]
+        self.pending.append(level)
+        try:
+            for c, (b, i, k0, v, h) in enumerate(children):
+                if b <= self._threshold():
+                    break
+                if self._expired():
+                    raise _Timeout
+                self.root_pos[j] = i
+                gain = self._add(j, k0, v) if k0 > 0 else 0.0
+                self.paths[j].append((k0, v))
+                self._node(j, value + gain, k0, v, h, None)
+                self.paths[j].pop()
+                if k0 > 0:
+                    self._remove(j, k0, v)
+                level[c] = NEG
+            level.clear()
+        finally:
+            if not level:
+                self.pending.pop()
+
+    def _node(self, j: int, value: float, k: int, v: int, h: int, stale) -> None:
+        self.nodes += 1
+        if k == self.K:
+            self._start_member(j + 1, value)
+            return
+        last = j == self.n - 1
+        saved_lam = None
+        if not last and len(self.paths[j]) <= self.node_price_depth and self.node_price_iterations > 0:
+            b, lam = self._node_prices(j, value, k, v, h)
+            if b <= self._threshold():
+                return
+            saved_lam, self.lam, stale = self.lam, lam, None     # the subtree's prices; tails recomputed
+        try:
+            self._expand(j, value, k, v, h, stale)
+        finally:
+            if saved_lam is not None:
+                self.lam = saved_lam
+
+    def _node_prices(self, j: int, value: float, k: int, v: int, h: int):
+        """A few subgradient steps on the prices for this node's subtree (from the inherited ones).
+
+        For any ``0 <= lam <= u`` the subtree's plans are worth at most ``value + sum(u - lam)`` plus
+        aircraft ``j``'s longest path from its state and the others' from their roots, all priced with
+        ``lam``; returns the smallest such bound found and its prices.  The DP walks are offered as plans.
+        """
+        m = self.members[j]
+        u = self._uncovered()
+        live = u > 0
+        lam = np.minimum(self.lam, u)
+        best_b, best_lam, theta = np.inf, lam, 1.0
+        hs = h if m.fixed else 0
+        for _ in range(self.node_price_iterations):
+            g = -(lam < u * (1 - 1e-12)).astype(np.float64)
+            V, r = m.bm.value_to_go(lam[m.idx], k + 1)
+            own = V[k][v, hs]
+            rest = m.solo._dp_path(V, r, [], k, v, h) if own > NEG else None
+            if rest is None:
+                return NEG, lam
+            b = value + float((u - lam).sum()) + own
+            np.add.at(g, m.idx, m.bm.runs(rest))
+            plan = [list(p) for p in self.paths[:j]] + [self.paths[j] + rest]
+            for jj in range(j + 1, self.n):
+                mm = self.members[jj]
+                vals, Vt, rt = mm.root_values(lam[mm.idx])
+                lo = self._min_root(jj, upto=j)
+                if lo >= vals.size or vals[lo:].max() == NEG:
+                    return NEG, lam
+                i = lo + int(np.argmax(vals[lo:]))
+                k0, v0, h0 = mm.roots[i]
+                path = mm.solo._dp_path(Vt, rt, [(k0, v0)] if k0 > 0 else [], k0, v0, h0)
+                b += float(vals[i])
+                np.add.at(g, mm.idx, mm.bm.runs(path))
+                plan.append(path)
+            self._offer_if_feasible(plan)
+            if b < best_b - 10 * self.eps:
+                best_b, best_lam = b, lam
+            else:
+                theta *= 0.7
+            g[~live] = 0.0
+            norm = float(g @ g)
+            if norm == 0 or self.best_value == NEG or best_b <= self._threshold():
+                break
+            lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
+        return best_b, best_lam
+
+    def _expand(self, j: int, value: float, k: int, v: int, h: int, stale) -> None:
+        """Bound the children of a node of aircraft ``j`` and search them, best bound first."""
+        m = self.members[j]
+        last = j == self.n - 1
+        u, pr = self._weights()
+        V, r = m.bm.value_to_go(u[m.idx], k + 1)
+        moves = [(v2, h2) for v2, h2 in m.bm.moves(v, h)
+                 if not (self.sep and (k + 1, int(m.lattice[v2])) in self.occupied)]
+        hs = (lambda h2: h2) if m.fixed else (lambda h2: 0)
+        own = [r[k, v2] + V[k + 1][v2, hs(h2)] for v2, h2 in moves]
+        if last:
+            tails = (0.0, None if pr is None else pr[1])
+        else:
+            thr = self._threshold()
+            best_own = max(own, default=NEG)
+            tails = stale
+            if tails is None or value + best_own + min(t for t in tails if t is not None) > thr:
+                tails = self._bounds(j)
+                self.tail_recomputed += 1
+        plain_tail, priced_tail = tails
+        use_priced = pr is not None and priced_tail is not None and (not last or len(self.paths[j]) <= 3)
+        if use_priced:
+            lam, const = pr
+            Vl, rl = m.bm.value_to_go(lam[m.idx], k + 1)
+        children = []
+        for (v2, h2), o in zip(moves, own):
+            if o == NEG:
+                continue
+            b = value + o + plain_tail
+            if use_priced:
+                b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
+            children.append((b, v2, h2))
+        children.sort(reverse=True)
+        level = [c[0] for c in children]
+        self.pending.append(level)
+        try:
+            for c, (b, v2, h2) in enumerate(children):
+                if b <= self._threshold():
+                    break
+                if self._expired():
+                    raise _Timeout
+                gain = self._add(j, k + 1, v2)
+                self.paths[j].append((k + 1, v2))
+                self._node(j, value + gain, k + 1, v2, h2, tails if not last else None)
+                self.paths[j].pop()
+                self._remove(j, k + 1, v2)
+                level[c] = NEG
+            level.clear()
+        finally:
+            if not level:
+                self.pending.pop()

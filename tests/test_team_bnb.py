@@ -1,0 +1,87 @@
+"""The native joint branch and bound for teams equals exhaustive enumeration, and its statuses are honest."""
+
+from __future__ import annotations
+
+import pytest
+from cases import CASES
+
+from uavsearch.problem import FreeStart, Relocation, StartState
+from uavsearch.problem.team import build_team
+from uavsearch.scenario import Platform, dense_instance
+from uavsearch.solvers.result import SolveOptions
+from uavsearch.solvers.team import solve_team
+from uavsearch.solvers.team_bnb import TeamBranchAndBound
+
+
+def _variants(case):
+    """Teams built on a conformance case: twins with its start, two start states, mixed platforms, three."""
+    p = case.problem()
+    sc, st = p.scenario, p.start
+    if isinstance(st, StartState):
+        other = StartState(st.x + sc.platform.speed, st.y, (st.heading_deg + 120) % 360)
+        return [("same-state", [sc.platform] * 2, [st, st], 3), ("two-states", [sc.platform] * 2, [st, other], 3)]
+    if isinstance(st, Relocation):
+        return [("reloc+free", [sc.platform] * 2, [st, FreeStart()], 3)]
+    other = Platform(kind="rotary-wing" if sc.platform.is_fixed_wing else "fixed-wing", speed=sc.platform.speed)
+    return [("twins", [sc.platform] * 2, None, 3),
+            ("mixed", [sc.platform, other], None, 3), ("three", [sc.platform] * 3, None, 2)]
+
+
+def _params():
+    out = []
+    for c in CASES:
+        if "scaled" in c.id:
+            continue
+        for name, plats, starts, K in _variants(c):
+            for sep in (True, False):
+                quick = sep and name in ("twins", "same-state", "mixed") and c.id.endswith(("-s1", "-s7"))
+                out.append(pytest.param(c, plats, starts, K, sep, id=f"{c.id}-{name}-K{K}-{'sep' if sep else 'nosep'}",
+                                        marks=() if quick else pytest.mark.slow))
+    return out
+
+
+@pytest.mark.parametrize("case,platforms,starts,K,separation", _params())
+def test_team_bnb_equals_enumeration(case, platforms, starts, K, separation):
+    team = build_team(case.problem().scenario, platforms, K, starts, separation=separation)
+    best = solve_team(team, "enumerate")
+    r = solve_team(team, "bnb")
+    assert r.status.value == best.status.value == "optimal", r.message
+    assert r.objective == pytest.approx(best.objective, rel=1e-9, abs=1e-12)
+    assert r.bound == pytest.approx(r.objective) and team.check(r.walks) == []
+    assert r.objective >= r.extra["sequential_objective"] - 1e-12
+    assert r.extra["root_bound"] >= r.objective - 1e-12
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_team_bnb_equals_highs_beyond_enumeration(seed):
+    """K = 5 on the paper's dense map: too many combinations to enumerate; the joint flow model on HiGHS agrees."""
+    team = build_team(dense_instance(seed), [Platform(), Platform()], 5, dilated=False)
+    r = solve_team(team, "bnb")
+    h = solve_team(team, "highs", "flow")
+    assert r.status.value == h.status.value == "optimal"
+    assert r.objective == pytest.approx(h.objective, rel=1e-6)
+
+
+def test_symmetry_and_prices_change_the_search_not_the_optimum():
+    team = build_team(dense_instance(3), [Platform(), Platform()], 4, dilated=False)
+    runs = {}
+    for kw in ({}, {"symmetry": False}, {"priced": False}, {"node_price_depth": -1}):
+        s = TeamBranchAndBound(team, **kw)
+        finished, bound = s.solve()
+        assert finished
+        runs[tuple(kw)] = (s.best_value, s.nodes)
+    values = [v for v, _ in runs.values()]
+    assert max(values) - min(values) <= 1e-12
+    assert runs[("symmetry",)][1] > runs[()][1]          # the mirror images are searched too
+
+
+def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
+    team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
+    r = solve_team(team, "bnb", options=SolveOptions(time_limit=0.5))
+    assert r.status.value == "feasible" and r.message == "time limit reached"
+    assert team.check(r.walks) == [] and r.objective >= r.extra["sequential_objective"] - 1e-12
+    assert r.bound >= r.objective and r.bound <= r.extra["root_bound"] + 1e-12
+    g = solve_team(build_team(dense_instance(0), [Platform(), Platform()], 4, dilated=False), "bnb",
+                   options=SolveOptions(rel_gap=0.05))
+    assert g.status.value == "feasible" and g.bound >= g.objective * 1.05 - 1e-12

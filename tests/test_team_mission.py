@@ -1,0 +1,92 @@
+"""A team's receding-horizon mission, its baselines, the CLI and the resumable team experiment."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from uavsearch.cli import main
+from uavsearch.planning.team_experiment import run_team_experiment, summary_table
+from uavsearch.planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
+from uavsearch.scenario import Platform, generate
+
+
+@pytest.fixture(scope="module")
+def joint_run():
+    sc = generate("scattered", 2)
+    return sc, simulate_team(sc, [sc.platform] * 2, JointPlanner(4), 16)
+
+
+def test_joint_mission_flies_feasible_separated_walks(joint_run):
+    sc, r = joint_run
+    assert r.steps == 16 and len(r.p_detect) == 16 and r.fallbacks == 0
+    assert r.pod == pytest.approx(float(np.sum(r.p_detect))) and 0 < r.pod < 1
+    spacing = sc.platform.spacing
+    for j in range(2):
+        pts = [p for p in r.positions[j] if p is not None]
+        assert len(pts) >= 12
+        # consecutive waypoints one lattice step apart (fixed wing: never hovering)
+        steps = [math.dist(a, b) for a, b in zip(r.positions[j], r.positions[j][1:]) if a is not None and b is not None]
+        assert steps and max(abs(d - spacing) for d in steps) < 1e-9
+    both = [(a, b) for a, b in zip(*r.positions) if a is not None and b is not None]
+    assert all(a != b for a, b in both)                       # separation: never one node at one step
+    for g in r.stage_log:                                      # each joint stage at least the sequential plan
+        assert g["status"] == "optimal" and g["objective"] >= g["sequential_objective"] - 1e-12
+
+
+def test_joint_beats_independent_and_split_tracks_split_the_box(joint_run):
+    sc, joint = joint_run
+    ind = simulate_team(sc, [sc.platform] * 2, IndependentPlanner(4, 2), 16)
+    assert joint.pod >= ind.pod - 1e-9
+    split = simulate_team(sc, [sc.platform] * 2, SplitPatternPlanner(2), 40)
+    ys = [np.mean([p[1] for p in pos if p is not None]) for pos in split.positions]
+    assert ys[0] < ys[1]                                       # aircraft 1 sweeps the lower strip
+
+
+def test_sampled_team_mission_stops_at_detection():
+    sc = generate("dense", 1)
+    r = simulate_team(sc, [sc.platform] * 2, JointPlanner(3, solver="sequential"), 30, mode="sampled", seed=4)
+    assert r.detected_at is None or r.steps == r.detected_at
+
+
+def test_mixed_team_mission():
+    sc = generate("scattered", 0)
+    r = simulate_team(sc, [Platform(), Platform(kind="rotary-wing")], JointPlanner(3), 8)
+    assert r.steps == 8 and r.pod > 0
+
+
+def test_cli_team_mission(capsys, tmp_path):
+    pod = tmp_path / "pod.png"
+    assert main(["simulate", "--instance", "scattered", "--seed", "2", "-K", "3", "--steps", "8", "--aircraft", "2",
+                 "--compare", "sequential,independent,parallel", "--pod-plot", str(pod)]) == 0
+    out = capsys.readouterr().out
+    for name in ("joint", "sequential", "independent", "parallel-split"):
+        assert name in out
+    assert pod.stat().st_size > 10_000
+    assert main(["simulate", "--instance", "scattered", "-K", "3", "--steps", "4", "--platform", "fixed-wing:4",
+                 "--platform", "rotary-wing:4", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data[0]["positions"]) == 2
+    for bad in (["--aircraft", "2", "--plot", str(tmp_path / "x.png")],
+                ["--aircraft", "2", "--platform", "fixed-wing", "--platform", "fixed-wing"],
+                ["--platform", "jet:4"], ["--platform", "fixed-wing:fast", "--platform", "fixed-wing"],
+                ["--aircraft", "2", "--planner", "apf"]):
+        assert main(["simulate", "--instance", "scattered", "-K", "3", "--steps", "4", *bad]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("uavsearch: error:")
+
+
+def test_team_experiment_resumes_without_duplicates(tmp_path):
+    out = tmp_path / "team.json"
+    kw = dict(instances=("scattered",), Ks=(3,), seeds=range(2), steps=6, seconds_per_step=1.0, progress=False)
+    rows = run_team_experiment(out, **{**kw, "seeds": range(1)})
+    assert len(rows) == 1
+    rows = run_team_experiment(out, **kw)
+    assert len(rows) == 2 and len(json.loads(out.read_text())["runs"]) == 2
+    r = rows[0]
+    assert r["pod_joint"] >= r["pod_sequential"] - 0.05 and r["joint_stages_optimal"] == r["joint_stages"]
+    table = summary_table(rows)
+    assert "| scattered | 3 | 2 |" in table
