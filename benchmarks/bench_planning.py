@@ -190,8 +190,8 @@ def test_native_large_area(benchmark, size):
 
 # -- issue 13: a team of two aircraft (joint model vs the sequential heuristic) -------------------------------------
 
-@pytest.mark.parametrize("K", grid([6, 8, 10], [3]))
-@pytest.mark.parametrize("solver", ["highs", "sequential"])
+@pytest.mark.parametrize("K", grid([6, 8, 10, 12], [3]))
+@pytest.mark.parametrize("solver", ["bnb", "highs", "sequential"])
 def test_team_of_two(benchmark, K, solver):
     from uavsearch.problem.team import build_team
     from uavsearch.solvers.team import solve_team
@@ -201,5 +201,31 @@ def test_team_of_two(benchmark, K, solver):
     result = benchmark.pedantic(solve_team, args=(team, solver, "flow"), kwargs={"options": SolveOptions(time_limit=TIME_LIMIT)},
                                 rounds=1, iterations=1)
     benchmark.extra_info.update({"status": result.status.value, "objective": result.objective, "bound": result.bound,
-                                 "gap": result.gap, "K": K, "solver": solver, "time_limit": TIME_LIMIT,
+                                 "gap": result.gap, "K": K, "solver": solver, "time_limit": TIME_LIMIT, "nodes": result.nodes,
+                                 "root_bound": result.extra.get("root_bound"),
                                  "model_size": None if result.size is None else vars(result.size)})
+
+
+@pytest.mark.parametrize("variant", ["default", "no-symmetry", "no-prices", "root-prices-only"])
+def test_team_bnb_ablation(benchmark, variant):
+    """What each idea of the team branch and bound buys (dense-0, two fixed wings, K = 6; smoke: K = 3)."""
+    from uavsearch.problem.team import build_team
+    from uavsearch.solvers.team import sequential
+    from uavsearch.solvers.team_bnb import TeamBranchAndBound
+
+    kw = {"default": {}, "no-symmetry": {"symmetry": False}, "no-prices": {"priced": False},
+          "root-prices-only": {"node_price_depth": -1}}[variant]
+    K = 3 if SMOKE else 6
+    team = build_team(scattered_instance(3) if SMOKE else dense_instance(0), [Platform(), Platform()], K, dilated=False)
+    seed = sequential(team)
+    paths = [[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, seed.walks)]
+
+    def run():
+        s = TeamBranchAndBound(team, time_limit=TIME_LIMIT, **kw)
+        s.offer(paths)
+        return s, s.solve()
+
+    s, (finished, bound) = benchmark.pedantic(run, rounds=1, iterations=1)
+    benchmark.extra_info.update({"variant": variant, "K": K, "finished": finished, "nodes": s.nodes,
+                                 "objective": s.best_value, "bound": bound, "root_bound": s.root_bound,
+                                 "plain_root_bound": s.plain_root_bound})

@@ -90,3 +90,23 @@ def test_team_experiment_resumes_without_duplicates(tmp_path):
     assert r["pod_joint"] >= r["pod_sequential"] - 0.05 and r["joint_stages_optimal"] == r["joint_stages"]
     table = summary_table(rows)
     assert "| scattered | 3 | 2 |" in table
+
+
+def test_a_stage_without_a_separated_plan():
+    """Two fixed wings at the map's top edge whose only way on is one node: infeasible with separation for
+    every solver (found in the team experiment, scattered-4, K = 8); the mission plans that stage without it."""
+    from uavsearch.problem import StartState
+    from uavsearch.problem.team import build_team
+    from uavsearch.solvers.team import solve_team
+
+    sc = generate("scattered", 4)
+    st = [StartState(28.0, 27.856406460551018, 60.0), StartState(34.0, 24.392304845413264, 60.0)]
+    team = build_team(sc, [sc.platform] * 2, 3, st)
+    for solver in ("bnb", "highs", "enumerate"):
+        assert solve_team(team, solver).status.value == "infeasible"
+    seq = solve_team(team, "sequential")
+    assert seq.status.value == "no_solution" and "keeps clear" in seq.message
+    assert solve_team(build_team(sc, [sc.platform] * 2, 3, st, separation=False), "bnb").status.value == "optimal"
+    r = simulate_team(sc, [sc.platform] * 2, JointPlanner(8, solver="sequential"), 60)
+    relaxed = [g for g in r.stage_log if not g["separation"]]
+    assert relaxed and all(g["status"] == "feasible" for g in relaxed) and r.fallbacks == 0

@@ -10,7 +10,8 @@ Team planners return, for each aircraft, the next waypoints as ``[(steps from no
 
 * :class:`JointPlanner`: the joint K-step plan (:func:`uavsearch.solvers.team.solve_team`; ``bnb`` by
   default, any MILP backend, or ``sequential`` for the one-aircraft-at-a-time heuristic), each aircraft
-  starting from its own last two waypoints, with separation;
+  starting from its own last two waypoints, with separation; a stage that has no separated plan (two
+  aircraft at the map's edge with one node to go on to) is planned without it and logged so;
 * :class:`IndependentPlanner`: each aircraft plans alone (the single-aircraft BILP on the shared map),
   as if the others were not there: the baseline a joint plan must beat;
 * :class:`SplitPatternPlanner`: IAMSAR parallel tracks, the sweep box split into one strip per aircraft.
@@ -84,11 +85,18 @@ class JointPlanner:
                 team = build_team(sc, platforms, self.K, starts, self.tau, self.dilated, self.separation)
             except InputError:
                 return [None] * len(states)
-        r = solve_team(team, self.solver, self.formulation,
-                       SolveOptions(time_limit=self.K * self.seconds_per_step))
+        options = SolveOptions(time_limit=self.K * self.seconds_per_step)
+        r = solve_team(team, self.solver, self.formulation, options)
+        separated = team.separation
+        if r.walks is None and team.separation:
+            # e.g. two aircraft whose only way on from the map's edge is one node: this stage is planned without
+            # separation (the aircraft keep apart by altitude), and the log says so
+            team = build_team(sc, platforms, self.K, starts, self.tau, self.dilated, separation=False)
+            r, separated = solve_team(team, self.solver, self.formulation, options), False
         self.log.append({"t": states[0].t, "starts": [s.describe() for s in starts], "status": r.status.value,
                          "objective": r.objective, "bound": r.bound, "solve_seconds": r.solve_seconds,
-                         "nodes": r.nodes, "sequential_objective": r.extra.get("sequential_objective")})
+                         "nodes": r.nodes, "sequential_objective": r.extra.get("sequential_objective"),
+                         "separation": separated})
         if r.walks is None:
             return [None] * len(states)
         return [[(m.time_offset + w.k, w.node) for w in walk.waypoints] for m, walk in zip(team.members, r.walks)]

@@ -168,7 +168,12 @@ def sequential(team) -> TeamResult:
     t0 = time.perf_counter()
     walks, covered, taken = [], np.empty(0, dtype=np.int64), []
     for m in team.members:
-        p = residual(m, covered, taken if team.separation and team.same_lattice else [])
+        try:
+            p = residual(m, covered, taken if team.separation and team.same_lattice else [])
+        except InputError as exc:
+            # the earlier aircraft's walks block every walk of this one (separation): no sequential plan
+            return TeamResult("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
+                              time.perf_counter() - t0, message=f"aircraft {len(walks) + 1}: {exc.problem}")
         r = solve(p, "bnb")
         if r.walk is None:
             return TeamResult("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
