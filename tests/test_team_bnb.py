@@ -66,7 +66,8 @@ def test_team_bnb_equals_highs_beyond_enumeration(seed):
 def test_symmetry_and_prices_change_the_search_not_the_optimum():
     team = build_team(dense_instance(3), [Platform(), Platform()], 4, dilated=False)
     runs = {}
-    for kw in ({}, {"symmetry": False}, {"priced": False}, {"node_price_depth": -1}):
+    for kw in ({}, {"symmetry": False}, {"priced": False}, {"node_price_depth": -1},
+               {"node_price_depth": 10, "node_price_iterations": 3}):
         s = TeamBranchAndBound(team, **kw)
         finished, bound = s.solve()
         assert finished
@@ -85,3 +86,16 @@ def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
     g = solve_team(build_team(dense_instance(0), [Platform(), Platform()], 4, dilated=False), "bnb",
                    options=SolveOptions(rel_gap=0.05))
     assert g.status.value == "feasible" and g.bound >= g.objective * 1.05 - 1e-12
+
+
+@pytest.mark.parametrize("variant", [{"symmetry": False}, {"priced": False}, {"node_price_depth": -1},
+                                     {"node_price_depth": 10, "node_price_iterations": 3}])
+def test_every_search_variant_equals_enumeration(variant):
+    """Each idea switched off (or on everywhere) on three small teams: the same optimum as enumeration."""
+    for c in [c for c in CASES if c.id.endswith(("-s1", "-s5", "-s8")) and c.start == "free"][:3]:
+        sc = c.problem().scenario
+        team = build_team(sc, [sc.platform] * 2, 3)
+        best = solve_team(team, "enumerate")
+        s = TeamBranchAndBound(team, **variant)
+        finished, _ = s.solve()
+        assert finished and s.best_value == pytest.approx(best.objective, rel=1e-9), c.id

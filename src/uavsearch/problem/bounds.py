@@ -74,6 +74,7 @@ class StateBound:
             self.turn_cols = [np.array([next_headings(h, (t,))[0] for h in range(6)]) for t in self.turns]
         self.turns_arr = np.array(self.turns, dtype=np.int64)
         self._moves = self._move_table()
+        self._mark = np.zeros(self.E, dtype=bool)
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
@@ -154,11 +155,16 @@ class StateBound:
     def runs(self, path) -> np.ndarray:
         """Per element: how often ``path`` sees it at a step after a step that did not (what the pairwise DP counts)."""
         out = np.zeros(self.E)
-        prev_k, prev = None, np.empty(0, dtype=np.int64)
+        mark = self._mark                  # all False between calls: marks the previous step's elements
+        prev_k, prev = None, None
         for k, v in path:
             cur = self.seen(k, v)
-            new = np.setdiff1d(cur, prev, assume_unique=True) if prev_k == k - 1 else cur
-            out[new] += 1
+            if prev_k == k - 1:
+                mark[prev] = True
+                out[cur[~mark[cur]]] += 1
+                mark[prev] = False
+            else:
+                out[cur] += 1
             prev_k, prev = k, cur
         return out
 

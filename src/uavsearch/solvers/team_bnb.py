@@ -251,7 +251,7 @@ class TeamBranchAndBound:
                 if path is None:
                     return
                 paths.append(path)
-                np.add.at(g, m.idx, m.bm.runs(path))
+                g[m.idx] += m.bm.runs(path)       # idx is one-to-one
             self._offer_if_feasible(paths)
             if b < best_bound - 10 * self.eps:
                 best_bound, best_lam = b, self.lam.copy()
@@ -344,14 +344,14 @@ class TeamBranchAndBound:
             self._start_member(j + 1, value)
             return
         last = j == self.n - 1
-        saved_lam = None
+        saved_lam, pre = None, None
         if not last and len(self.paths[j]) <= self.node_price_depth and self.node_price_iterations > 0:
-            b, lam = self._node_prices(j, value, k, v, h)
+            b, lam, pre = self._node_prices(j, value, k, v, h)
             if b <= self._threshold():
                 return
-            saved_lam, self.lam, stale = self.lam, lam, None     # the subtree's prices; tails recomputed
+            saved_lam, self.lam = self.lam, lam          # the subtree's prices
         try:
-            self._expand(j, value, k, v, h, stale)
+            self._expand(j, value, k, v, h, stale, pre)
         finally:
             if saved_lam is not None:
                 self.lam = saved_lam
@@ -367,7 +367,7 @@ class TeamBranchAndBound:
         u = self._uncovered()
         live = u > 0
         lam = np.minimum(self.lam, u)
-        best_b, best_lam, theta = np.inf, lam, 1.0
+        best_b, best_lam, best_pre, theta = np.inf, lam, None, 1.0
         hs = h if m.fixed else 0
         for _ in range(self.node_price_iterations):
             g = -(lam < u * (1 - 1e-12)).astype(np.float64)
@@ -375,25 +375,27 @@ class TeamBranchAndBound:
             own = V[k][v, hs]
             rest = m.solo._dp_path(V, r, [], k, v, h) if own > NEG else None
             if rest is None:
-                return NEG, lam
-            b = value + float((u - lam).sum()) + own
-            np.add.at(g, m.idx, m.bm.runs(rest))
+                return NEG, lam, None
+            tail = float((u - lam).sum())
+            g[m.idx] += m.bm.runs(rest)
             plan = [list(p) for p in self.paths[:j]] + [self.paths[j] + rest]
             for jj in range(j + 1, self.n):
                 mm = self.members[jj]
                 vals, Vt, rt = mm.root_values(lam[mm.idx])
                 lo = self._min_root(jj, upto=j)
                 if lo >= vals.size or vals[lo:].max() == NEG:
-                    return NEG, lam
+                    return NEG, lam, None
                 i = lo + int(np.argmax(vals[lo:]))
                 k0, v0, h0 = mm.roots[i]
                 path = mm.solo._dp_path(Vt, rt, [(k0, v0)] if k0 > 0 else [], k0, v0, h0)
-                b += float(vals[i])
-                np.add.at(g, mm.idx, mm.bm.runs(path))
+                tail += float(vals[i])
+                g[mm.idx] += mm.bm.runs(path)
                 plan.append(path)
             self._offer_if_feasible(plan)
+            b = value + own + tail
             if b < best_b - 10 * self.eps:
-                best_b, best_lam = b, lam
+                # the children's bounds come from this DP: value + r[k, v'] + V[k+1][v', h'] + tail
+                best_b, best_lam, best_pre = b, lam, (V, r, tail)
             else:
                 theta *= 0.7
             g[~live] = 0.0
@@ -401,40 +403,54 @@ class TeamBranchAndBound:
             if norm == 0 or self.best_value == NEG or best_b <= self._threshold():
                 break
             lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
-        return best_b, best_lam
+        return best_b, best_lam, best_pre
 
-    def _expand(self, j: int, value: float, k: int, v: int, h: int, stale) -> None:
-        """Bound the children of a node of aircraft ``j`` and search them, best bound first."""
+    def _expand(self, j: int, value: float, k: int, v: int, h: int, stale, pre=None) -> None:
+        """Bound the children of a node of aircraft ``j`` and search them, best bound first.
+
+        ``pre = (V, r, tail)``: the node's priced DP and the others' priced bound (with the constant) from
+        :meth:`_node_prices`; the children are bounded with them alone.  Otherwise the plain and the priced
+        bound, the others' part reused from ``stale`` when that prunes.
+        """
         m = self.members[j]
         last = j == self.n - 1
-        u, pr = self._weights()
-        V, r = m.bm.value_to_go(u[m.idx], k + 1)
         moves = [(v2, h2) for v2, h2 in m.bm.moves(v, h)
                  if not (self.sep and (k + 1, int(m.lattice[v2])) in self.occupied)]
         hs = (lambda h2: h2) if m.fixed else (lambda h2: 0)
-        own = [r[k, v2] + V[k + 1][v2, hs(h2)] for v2, h2 in moves]
-        if last:
-            tails = (0.0, None if pr is None else pr[1])
-        else:
-            thr = self._threshold()
-            best_own = max(own, default=NEG)
-            tails = stale
-            if tails is None or value + best_own + min(t for t in tails if t is not None) > thr:
-                tails = self._bounds(j)
-                self.tail_recomputed += 1
-        plain_tail, priced_tail = tails
-        use_priced = pr is not None and priced_tail is not None and (not last or len(self.paths[j]) <= 3)
-        if use_priced:
-            lam, const = pr
-            Vl, rl = m.bm.value_to_go(lam[m.idx], k + 1)
         children = []
-        for (v2, h2), o in zip(moves, own):
-            if o == NEG:
-                continue
-            b = value + o + plain_tail
+        if pre is not None:
+            Vl, rl, ptail = pre
+            for v2, h2 in moves:
+                o = Vl[k + 1][v2, hs(h2)]
+                if o > NEG:
+                    children.append((value + rl[k, v2] + o + ptail, v2, h2))
+            tails = (None, ptail)
+        else:
+            u, pr = self._weights()
+            V, r = m.bm.value_to_go(u[m.idx], k + 1)
+            own = [r[k, v2] + V[k + 1][v2, hs(h2)] for v2, h2 in moves]
+            if last:
+                tails = (0.0, None if pr is None else pr[1])
+            else:
+                thr = self._threshold()
+                best_own = max(own, default=NEG)
+                tails = stale
+                known = [t for t in (tails or ()) if t is not None]
+                if not known or value + best_own + min(known) > thr:
+                    tails = self._bounds(j)
+                    self.tail_recomputed += 1
+            plain_tail, priced_tail = tails
+            use_priced = pr is not None and priced_tail is not None and (not last or len(self.paths[j]) <= 3)
             if use_priced:
-                b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
-            children.append((b, v2, h2))
+                lam, const = pr
+                Vl, rl = m.bm.value_to_go(lam[m.idx], k + 1)
+            for (v2, h2), o in zip(moves, own):
+                if o == NEG:
+                    continue
+                b = value + o + plain_tail if plain_tail is not None else np.inf
+                if use_priced:
+                    b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
+                children.append((b, v2, h2))
         children.sort(reverse=True)
         level = [c[0] for c in children]
         self.pending.append(level)
