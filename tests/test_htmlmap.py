@@ -58,3 +58,25 @@ def test_a_simulated_mission_map(tmp_path):
     dom = _browser("--dump-dom", page.as_uri()).stdout
     assert 'data-ready="1"' in dom and 'data-steps="12"' in dom
     assert main(["simulate", "--instance", "dense", "--steps", "3", "--html", str(tmp_path / "x.txt")]) == 2
+
+
+def test_a_team_map_draws_every_aircraft_in_its_colour(tmp_path):
+    stage, mission = tmp_path / "stage.html", tmp_path / "mission.html"
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "5", "--aircraft", "2", "--html",
+                 str(stage)]) == 0
+    dom = _browser("--dump-dom", stage.as_uri()).stdout
+    assert 'data-ready="1"' in dom and 'data-tracks="2"' in dom and 'data-steps="10"' in dom
+    paths = re.findall(r'<path class="uavsearch-path[^"]*"[^>]* d="([^"]+)"', dom)
+    assert len(paths) == 2 and all(p.count("L") == 4 for p in paths)                 # 5 points each
+    assert main(["simulate", "--instance", "dense", "--seed", "1", "-K", "3", "--steps", "9", "--aircraft", "2",
+                 "--origin", "54.18,7.88", "--cell-size-m", "50", "--html", str(mission)]) == 0
+    dom = _browser("--dump-dom", mission.as_uri()).stdout
+    assert 'data-ready="1"' in dom and 'data-tracks="2"' in dom and 'data-steps="18"' in dom
+    shot = tmp_path / "team.png"
+    _browser(f"--screenshot={shot}", mission.as_uri())
+    import matplotlib.image as mpimg
+
+    img = (mpimg.imread(shot)[..., :3] * 255).astype(int)
+    orange = np.all(np.abs(img - [255, 127, 14]) < 30, axis=2).sum()                 # aircraft 1
+    navy = np.all(np.abs(img - [31, 58, 147]) < 30, axis=2).sum()                    # aircraft 2
+    assert orange > 200 and navy > 200, (orange, navy)

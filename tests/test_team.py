@@ -140,4 +140,5 @@ def test_cli_team_plot_and_one_mission_file_per_aircraft(tmp_path, capsys):
     assert png.stat().st_size > 20_000
     for j in (1, 2):
         assert len(read_mission(tmp_path / f"team-a{j}.plan")) == 4
-    assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "2", "--html", str(tmp_path / "m.html")]) == 2
+    # a bad HTML path is refused before any solve
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "2", "--html", str(tmp_path / "m.txt")]) == 2

@@ -70,7 +70,7 @@ def test_cli_team_mission(capsys, tmp_path):
                  "--platform", "rotary-wing:4", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert len(data[0]["positions"]) == 2
-    for bad in (["--aircraft", "2", "--plot", str(tmp_path / "x.png")],
+    for bad in (["--aircraft", "2", "--gif", str(tmp_path / "x.gif")], ["--aircraft", "2", "--plot", str(tmp_path / "x.txt")],
                 ["--aircraft", "2", "--platform", "fixed-wing", "--platform", "fixed-wing"],
                 ["--platform", "jet:4"], ["--platform", "fixed-wing:fast", "--platform", "fixed-wing"],
                 ["--aircraft", "2", "--planner", "apf"]):
@@ -110,3 +110,16 @@ def test_a_stage_without_a_separated_plan():
     r = simulate_team(sc, [sc.platform] * 2, JointPlanner(8, solver="sequential"), 60)
     relaxed = [g for g in r.stage_log if not g["separation"]]
     assert relaxed and all(g["status"] == "feasible" for g in relaxed) and r.fallbacks == 0
+
+
+def test_cli_team_mission_map_and_one_mission_file_per_aircraft(tmp_path, capsys):
+    from uavsearch.planning.missionfile import read_mission
+
+    png, plan = tmp_path / "team.png", tmp_path / "team.plan"
+    assert main(["simulate", "--instance", "dense", "--seed", "1", "-K", "3", "--steps", "12", "--aircraft", "2",
+                 "--plot", str(png), "--export", str(plan), "--origin", "54.18,7.88", "--cell-size-m", "50"]) == 0
+    out = capsys.readouterr().out
+    assert png.stat().st_size > 30_000 and "team-a1.plan" in out and "team-a2.plan" in out
+    tracks = [read_mission(tmp_path / f"team-a{j}.plan") for j in (1, 2)]
+    assert all(len(t) == 12 for t in tracks)
+    assert all(a[:2] != b[:2] for a, b in zip(*tracks))        # separated: never one point at one step

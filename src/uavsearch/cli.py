@@ -485,8 +485,6 @@ def cmd_team(args) -> int:
     if args.plot:
         check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
     _check_export(args)
-    if args.html:
-        raise InputError("html", args.html, "the HTML map draws one aircraft; use --plot for a team")
     sc = load_instance(args)
     guard_size(sc, args.K)
     platforms, starts, separation = _team_from_args(args, sc)
@@ -513,6 +511,12 @@ def cmd_team(args) -> int:
         written.append(team_figure(team, best.walks, args.plot,
                                    title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                          f"POD {best.objective:.4g}"))
+    if best is not None and args.html:
+        from .planning.htmlmap import write_html_map
+
+        written.append(write_html_map(args.html, sc, walk=best.walks,
+                                      title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
+                                            f"POD {best.objective:.4g}"))
     if best is not None and args.export:
         from .planning.missionfile import walk_waypoints, write_mission
 
@@ -821,14 +825,16 @@ def cmd_team_simulate(args) -> int:
     from .planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
     from .problem import DEFAULT_TAU, FreeStart
 
-    for field in ("plot", "gif", "export", "html", "trials"):
+    for field in ("gif", "trials"):
         if getattr(args, field, None):
-            raise InputError(field, getattr(args, field), "is drawn for one aircraft; a team's mission prints its POD "
-                                                          "and draws --pod-plot")
-    if args.pod_plot:
-        from .atomic import check_output_path
+            raise InputError(field, getattr(args, field), "is drawn for one aircraft; a team's mission draws --plot, "
+                                                          "--pod-plot and --html and exports one file per aircraft")
+    from .atomic import check_output_path
 
-        check_output_path(args.pod_plot, "pod_plot", (".png", ".pdf", ".svg"))
+    for field, path in (("pod_plot", args.pod_plot), ("plot", args.plot)):
+        if path:
+            check_output_path(path, field, (".png", ".pdf", ".svg"))
+    _check_export(args)
     sc = load_instance(args)
     platforms, starts, separation = _team_from_args(args, sc)
     if starts is not None and any(not isinstance(st, FreeStart) for st in starts):
@@ -854,12 +860,33 @@ def cmd_team_simulate(args) -> int:
                 raise InputError("planner", name, "a team flies joint, sequential, independent or parallel")
             results.append(simulate_team(sc, platforms, planner, args.steps, args.mode, seed=args.seed,
                                          sensor_range=args.sensor_range))
+    written = []
     if args.pod_plot:
-        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, team of {n}, K={args.K}", scenario=sc)
+        written.append(plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, team of {n}, K={args.K}",
+                                        scenario=sc))
+    if args.plot:
+        written.append(plots.team_mission_figure(sc, results[0], args.plot, platforms))
+    if args.html:
+        from .planning.htmlmap import write_html_map
+
+        written.append(write_html_map(args.html, sc, result=results[0],
+                                      title=f"{sc.name}: {results[0].planner}, team of {n}, POS {results[0].pod:.3f}"))
+    if args.export:
+        from .planning.missionfile import mission_waypoints, write_mission
+        from .planning.team_mission import aircraft_track
+
+        base = Path(args.export)
+        for j, p in enumerate(platforms):
+            one = base.with_name(f"{base.stem}-a{j + 1}{base.suffix}")     # one mission file per aircraft
+            asc = sc.replace(platform=p)
+            written.append(write_mission(one, mission_waypoints(aircraft_track(results[0], j), asc), asc,
+                                         args.export_format))
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
                            "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
                            "stages": r.stage_log} for r in results], indent=1, default=float))
+        for p in written:
+            print(f"wrote {p}", file=sys.stderr)
         return EXIT_OK
     print(f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), {args.steps} steps, "
           f"mode {args.mode}")
@@ -870,8 +897,8 @@ def cmd_team_simulate(args) -> int:
                      else ", target not detected")
         fb = r.fallbacks
         print(f"{r.planner:14s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
-    if args.pod_plot:
-        print(f"wrote {args.pod_plot}")
+    for p in written:
+        print(f"wrote {p}")
     return EXIT_OK
 
 

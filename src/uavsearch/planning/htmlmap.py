@@ -75,8 +75,20 @@ def _corner(scenario, x: float, y: float) -> list[float]:
     return [float(lat), float(lon)]
 
 
-def page(scenario, steps_xy, prob: np.ndarray, title: str) -> str:
-    """The HTML text; ``steps_xy`` is ``[(step, x, y, bearing or None), ...]`` in flying order."""
+#: one track (a single aircraft) is drawn as before: black path, orange FOV, blue first and red last step
+SINGLE = ("path", "#111111", "#e67e00")
+
+
+def page(scenario, steps_xy, prob: np.ndarray, title: str, tracks=None) -> str:
+    """The HTML text; ``steps_xy`` is ``[(step, x, y, bearing or None), ...]`` in flying order.
+
+    ``tracks``, for a team: ``[(label, colour, steps_xy), ...]``, one path, FOV layer and numbered steps per
+    aircraft in its colour (``steps_xy`` is then ignored)."""
+    if tracks is None:
+        tracks = [(SINGLE[0], SINGLE[1], steps_xy)]
+        fov_colour = SINGLE[2]
+    else:
+        fov_colour = None                                    # each aircraft's FOV in its own colour
     ny, nx = scenario.shape
     cs = scenario.cell_size
     w, h = scenario.extent
@@ -89,7 +101,9 @@ def page(scenario, steps_xy, prob: np.ndarray, title: str) -> str:
         "bounds": [_corner(scenario, 0, 0), _corner(scenario, w, h)],
         "image": _png(prob),
         "grid": grid,
-        "steps": _points(scenario, steps_xy),
+        "tracks": [{"label": label, "colour": colour, "fov_colour": fov_colour or colour,
+                    "steps": _points(scenario, st)} for label, colour, st in tracks],
+        "team": len(tracks) > 1 or fov_colour is None,
         # FOV radius in metres on the Earth (L.circle), in model units otherwise
         "fov": scenario.sensor.fov_radius * (geo.metres_per_unit if geo is not None else 1.0),
         "title": title,
@@ -104,12 +118,33 @@ def write_html_map(path: str | os.PathLike, scenario, walk=None, result=None, ti
         raise ValueError("give a walk or a mission result")
     from .missionfile import mission_steps, walk_steps
 
+    if isinstance(walk, (list, tuple)) or (result is not None and hasattr(result, "final_map")):
+        return _write_team_map(path, scenario, walk, result, title)
     if walk is not None:
         steps, prob = walk_steps(walk, scenario.geo), scenario.map_at(1)
     else:
         steps = mission_steps(result, scenario.geo)
         prob = result.maps[-1] if result.maps else scenario.prior
     return write_text_atomic(path, page(scenario, steps, np.asarray(prob, dtype=float), title or scenario.name),
+                             field="html")
+
+
+def _write_team_map(path, scenario, walks, result, title: str) -> Path:
+    """A team's stage (``walks``, one per aircraft) or mission (a team mission result): one colour each."""
+    from .missionfile import mission_steps, walk_steps
+    from .plots import TEAM_COLOURS
+    from .team_mission import aircraft_track
+
+    if walks is not None:
+        steps = [walk_steps(w, scenario.geo) for w in walks]
+        prob = scenario.map_at(1)
+    else:
+        steps = [mission_steps(aircraft_track(result, j), scenario.geo) for j in range(len(result.positions))]
+        prob = result.final_map if result.final_map is not None else scenario.prior
+    # white is the second team colour of the figures; on the light page background it would not show
+    colours = [c if c != "#ffffff" else "#1f3a93" for c in TEAM_COLOURS]
+    tracks = [(f"aircraft {j + 1}", colours[j % len(colours)], st) for j, st in enumerate(steps)]
+    return write_text_atomic(path, page(scenario, None, np.asarray(prob, dtype=float), title or scenario.name, tracks),
                              field="html")
 
 
@@ -143,34 +178,47 @@ APP = r"""
   var grid = L.layerGroup(d.grid.map(function (g) {
     return L.polyline(g, {color: '#8a94a6', weight: 0.5, opacity: 0.7, interactive: false});
   })).addTo(map);
-  var fov = L.layerGroup(d.steps.map(function (s) {
-    return L.circle(s.pos, {radius: d.fov, color: '#e67e00', weight: 1.5, fill: false, interactive: false});
-  })).addTo(map);
-  var path = L.polyline(d.steps.map(function (s) { return s.pos; }),
-                        {color: '#111111', weight: 3, smoothFactor: 0, noClip: true, className: 'uavsearch-path'}).addTo(map);
-  var steps = L.layerGroup(d.steps.map(function (s, i) {
-    var colour = i === 0 ? '#1e90ff' : (i === d.steps.length - 1 ? '#dc143c' : '#b22222');
-    var m = L.marker(s.pos, {icon: L.divIcon({className: 'uavsearch-step', iconSize: [16, 16],
-      html: '<div class="uavsearch-num" style="background:' + colour + ';border-radius:8px">' + s.k + '</div>'})});
-    return m.bindTooltip(s.text);
-  })).addTo(map);
-  L.control.layers(null, {'probability map': prob, 'target grid': grid, 'sensor FOV': fov, 'path': path,
-                          'steps': steps}, {collapsed: false}).addTo(map);
+  var overlays = {'probability map': prob, 'target grid': grid};
+  var paths = [], total = 0;
+  d.tracks.forEach(function (tr) {
+    var name = d.team ? ' (' + tr.label + ')' : '';
+    var fov = L.layerGroup(tr.steps.map(function (s) {
+      return L.circle(s.pos, {radius: d.fov, color: tr.fov_colour, weight: 1.5, fill: false, interactive: false});
+    })).addTo(map);
+    var path = L.polyline(tr.steps.map(function (s) { return s.pos; }),
+                          {color: tr.colour, weight: 3, smoothFactor: 0, noClip: true, className: 'uavsearch-path'}).addTo(map);
+    var steps = L.layerGroup(tr.steps.map(function (s, i) {
+      var colour = d.team ? tr.colour : (i === 0 ? '#1e90ff' : (i === tr.steps.length - 1 ? '#dc143c' : '#b22222'));
+      var m = L.marker(s.pos, {icon: L.divIcon({className: 'uavsearch-step', iconSize: [16, 16],
+        html: '<div class="uavsearch-num" style="background:' + colour + ';border-radius:8px">' + s.k + '</div>'})});
+      return m.bindTooltip((d.team ? tr.label + ', ' : '') + s.text);
+    })).addTo(map);
+    overlays['sensor FOV' + name] = fov;
+    overlays[(d.team ? tr.label : 'path')] = path;
+    overlays['steps' + name] = steps;
+    paths.push(path);
+    total += tr.steps.length;
+  });
+  L.control.layers(null, overlays, {collapsed: false}).addTo(map);
   if (d.earth) { L.control.scale({imperial: false}).addTo(map); }
   var legend = L.control({position: 'bottomright'});
   legend.onAdd = function () {
     var div = L.DomUtil.create('div', 'uavsearch-legend');
-    div.innerHTML = '<b>' + d.title.replace(/</g, '&lt;') + '</b><br>' +
-      '<span style="background:#111"></span>path<br>' +
-      '<span style="background:#e67e00"></span>sensor FOV<br>' +
-      '<span style="background:#1e90ff;height:10px;width:10px;border-radius:5px"></span>first step ' +
-      '<span style="background:#dc143c;height:10px;width:10px;border-radius:5px"></span>last step<br>' +
+    var keys = d.team
+      ? d.tracks.map(function (tr) { return '<span style="background:' + tr.colour + '"></span>' + tr.label + ' (path, FOV, steps)<br>'; }).join('')
+      : '<span style="background:#111"></span>path<br>' +
+        '<span style="background:#e67e00"></span>sensor FOV<br>' +
+        '<span style="background:#1e90ff;height:10px;width:10px;border-radius:5px"></span>first step ' +
+        '<span style="background:#dc143c;height:10px;width:10px;border-radius:5px"></span>last step<br>';
+    div.innerHTML = '<b>' + d.title.replace(/</g, '&lt;') + '</b><br>' + keys +
       'probability: dark (low) to yellow (high)' + (d.earth ? '' : '<br>model units, y north');
     return div;
   };
   legend.addTo(map);
-  map.fitBounds(path.getLatLngs().length ? path.getBounds().pad(0.6) : bounds);
-  document.body.setAttribute('data-steps', String(d.steps.length));
+  var all = L.featureGroup(paths);
+  map.fitBounds(total ? all.getBounds().pad(0.6) : bounds);
+  document.body.setAttribute('data-steps', String(total));
+  document.body.setAttribute('data-tracks', String(d.tracks.length));
   document.body.setAttribute('data-ready', '1');
 })();
 """

@@ -323,3 +323,43 @@ def team_figure(team, walks, path: str | os.PathLike, title: str = "") -> Path:
     ax.legend(handles=handles, loc="upper left", fontsize=8)
     ax.set_title(title or f"{sc.name}: team of {len(walks)}, K = {team.K}", fontsize=10)
     return save_figure_atomic(fig, path)
+
+
+def team_mission_figure(scenario, result, path: str | os.PathLike, platforms=None, title: str = "") -> Path:
+    """A team's mission: the map at the start and the mass left at the end, every aircraft's track in its own
+    colour (start square, end triangle), zoomed to the mass and the tracks."""
+    from matplotlib.lines import Line2D
+
+    plt = _plt()
+    w, h = scenario.extent
+    fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.4), layout="constrained")
+    start = scenario.map_at(0)
+    end = result.final_map if result.final_map is not None else start
+    pts = [p for track in result.positions for p in track if p is not None]
+    box = zoom_box(scenario, [start, end], pts, 2 * scenario.sensor.fov_radius)
+    vmax = float(start.max()) or 1.0
+    f, unit = _units(scenario)
+    for ax, prob, label in ((axes[0], start, "at the start"), (axes[1], end, f"left after {result.steps} steps")):
+        im = ax.imshow(prob, origin="lower", extent=(0, w, 0, h), cmap="viridis", interpolation="nearest",
+                       vmin=0, vmax=vmax)
+        handles = []
+        for j, track in enumerate(result.positions):
+            c = TEAM_COLOURS[j % len(TEAM_COLOURS)]
+            xy = [p for p in track if p is not None]
+            if not xy:
+                continue
+            xs, ys = zip(*xy)
+            ax.plot(xs, ys, "-", color=c, lw=1.6, alpha=0.9)
+            ax.plot(xs[0], ys[0], "s", color=c, ms=8, mec="black")
+            ax.plot(xs[-1], ys[-1], "^", color=c, ms=9, mec="black")
+            kind = f" ({platforms[j].kind})" if platforms is not None else ""
+            handles.append(Line2D([], [], color=c, lw=2, label=f"aircraft {j + 1}{kind}"))
+        handles += [Line2D([], [], marker="s", ls="", color="grey", mec="black", label="first waypoint"),
+                    Line2D([], [], marker="^", ls="", color="grey", mec="black", label="last waypoint")]
+        decorate_map(ax, scenario, box)
+        ax.legend(handles=handles, loc="upper left", fontsize=7)
+        ax.set_title(f"probability {label}", fontsize=9)
+    fig.colorbar(im, ax=axes, fraction=0.03, pad=0.01, label="probability per cell (not yet detected)")
+    fig.suptitle(title or f"{scenario.name}: {result.planner}, team of {len(result.positions)}, "
+                          f"POS {result.pod:.3f}", fontsize=10)
+    return save_figure_atomic(fig, path)

@@ -41,6 +41,7 @@ class TeamMissionResult:
     sources: list                    # per aircraft: per step, which planner chose the waypoint
     detected_at: int | None = None
     stage_log: list = field(default_factory=list)
+    final_map: np.ndarray | None = None   # the mass not detected at the end (unnormalised)
 
     @property
     def cumulative_pod(self) -> np.ndarray:
@@ -191,4 +192,12 @@ def simulate_team(scenario, platforms, planner, steps: int, mode: str = "expecte
             s.t = t
             s.scenario = now.replace(platform=platforms[j])
     return TeamMissionResult(planner=planner.name, steps=t, positions=positions, p_detect=np.array(p_det),
-                             sources=sources, detected_at=detected_at, stage_log=list(getattr(planner, "log", [])))
+                             sources=sources, detected_at=detected_at, stage_log=list(getattr(planner, "log", [])),
+                             final_map=belief.map())
+
+
+def aircraft_track(result: TeamMissionResult, j: int):
+    """Aircraft ``j``'s flown track as a one-aircraft view (``positions`` per step) for mission files."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(positions=result.positions[j], planner=f"{result.planner} aircraft {j + 1}")
