@@ -115,11 +115,14 @@ def test_native_solve_vs_lattice_spacing(benchmark, spacing_over_radius):
 
 BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
           "pairwise": dict(pairwise=True, lagrangian_iterations=0),
-          "pairwise+lagrangian": dict(pairwise=True, lagrangian_iterations=40)}
+          "pairwise+lagrangian": dict(pairwise=True, lagrangian_iterations=40),
+          # prices re-split by subgradient steps at every node of the first 6 waypoints (issue 10 ablation)
+          "pairwise+lagrangian+node-prices": dict(pairwise=True, lagrangian_iterations=40, node_price_depth=6,
+                                                  node_price_iterations=3)}
 
 
 @pytest.mark.parametrize("bound", grid(list(BOUNDS), ["pairwise+lagrangian"]))
-@pytest.mark.parametrize("K", grid([10, 14], [4]))
+@pytest.mark.parametrize("K", grid([10, 14, 18], [4]))
 def test_native_bound_variants(benchmark, problem_cache, bound, K):
     """The native search with the plain overlap-ignoring bound, the pairwise bound, and Lagrangian prices."""
     from uavsearch.solvers.bnb import BranchAndBound

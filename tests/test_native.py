@@ -43,3 +43,13 @@ def test_root_bounds_are_upper_bounds(case, problems, oracle):
     no_overlap.solve()
     assert no_overlap.root_bound >= plain.root_bound - 1e-12   # the pairwise bound is the tighter one
     assert no_overlap.best_value == pytest.approx(best, abs=1e-12)
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_node_prices_keep_the_optimum(case, problems, oracle):
+    """Subgradient prices re-split at every node (all depths): the same optimum as enumeration on every case."""
+    p = problems(case)
+    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    s = BranchAndBound(p, node_price_depth=p.K, node_price_iterations=4)
+    finished, bound = s.solve()
+    assert finished and s.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)

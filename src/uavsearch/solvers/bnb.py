@@ -45,7 +45,8 @@ class _Timeout(Exception):
 class BranchAndBound:
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
-                 lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4) -> None:
+                 lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
+                 node_price_depth: int = -1, node_price_iterations: int = 5) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -71,6 +72,9 @@ class BranchAndBound:
         self.lagrangian_iterations = lagrangian_iterations
         self.use_prices = lagrangian_iterations > 0
         self.price_depth = price_depth
+        # node prices: subgradient steps at the first waypoints, warm-started from the parent's prices
+        self.node_price_depth = node_price_depth
+        self.node_price_iterations = node_price_iterations
 
     # -- coverage bookkeeping -------------------------------------------------------------------------------
     def _add(self, k: int, v: int) -> float:
@@ -285,10 +289,58 @@ class BranchAndBound:
             dp = self._dp_path(V, r, walk, k, v, h)
             if dp is not None:
                 self._offer(dp)
-        priced = self.use_prices and k < self.price_depth
-        if priced:
-            lam, const = self._priced()
-            Vl, rl = self.bm.value_to_go(lam, k + 1)
+        saved_lam = None
+        if len(walk) <= self.node_price_depth and self.node_price_iterations > 0:
+            b, lam, pre = self._node_prices(value, k, v, h, u)
+            if b <= self._threshold():
+                return
+            saved_lam, self.lam = self.lam, lam
+            Vl, rl, const = pre
+            priced = True
+        else:
+            priced = self.use_prices and k < self.price_depth
+            if priced:
+                lam, const = self._priced()
+                Vl, rl = self.bm.value_to_go(lam, k + 1)
+        try:
+            self._children(path, value, k, v, h, V, r, Vl if priced else None, rl if priced else None,
+                           const if priced else 0.0)
+        finally:
+            if saved_lam is not None:
+                self.lam = saved_lam
+
+    def _node_prices(self, value, k, v, h, u):
+        """Subgradient steps on the prices for this node's subtree, from the inherited ones: for any
+        ``0 <= lam <= u`` the subtree is worth at most ``value + sum(u - lam)`` plus the longest path priced with
+        ``lam``.  Returns the smallest such bound, its prices and ``(V, r, constant)`` for the children."""
+        hs = h if self.bm.fixed else 0
+        lam = np.minimum(self.lam, u)
+        live = u > 0
+        best_b, best_lam, best_pre, theta = np.inf, lam, None, 1.0
+        for _ in range(self.node_price_iterations):
+            V, r = self.bm.value_to_go(lam, k + 1)
+            own = V[k][v, hs]
+            if own == NEG:
+                return NEG, lam, None
+            const = float((u - lam).sum())
+            b = value + const + own
+            rest = self._dp_path(V, r, [], k, v, h)
+            if b < best_b - 10 * self.eps:
+                best_b, best_lam, best_pre = b, lam, (V, r, const)
+            else:
+                theta *= 0.7
+            if rest is None or b <= self._threshold() or self.best_value == NEG:
+                break
+            g = self.bm.runs(rest) - (lam < u * (1 - 1e-12))
+            g[~live] = 0.0
+            norm = float(g @ g)
+            if norm == 0:
+                break
+            lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
+        return best_b, best_lam, best_pre
+
+    def _children(self, path, value, k, v, h, V, r, Vl, rl, const):
+        priced = Vl is not None
         children = []
         for v2, h2 in self.bm.moves(v, h):
             hs = h2 if self.bm.fixed else 0
