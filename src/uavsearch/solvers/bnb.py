@@ -60,6 +60,7 @@ class BranchAndBound:
         self.counts = np.zeros(self.bm.E, dtype=np.int32)
         self.best_value = NEG
         self.best_path: list[tuple[int, int]] = []
+        self.shared = self.shared_lock = None     # the incumbent value shared by parallel workers (parallel_bnb)
         self.nodes = 0
         self.t0 = time.perf_counter()           # reset by solve(); greedy() may run alone
         self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
@@ -130,11 +131,16 @@ class BranchAndBound:
         value = self.path_value(path) if value is None else value
         if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_path = value, list(path)
+            if self.shared is not None:               # a parallel search: tell the other workers
+                with self.shared_lock:
+                    if value > self.shared.value:
+                        self.shared.value = value
 
     def _threshold(self) -> float:
-        if self.best_value == NEG:
+        best = self.best_value if self.shared is None else max(self.best_value, self.shared.value)
+        if best == NEG:
             return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
-        return self.best_value + self.rel_gap * abs(self.best_value) + self.eps
+        return best + self.rel_gap * abs(best) + self.eps
 
     # -- incumbents -----------------------------------------------------------------------------------------
     def _dp_path(self, V, r, prefix, k, v, h):
@@ -224,6 +230,17 @@ class BranchAndBound:
         return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
 
     def solve(self):
+        roots = self.prepare()
+        finished = True
+        try:
+            self._expand_list(roots, [], 0.0)
+        except _Timeout:
+            finished = False
+        bound = max([self.best_value] + [b for level in self.pending for b in level])
+        return finished, bound
+
+    def prepare(self) -> list:
+        """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
         starts = [s for s in self._starts() if not self._dominated_start(*s)]
 
@@ -248,13 +265,7 @@ class BranchAndBound:
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
         roots = roots_fn(V, r, const)
         self.root_bound = roots[0][0] if roots else NEG
-        finished = True
-        try:
-            self._expand_list(roots, [], 0.0)
-        except _Timeout:
-            finished = False
-        bound = max([self.best_value] + [b for level in self.pending for b in level])
-        return finished, bound
+        return roots
 
     def _expand_list(self, children, path, value):
         level = [c[0] for c in children]
@@ -267,7 +278,7 @@ class BranchAndBound:
                     raise _Timeout
                 gain = self._add(k, v) if k > 0 else 0.0
                 path.append((k, v))
-                self._node(path, value + gain, k, v, h)
+                self._node(path, value + gain, k, v, h, b)
                 path.pop()
                 if k > 0:
                     self._remove(k, v)
@@ -277,7 +288,8 @@ class BranchAndBound:
             if not level:
                 self.pending.pop()
 
-    def _node(self, path, value, k, v, h):
+    def _node(self, path, value, k, v, h, cap=np.inf):
+        """A node (its bound ``cap``, from its parent: no child's bound needs to exceed it)."""
         self.nodes += 1
         walk = [p for p in path if p[0] > 0]
         if k == self.K:
@@ -304,7 +316,7 @@ class BranchAndBound:
                 Vl, rl = self.bm.value_to_go(lam, k + 1)
         try:
             self._children(path, value, k, v, h, V, r, Vl if priced else None, rl if priced else None,
-                           const if priced else 0.0)
+                           const if priced else 0.0, cap)
         finally:
             if saved_lam is not None:
                 self.lam = saved_lam
@@ -339,14 +351,14 @@ class BranchAndBound:
             lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
         return best_b, best_lam, best_pre
 
-    def _children(self, path, value, k, v, h, V, r, Vl, rl, const):
+    def _children(self, path, value, k, v, h, V, r, Vl, rl, const, cap=np.inf):
         priced = Vl is not None
         children = []
         for v2, h2 in self.bm.moves(v, h):
             hs = h2 if self.bm.fixed else 0
             cont = V[k + 1][v2, hs]
             if cont > NEG:
-                b = value + r[k, v2] + cont
+                b = min(cap, value + r[k, v2] + cont)
                 if priced:
                     b = min(b, value + const + rl[k, v2] + Vl[k + 1][v2, hs])
                 children.append((b, k + 1, v2, h2))
@@ -396,7 +408,7 @@ class BranchAndBoundBackend(NativeBackend):
         from .. import __version__
 
         return f"uavsearch {__version__}"
-    supports = frozenset({"time_limit", "rel_gap"})
+    supports = frozenset({"time_limit", "rel_gap", "threads"})
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
@@ -407,7 +419,12 @@ class BranchAndBoundBackend(NativeBackend):
         full, problem, fixing = problem, *_fix_nodes(problem, turns)
         solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap)
         t1 = time.perf_counter()
-        finished, bound = solver.solve()
+        if options.threads > 1:
+            from .parallel_bnb import parallel_search
+
+            finished, bound = parallel_search(solver, options.threads)
+        else:
+            finished, bound = solver.solve()
         t2 = time.perf_counter()
         walk = None
         if solver.best_path:
@@ -434,5 +451,7 @@ class BranchAndBoundBackend(NativeBackend):
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
             extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound),
-                   "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing},
+                   "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
+                   "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
+                                                   if getattr(solver, "worker_nodes", None) else {})},
         )

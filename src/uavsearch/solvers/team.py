@@ -146,6 +146,7 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
     else:
         status = Status.FEASIBLE if walks is not None else Status.NO_SOLUTION
         message = "time limit reached"
+        bound = min(bound, max(search.root_bound, search.best_value))    # the root bound holds for every subtree
         if walks is not None and options.rel_gap > 0:
             # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
             bound = max(bound, search.best_value * (1 + options.rel_gap) + search.eps)

@@ -1,0 +1,114 @@
+"""The native branch and bound on several cores: the root subtrees shared out, one incumbent value shared.
+
+The parent process does the root work once (:meth:`BranchAndBound.prepare`: greedy incumbent, root
+prices, the roots sorted best bound first), then forks ``workers`` processes.  Each takes the next root
+not yet taken (a shared counter: the roots are handed out best first, so the largest subtrees start
+first and the load balances itself) and searches its subtree depth first, pruning against the largest
+incumbent value any worker has found (a shared double; a worker's own walk is sent back with its value).
+
+Exactness: every root is searched by exactly one worker, and a subtree is pruned only against a value
+some worker holds a walk for, so the best walk returned is optimal when every worker finished.  On the
+time limit the proved bound is the largest of the workers' pending bounds and the bounds of the roots
+no worker took.
+
+``fork`` is required (the workers inherit the prepared search without pickling it); where it is missing
+(Windows, macOS's default spawn) the search runs in one process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+
+from ..problem.bounds import NEG
+
+
+def can_fork() -> bool:
+    return "fork" in mp.get_all_start_methods() and os.name == "posix"
+
+
+def parallel_search(search, workers: int):
+    """Run a prepared-on-demand :class:`~uavsearch.solvers.bnb.BranchAndBound` on ``workers`` processes.
+
+    Returns ``(finished, bound)`` like :meth:`BranchAndBound.solve`; ``search`` ends with the best walk,
+    its value and the total node count.
+    """
+    from .bnb import _Timeout
+
+    roots = search.prepare()
+    if workers < 2 or len(roots) < 2 or not can_fork():
+        finished = True
+        try:
+            search._expand_list(roots, [], 0.0)
+        except _Timeout:
+            finished = False
+        return finished, max([search.best_value] + [b for level in search.pending for b in level])
+    ctx = mp.get_context("fork")
+    shared = ctx.RawValue("d", search.best_value)
+    lock = ctx.Lock()
+    counter = ctx.RawValue("i", 0)
+    counter_lock = ctx.Lock()
+    search.shared, search.shared_lock = shared, lock
+    pipes = []
+    procs = []
+    for _ in range(workers):
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_worker, args=(search, roots, counter, counter_lock, send), daemon=True)
+        p.start()
+        send.close()
+        pipes.append(recv)
+        procs.append(p)
+    results = []
+    try:
+        for recv in pipes:
+            results.append(recv.recv())
+    finally:
+        for p in procs:
+            p.join(timeout=5)
+            if p.is_alive():
+                p.terminate()
+        search.shared = search.shared_lock = None
+    errors = [r["error"] for r in results if "error" in r]
+    if errors:
+        raise RuntimeError(f"a branch-and-bound worker failed: {errors[0]}")
+    finished = all(r["finished"] for r in results)
+    search.nodes = sum(r["nodes"] for r in results)
+    search.worker_nodes = [r["nodes"] for r in results]
+    for r in results:
+        if r["best_value"] > search.best_value:
+            search.best_value, search.best_path = r["best_value"], r["best_path"]
+    # roots no worker took (only when some worker ran out of time) are still open
+    untaken = [b for b, *_ in roots[min(counter.value, len(roots)):]]
+    bound = max([search.best_value] + [r["pending"] for r in results] + untaken)
+    return finished, bound
+
+
+def _worker(search, roots, counter, counter_lock, send) -> None:
+    """One worker: take roots one at a time until none is left (or time is up); send back what it found."""
+    from .bnb import _Timeout
+
+    search.nodes = 0
+    finished = True
+    pending = NEG
+    try:
+        while True:
+            with counter_lock:
+                i = counter.value
+                counter.value = i + 1
+            if i >= len(roots):
+                break
+            if roots[i][0] <= search._threshold():
+                continue                                  # pruned by the shared incumbent: nothing to search
+            search._expand_list([roots[i]], [], 0.0)
+    except _Timeout:
+        finished = False
+        pending = max([b for level in search.pending for b in level], default=NEG)
+    except BaseException as exc:                          # report, never hang the parent
+        send.send({"finished": False, "nodes": search.nodes, "best_value": search.best_value,
+                   "best_path": search.best_path, "pending": float("inf"), "error": repr(exc)})
+        send.close()
+        return
+    send.send({"finished": finished, "nodes": search.nodes, "best_value": search.best_value,
+               "best_path": search.best_path, "pending": pending, "elapsed": time.perf_counter() - search.t0})
+    send.close()
