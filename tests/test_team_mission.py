@@ -123,3 +123,14 @@ def test_cli_team_mission_map_and_one_mission_file_per_aircraft(tmp_path, capsys
     tracks = [read_mission(tmp_path / f"team-a{j}.plan") for j in (1, 2)]
     assert all(len(t) == 12 for t in tracks)
     assert all(a[:2] != b[:2] for a, b in zip(*tracks))        # separated: never one point at one step
+
+
+def test_cli_team_experiment(tmp_path, capsys):
+    out, fig = tmp_path / "team.json", tmp_path / "team.png"
+    args = ["experiment", "--aircraft", "2", "--instances", "scattered", "-K", "3", "--seeds", "1", "--steps", "5",
+            "--seconds-per-step", "1", "-o", str(out), "--figure", str(fig), "--no-progress"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "| scattered | 3 | 1 |" in text and fig.stat().st_size > 20_000
+    assert main(args[:2] + ["1"] + args[3:]) == 2
+    assert main(args[:-3] + ["--seconds-per-step", "0", "--no-progress"]) == 2

@@ -203,6 +203,11 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--steps", type=int, default=60)
     x.add_argument("--solver", default="bnb")
     x.add_argument("--figure", default=None, help="PNG like Figs. 10-11")
+    x.add_argument("--aircraft", type=int, default=None,
+                   help="fly the design with a team of N copies of the platform: joint, sequential, independent, "
+                        "split parallel tracks and one aircraft (planning/team_experiment.py)")
+    x.add_argument("--seconds-per-step", type=float, default=20.0,
+                   help="stage budget per step of flight (the paper's 20 s; a K-step stage gets K times this)")
     x.add_argument("--no-progress", action="store_true")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
@@ -1018,8 +1023,22 @@ def cmd_experiment(args) -> int:
     check_output_path(args.out, "output", (".json",))
     if args.figure:
         check_output_path(args.figure, "figure", (".png", ".pdf", ".svg"))
+    if not (math.isfinite(args.seconds_per_step) and args.seconds_per_step > 0):
+        raise InputError("seconds_per_step", args.seconds_per_step, "must be a number of seconds > 0")
+    if args.aircraft is not None:
+        from .planning import team_experiment
+        from .problem.team import MAX_TEAM
+
+        if not 2 <= args.aircraft <= MAX_TEAM:
+            raise InputError("aircraft", args.aircraft, f"a team experiment flies 2 to {MAX_TEAM} aircraft")
+        rows = team_experiment.run_team_experiment(args.out, instances, Ks, seeds, args.steps, args.aircraft,
+                                                   args.seconds_per_step, progress=not args.no_progress)
+        print(team_experiment.summary_table(rows))
+        if args.figure:
+            print(f"wrote {team_experiment.figure(rows, args.figure)}")
+        return EXIT_OK
     rows = run_experiment(args.out, instances, Ks, seeds, args.steps,
-                          args.solver, progress=not args.no_progress)
+                          args.solver, args.seconds_per_step, progress=not args.no_progress)
     print(summary_table(rows))
     if args.figure:
         print(f"wrote {figure(rows, args.figure)}")
