@@ -99,3 +99,20 @@ def test_every_search_variant_equals_enumeration(variant):
         s = TeamBranchAndBound(team, **variant)
         finished, _ = s.solve()
         assert finished and s.best_value == pytest.approx(best.objective, rel=1e-9), c.id
+
+
+def test_two_workers_plan_a_team_as_one_does():
+    from uavsearch.solvers.parallel_bnb import can_fork
+
+    if not can_fork():
+        pytest.skip("the parallel search forks")
+    for c in [c for c in CASES if c.id.endswith(("-s1", "-s5", "-s8")) and c.start == "free"][:3]:
+        sc = c.problem().scenario
+        team = build_team(sc, [sc.platform] * 2, 3)
+        best = solve_team(team, "enumerate")
+        r = solve_team(team, "bnb", options=SolveOptions(threads=2))
+        assert r.status.value == "optimal" and r.objective == pytest.approx(best.objective, rel=1e-9), c.id
+        assert team.check(r.walks) == [] and r.extra["workers"] == 2
+    team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
+    r = solve_team(team, "bnb", options=SolveOptions(threads=2, time_limit=1.0))
+    assert r.status.value == "feasible" and r.objective <= r.bound <= r.extra["root_bound"] + 1e-12

@@ -43,6 +43,7 @@ class _Timeout(Exception):
 
 
 class BranchAndBound:
+    INCUMBENT = "best_path"              # what a parallel worker sends back with its value
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
@@ -229,11 +230,15 @@ class BranchAndBound:
     def _expired(self) -> bool:
         return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
 
+    def search_roots(self, roots: list) -> None:
+        """Search these roots (all of them, or one a parallel worker took)."""
+        self._expand_list(roots, [], 0.0)
+
     def solve(self):
         roots = self.prepare()
         finished = True
         try:
-            self._expand_list(roots, [], 0.0)
+            self.search_roots(roots)
         except _Timeout:
             finished = False
         bound = max([self.best_value] + [b for level in self.pending for b in level])

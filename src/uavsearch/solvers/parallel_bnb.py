@@ -29,10 +29,12 @@ def can_fork() -> bool:
 
 
 def parallel_search(search, workers: int):
-    """Run a prepared-on-demand :class:`~uavsearch.solvers.bnb.BranchAndBound` on ``workers`` processes.
+    """Run a :class:`~uavsearch.solvers.bnb.BranchAndBound` (or a
+    :class:`~uavsearch.solvers.team_bnb.TeamBranchAndBound`) on ``workers`` processes.
 
-    Returns ``(finished, bound)`` like :meth:`BranchAndBound.solve`; ``search`` ends with the best walk,
-    its value and the total node count.
+    The search offers ``prepare()`` (the root work, returning the roots best first), ``search_roots(roots)``,
+    ``_threshold()``, ``pending`` and ``shared``/``shared_lock``.  Returns ``(finished, bound)`` like its
+    ``solve()``; ``search`` ends with the best incumbent, its value and the total node count.
     """
     from .bnb import _Timeout
 
@@ -40,7 +42,7 @@ def parallel_search(search, workers: int):
     if workers < 2 or len(roots) < 2 or not can_fork():
         finished = True
         try:
-            search._expand_list(roots, [], 0.0)
+            search.search_roots(roots)
         except _Timeout:
             finished = False
         return finished, max([search.best_value] + [b for level in search.pending for b in level])
@@ -77,7 +79,8 @@ def parallel_search(search, workers: int):
     search.worker_nodes = [r["nodes"] for r in results]
     for r in results:
         if r["best_value"] > search.best_value:
-            search.best_value, search.best_path = r["best_value"], r["best_path"]
+            search.best_value = r["best_value"]
+            setattr(search, search.INCUMBENT, r["best"])
     # roots no worker took (only when some worker ran out of time) are still open
     untaken = [b for b, *_ in roots[min(counter.value, len(roots)):]]
     bound = max([search.best_value] + [r["pending"] for r in results] + untaken)
@@ -100,15 +103,16 @@ def _worker(search, roots, counter, counter_lock, send) -> None:
                 break
             if roots[i][0] <= search._threshold():
                 continue                                  # pruned by the shared incumbent: nothing to search
-            search._expand_list([roots[i]], [], 0.0)
+            search.search_roots([roots[i]])
     except _Timeout:
         finished = False
         pending = max([b for level in search.pending for b in level], default=NEG)
     except BaseException as exc:                          # report, never hang the parent
         send.send({"finished": False, "nodes": search.nodes, "best_value": search.best_value,
-                   "best_path": search.best_path, "pending": float("inf"), "error": repr(exc)})
+                   "best": getattr(search, search.INCUMBENT), "pending": float("inf"), "error": repr(exc)})
         send.close()
         return
     send.send({"finished": finished, "nodes": search.nodes, "best_value": search.best_value,
-               "best_path": search.best_path, "pending": pending, "elapsed": time.perf_counter() - search.t0})
+               "best": getattr(search, search.INCUMBENT), "pending": pending,
+               "elapsed": time.perf_counter() - search.t0})
     send.close()

@@ -127,14 +127,21 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
                       for m, w in zip(team.members, seed.walks)])
     t1 = time.perf_counter()
-    finished, bound = search.solve()
+    if options.threads > 1:
+        from .parallel_bnb import parallel_search
+
+        finished, bound = parallel_search(search, options.threads)
+    else:
+        finished, bound = search.solve()
     t2 = time.perf_counter()
     walks = None
     if search.best_paths is not None:
         walks = [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
                  for m, p in zip(team.members, search.best_paths)]
     extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
-             "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed}
+             "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed,
+             "workers": options.threads, **({"worker_nodes": search.worker_nodes}
+                                            if getattr(search, "worker_nodes", None) else {})}
     if finished and walks is None:
         status, message = Status.INFEASIBLE, "search finished: no team plan"
     elif finished and options.rel_gap <= PROOF_GAP:

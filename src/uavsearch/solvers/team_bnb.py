@@ -47,11 +47,7 @@ import numpy as np
 
 from ..problem.bounds import NEG
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import BranchAndBound
-
-
-class _Timeout(Exception):
-    pass
+from .bnb import BranchAndBound, _Timeout
 
 
 def interchangeable(a, b) -> bool:
@@ -114,6 +110,7 @@ class _Member:
 
 
 class TeamBranchAndBound:
+    INCUMBENT = "best_paths"             # what a parallel worker sends back with its value
     def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
                  rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
                  symmetry: bool = True, node_price_depth: int = 1, node_price_iterations: int = 5) -> None:
@@ -141,6 +138,7 @@ class TeamBranchAndBound:
         self.paths: list[list[tuple[int, int]]] = [[] for _ in range(n)]
         self.best_value = NEG
         self.best_paths: list[list[tuple[int, int]]] | None = None
+        self.shared = self.shared_lock = None     # the incumbent value shared by parallel workers (parallel_bnb)
         self.nodes = 0
         self.tail_recomputed = 0
         self.pending: list[list[float]] = []
@@ -174,9 +172,10 @@ class TeamBranchAndBound:
         return u, (lam, float((u - lam).sum()))
 
     def _threshold(self) -> float:
-        if self.best_value == NEG:
+        best = self.best_value if self.shared is None else max(self.best_value, self.shared.value)
+        if best == NEG:
             return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
-        return self.best_value + self.rel_gap * abs(self.best_value) + self.eps
+        return best + self.rel_gap * abs(best) + self.eps
 
     def _expired(self) -> bool:
         return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
@@ -186,6 +185,10 @@ class TeamBranchAndBound:
             value = self._paths_value(paths)
         if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_paths = value, [list(p) for p in paths]
+            if self.shared is not None:               # a parallel search: tell the other workers
+                with self.shared_lock:
+                    if value > self.shared.value:
+                        self.shared.value = value
 
     def _paths_value(self, paths) -> float:
         cover = np.zeros(self.E, dtype=bool)
@@ -276,25 +279,38 @@ class TeamBranchAndBound:
 
     # -- search -------------------------------------------------------------------------------------------------------
     def solve(self):
+        roots = self.prepare()
+        finished = True
+        try:
+            self.search_roots(roots)
+        except _Timeout:
+            finished = False
+        bound = max([self.best_value] + [b for level in self.pending for b in level])
+        return finished, bound
+
+    def prepare(self) -> list:
+        """The root work: prices, root bounds, and aircraft 1's roots ``(bound, position, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
         u, pr = self._weights()
         self.plain_root_bound = self._tail(-1, u)
         self._tighten_prices()
         plain, priced = self._bounds(-1)
         self.root_bound = plain if priced is None else min(plain, priced)
-        finished = True
-        try:
-            self._start_member(0, 0.0)
-        except _Timeout:
-            finished = False
-        bound = max([self.best_value] + [b for level in self.pending for b in level])
-        return finished, bound
+        return self._member_children(0, 0.0)
+
+    def search_roots(self, roots: list) -> None:
+        """Search these roots of aircraft 1 (all of them, or one a parallel worker took)."""
+        self._search_children(0, 0.0, roots)
 
     def _start_member(self, j: int, value: float) -> None:
         """Branch over aircraft ``j``'s roots (its walk's first state) with the prefix fixed so far."""
         if j == self.n:
             self.offer(self.paths, value)
             return
+        self._search_children(j, value, self._member_children(j, value))
+
+    def _member_children(self, j: int, value: float) -> list:
+        """Aircraft ``j``'s roots worth searching, ``(bound, position, k0, v, h)``, best bound first."""
         m = self.members[j]
         u, pr = self._weights()
         vals, _, _ = m.root_values(u[m.idx])
@@ -316,7 +332,9 @@ class TeamBranchAndBound:
             b[taken] = NEG
         keep = np.flatnonzero(b > self._threshold())
         keep = keep[np.argsort(-b[keep], kind="stable")]
-        children = [(float(b[i]), int(i), *m.roots[i]) for i in keep]
+        return [(float(b[i]), int(i), *m.roots[i]) for i in keep]
+
+    def _search_children(self, j: int, value: float, children: list) -> None:
         level = [c[0] for c in children]
         self.pending.append(level)
         try:
