@@ -117,7 +117,7 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
     import matplotlib.pyplot as plt
 
     kinds = sorted({r["instance"] for r in rows})
-    fig, axes = plt.subplots(1, len(kinds), figsize=(6.4 * len(kinds), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.4 * len(kinds), 4.6), squeeze=False, layout="constrained")
     colours = dict(zip(PLANNERS, ("tab:red", "tab:orange", "tab:blue", "tab:grey", "tab:green")))
     for ax, kind in zip(axes[0], kinds):
         rs = [r for r in rows if r["instance"] == kind]
@@ -130,12 +130,12 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
             for patch in b["boxes"]:
                 patch.set_facecolor(colours[p])
                 patch.set_alpha(0.55)
-            ax.plot([], [], "s", color=colours[p], alpha=0.7, label=p)
+            if ax is axes[0][0]:
+                ax.plot([], [], "s", color=colours[p], alpha=0.7, label=p)
         ax.set_xticks(range(len(Ks)), [str(k) for k in Ks])
         ax.set_xlabel("lookahead K (steps per stage)")
         ax.set_ylabel("cumulative probability of detection")
         ax.set_title(f"{kind} map, two aircraft ({len(rs)} instances)")
         ax.grid(alpha=0.3, axis="y")
-        ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
+    fig.legend(loc="outside lower center", ncol=len(PLANNERS), fontsize=8, frameon=False)
     return save_figure_atomic(fig, path)
