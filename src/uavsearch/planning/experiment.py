@@ -24,6 +24,37 @@ from .mission import simulate
 DEFAULT_STEPS = 60
 
 
+class ResumableRuns:
+    """The runs of a design of ``(instance, K, seed)`` stored in ``out`` and flown with ``options``.
+
+    A stored run counts only if every option it was flown with is the same (its version included);
+    :meth:`add` writes the file whole after each new run, so an interrupted experiment resumes where it
+    stopped without losing or repeating a run.  ``header`` adds top-level fields to the file.
+    """
+
+    def __init__(self, out, options: dict, instances, Ks, seeds, header: dict | None = None) -> None:
+        self.out, self.options, self.header = Path(out), options, dict(header or {})
+        self.all = json.loads(self.out.read_text())["runs"] if self.out.exists() else []
+        self.plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
+        done = {self._key(r) for r in self.all}
+        self.todo = [p for p in self.plan if self._key(self._row(*p)) not in done]
+
+    def _row(self, instance, K, seed) -> dict:
+        return {"instance": instance, "K": K, "seed": seed, **self.options}
+
+    def _key(self, r: dict) -> tuple:
+        return (r["instance"], r["K"], r["seed"], *(r.get(k) for k in self.options))
+
+    def add(self, instance, K, seed, **results) -> None:
+        self.all.append({**self._row(instance, K, seed), **results})
+        write_text_atomic(self.out, json.dumps({**self.header, "runs": self.all}, indent=1))
+
+    def rows(self) -> list[dict]:
+        """The design's runs (never another option set's stale results)."""
+        wanted = {self._key(self._row(*p)) for p in self.plan}
+        return [r for r in self.all if self._key(r) in wanted]
+
+
 def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=(6, 8, 10, 12, 14),
                    seeds=range(20), steps: int = DEFAULT_STEPS, solver: str = "bnb", seconds_per_step: float = 20.0,
                    progress: bool = True) -> list[dict]:
@@ -31,40 +62,35 @@ def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=
 
     from .. import __version__
 
-    out = Path(out)
-    rows = json.loads(out.read_text())["runs"] if out.exists() else []
     options = {"steps": steps, "solver": solver, "seconds_per_step": seconds_per_step, "version": __version__}
-
-    def key(r):    # a stored run counts only if every option it was flown with is the same
-        return (r["instance"], r["K"], r["seed"], *(r.get(k) for k in options))
-
-    done = {key(r) for r in rows}
-    plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
-    todo = [p for p in plan if key({"instance": p[0], "K": p[1], "seed": p[2], **options}) not in done]
-    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), disable=not progress, unit="instance",
+    runs = ResumableRuns(out, options, instances, Ks, seeds, header={"steps": steps, "solver": solver})
+    bar = tqdm(total=len(runs.plan), initial=len(runs.plan) - len(runs.todo), disable=not progress, unit="instance",
                desc="experiment")
-    for inst, K, seed in todo:
+    for inst, K, seed in runs.todo:
         sc = generate(inst, seed)
         bilp = simulate(sc, BILPPlanner(K, solver=solver, seconds_per_step=seconds_per_step), steps)
         apf = simulate(sc, APFPlanner(), steps)
-        rows.append({"instance": inst, "K": K, "seed": seed, **options, "pod_bilp": bilp.pod, "pod_apf": apf.pod,
-                     "improvement_pct": 100.0 * (bilp.pod - apf.pod) / apf.pod if apf.pod > 0 else None,
-                     "fallbacks": sum("fallback" in s for s in bilp.sources),
-                     "stage_seconds_max": max((g["solve_seconds"] for g in bilp.stage_log), default=0.0)})
-        write_text_atomic(out, json.dumps({"steps": steps, "solver": solver, "runs": rows}, indent=1))
+        runs.add(inst, K, seed, pod_bilp=bilp.pod, pod_apf=apf.pod,
+                 improvement_pct=100.0 * (bilp.pod - apf.pod) / apf.pod if apf.pod > 0 else None,
+                 fallbacks=sum("fallback" in s for s in bilp.sources),
+                 stage_seconds_max=max((g["solve_seconds"] for g in bilp.stage_log), default=0.0))
         bar.update(1)
     bar.close()
-    wanted = {key({"instance": i, "K": K, "seed": sd, **options}) for i, K, sd in plan}
-    return [r for r in rows if key(r) in wanted]     # never another option set's (stale) results
+    return runs.rows()
 
 
-def summary_table(rows: list[dict]) -> str:
+def by_type_and_K(rows: list[dict]) -> list[tuple[tuple[str, int], list[dict]]]:
+    """The runs grouped by (instance type, K), in order: the rows of a summary table."""
     groups = defaultdict(list)
     for r in rows:
         groups[(r["instance"], r["K"])].append(r)
+    return sorted(groups.items())
+
+
+def summary_table(rows: list[dict]) -> str:
     lines = ["| type | K | instances | mean POD BILP | mean POD APF | mean improvement % | max improvement % | "
              "BILP better on |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for (inst, K), rs in sorted(groups.items()):
+    for (inst, K), rs in by_type_and_K(rows):
         imp = [r["improvement_pct"] for r in rs if r["improvement_pct"] is not None]
         better = sum(r["pod_bilp"] > r["pod_apf"] + 1e-12 for r in rs)
         lines.append(f"| {inst} | {K} | {len(rs)} | {np.mean([r['pod_bilp'] for r in rs]):.4f} | "

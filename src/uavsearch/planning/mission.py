@@ -30,8 +30,22 @@ from .state import MissionState
 MODES = ("expected", "sampled")
 
 
+class PODCurve:
+    """What a mission's per-step probability of detection gives: the cumulative POD and its total (eq. 7)."""
+
+    p_detect: np.ndarray
+
+    @property
+    def cumulative_pod(self) -> np.ndarray:
+        return np.cumsum(self.p_detect)
+
+    @property
+    def pod(self) -> float:
+        return float(self.p_detect.sum())
+
+
 @dataclass
-class MissionResult:
+class MissionResult(PODCurve):
     planner: str
     steps: int
     positions: list                 # per step: (x, y) of the waypoint, or None while relocating
@@ -41,14 +55,6 @@ class MissionResult:
     detected_at: int | None = None  # sampled mode
     target_cells: list | None = None
     stage_log: list = field(default_factory=list)
-
-    @property
-    def cumulative_pod(self) -> np.ndarray:
-        return np.cumsum(self.p_detect)
-
-    @property
-    def pod(self) -> float:
-        return float(self.p_detect.sum())
 
 
 def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", seed: int = 0,

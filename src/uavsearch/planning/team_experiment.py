@@ -17,16 +17,15 @@ Each finished instance is written at once (atomically): an interrupted run resum
 
 from __future__ import annotations
 
-import json
 import os
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic import save_figure_atomic, write_text_atomic
+from ..atomic import save_figure_atomic
 from ..scenario import generate
 from .bilp import BILPPlanner
+from .experiment import ResumableRuns, by_type_and_K
 from .mission import simulate
 from .team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
 
@@ -49,19 +48,11 @@ def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered")
 
     from .. import __version__
 
-    out = Path(out)
-    rows = json.loads(out.read_text())["runs"] if out.exists() else []
     options = {"steps": steps, "aircraft": aircraft, "seconds_per_step": seconds_per_step, "version": __version__}
-
-    def key(r):
-        return (r["instance"], r["K"], r["seed"], *(r.get(k) for k in options))
-
-    done = {key(r) for r in rows}
-    plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
-    todo = [p for p in plan if key({"instance": p[0], "K": p[1], "seed": p[2], **options}) not in done]
-    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), disable=not progress, unit="instance",
-               desc="team experiment")
-    for inst, K, seed in todo:
+    store = ResumableRuns(out, options, instances, Ks, seeds, header={"options": options})
+    bar = tqdm(total=len(store.plan), initial=len(store.plan) - len(store.todo), disable=not progress,
+               unit="instance", desc="team experiment")
+    for inst, K, seed in store.todo:
         sc = generate(inst, seed)
         team = [sc.platform] * aircraft
         runs = {
@@ -74,30 +65,24 @@ def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered")
         }
         log = runs["joint"].stage_log
         gaps = stage_gaps(log)
-        rows.append({"instance": inst, "K": K, "seed": seed, **options,
-                     **{f"pod_{name}": r.pod for name, r in runs.items()},
-                     "joint_stages": len(log), "joint_stages_optimal": sum(g["status"] == "optimal" for g in log),
-                     "joint_stage_seconds_max": max((g["solve_seconds"] for g in log), default=0.0),
-                     "sequential_stage_gap_mean": float(np.mean(gaps)) if gaps else None,
-                     "sequential_stage_gap_max": float(np.max(gaps)) if gaps else None,
-                     "fallbacks": {name: (r.fallbacks if hasattr(r, "fallbacks") else
-                                          sum("fallback" in s for s in r.sources)) for name, r in runs.items()}})
-        write_text_atomic(out, json.dumps({"options": options, "runs": rows}, indent=1))
+        store.add(inst, K, seed, **{f"pod_{name}": r.pod for name, r in runs.items()},
+                  joint_stages=len(log), joint_stages_optimal=sum(g["status"] == "optimal" for g in log),
+                  joint_stage_seconds_max=max((g["solve_seconds"] for g in log), default=0.0),
+                  sequential_stage_gap_mean=float(np.mean(gaps)) if gaps else None,
+                  sequential_stage_gap_max=float(np.max(gaps)) if gaps else None,
+                  fallbacks={name: sum("fallback" in s for s in r.sources) if name == "single" else r.fallbacks
+                             for name, r in runs.items()})
         bar.update(1)
     bar.close()
-    wanted = {key({"instance": i, "K": K, "seed": sd, **options}) for i, K, sd in plan}
-    return [r for r in rows if key(r) in wanted]
+    return store.rows()
 
 
 def summary_table(rows: list[dict]) -> str:
-    groups = defaultdict(list)
-    for r in rows:
-        groups[(r["instance"], r["K"])].append(r)
     head = " | ".join(f"POD {p}" for p in PLANNERS)
     lines = [f"| type | K | instances | {head} | joint vs independent % | joint vs parallel-split % | "
              "sequential stage gap mean / max % | joint stages proved |",
              "|---|---:|---:|" + "---:|" * len(PLANNERS) + "---:|---:|---:|---:|"]
-    for (inst, K), rs in sorted(groups.items()):
+    for (inst, K), rs in by_type_and_K(rows):
         pods = " | ".join(f"{np.mean([r[f'pod_{p}'] for r in rs]):.4f}" for p in PLANNERS)
         vs_ind = np.mean([100 * (r["pod_joint"] - r["pod_independent"]) / r["pod_independent"] for r in rs])
         vs_par = np.mean([100 * (r["pod_joint"] - r["pod_parallel-split"]) / r["pod_parallel-split"] for r in rs])

@@ -28,12 +28,12 @@ from ..graphs.lattice import hex_lattice
 from .baselines import APFPlanner, PatternPlanner
 from .belief import belief_of
 from .bilp import BILPPlanner, restart, stage_start
-from .mission import MODES
+from .mission import MODES, PODCurve
 from .state import MissionState
 
 
 @dataclass
-class TeamMissionResult:
+class TeamMissionResult(PODCurve):
     planner: str
     steps: int
     positions: list                  # per aircraft: per step (x, y) or None (relocating, or not started)
@@ -42,14 +42,6 @@ class TeamMissionResult:
     detected_at: int | None = None
     stage_log: list = field(default_factory=list)
     final_map: np.ndarray | None = None   # the mass not detected at the end (unnormalised)
-
-    @property
-    def cumulative_pod(self) -> np.ndarray:
-        return np.cumsum(self.p_detect)
-
-    @property
-    def pod(self) -> float:
-        return float(self.p_detect.sum())
 
     @property
     def fallbacks(self) -> int:

@@ -31,6 +31,7 @@ from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from ..problem.bounds import NEG, StateBound
+from .parallel_bnb import SearchTimeout, run_search
 from .result import PROOF_GAP, SolveOptions, SolveResult, Status, Termination
 
 
@@ -38,8 +39,7 @@ from .result import PROOF_GAP, SolveOptions, SolveResult, Status, Termination
 GREEDY_STARTS = 16
 
 
-class _Timeout(Exception):
-    pass
+_Timeout = SearchTimeout
 
 
 class BranchAndBound:
@@ -234,15 +234,9 @@ class BranchAndBound:
         """Search these roots (all of them, or one a parallel worker took)."""
         self._expand_list(roots, [], 0.0)
 
-    def solve(self):
-        roots = self.prepare()
-        finished = True
-        try:
-            self.search_roots(roots)
-        except _Timeout:
-            finished = False
-        bound = max([self.best_value] + [b for level in self.pending for b in level])
-        return finished, bound
+    def solve(self, workers: int = 1):
+        """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
+        return run_search(self, workers)
 
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
@@ -424,12 +418,7 @@ class BranchAndBoundBackend(NativeBackend):
         full, problem, fixing = problem, *_fix_nodes(problem, turns)
         solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap)
         t1 = time.perf_counter()
-        if options.threads > 1:
-            from .parallel_bnb import parallel_search
-
-            finished, bound = parallel_search(solver, options.threads)
-        else:
-            finished, bound = solver.solve()
+        finished, bound = solver.solve(options.threads)
         t2 = time.perf_counter()
         walk = None
         if solver.best_path:

@@ -24,26 +24,29 @@ import time
 from ..problem.bounds import NEG
 
 
+class SearchTimeout(Exception):
+    """Raised inside a search when its time limit is reached (caught by :func:`run_search` and the workers)."""
+
+
 def can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and os.name == "posix"
 
 
-def parallel_search(search, workers: int):
+def run_search(search, workers: int = 1):
     """Run a :class:`~uavsearch.solvers.bnb.BranchAndBound` (or a
     :class:`~uavsearch.solvers.team_bnb.TeamBranchAndBound`) on ``workers`` processes.
 
     The search offers ``prepare()`` (the root work, returning the roots best first), ``search_roots(roots)``,
-    ``_threshold()``, ``pending`` and ``shared``/``shared_lock``.  Returns ``(finished, bound)`` like its
-    ``solve()``; ``search`` ends with the best incumbent, its value and the total node count.
+    ``_threshold()``, ``pending`` and ``shared``/``shared_lock``.  Returns ``(finished, bound)``; with one
+    worker (or no ``fork``) it runs in this process.  ``search`` ends with the best incumbent, its value and
+    the total node count.
     """
-    from .bnb import _Timeout
-
     roots = search.prepare()
     if workers < 2 or len(roots) < 2 or not can_fork():
         finished = True
         try:
             search.search_roots(roots)
-        except _Timeout:
+        except SearchTimeout:
             finished = False
         return finished, max([search.best_value] + [b for level in search.pending for b in level])
     ctx = mp.get_context("fork")
@@ -89,7 +92,6 @@ def parallel_search(search, workers: int):
 
 def _worker(search, roots, counter, counter_lock, send) -> None:
     """One worker: take roots one at a time until none is left (or time is up); send back what it found."""
-    from .bnb import _Timeout
 
     search.nodes = 0
     finished = True
@@ -104,7 +106,7 @@ def _worker(search, roots, counter, counter_lock, send) -> None:
             if roots[i][0] <= search._threshold():
                 continue                                  # pruned by the shared incumbent: nothing to search
             search.search_roots([roots[i]])
-    except _Timeout:
+    except SearchTimeout:
         finished = False
         pending = max([b for level in search.pending for b in level], default=NEG)
     except BaseException as exc:                          # report, never hang the parent

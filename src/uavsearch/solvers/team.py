@@ -127,12 +127,7 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
                       for m, w in zip(team.members, seed.walks)])
     t1 = time.perf_counter()
-    if options.threads > 1:
-        from .parallel_bnb import parallel_search
-
-        finished, bound = parallel_search(search, options.threads)
-    else:
-        finished, bound = search.solve()
+    finished, bound = search.solve(options.threads)
     t2 = time.perf_counter()
     walks = None
     if search.best_paths is not None:

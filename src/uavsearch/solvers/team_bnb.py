@@ -47,7 +47,8 @@ import numpy as np
 
 from ..problem.bounds import NEG
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import BranchAndBound, _Timeout
+from .bnb import BranchAndBound
+from .parallel_bnb import SearchTimeout as _Timeout, run_search
 
 
 def interchangeable(a, b) -> bool:
@@ -278,15 +279,9 @@ class TeamBranchAndBound:
         self.offer(paths)
 
     # -- search -------------------------------------------------------------------------------------------------------
-    def solve(self):
-        roots = self.prepare()
-        finished = True
-        try:
-            self.search_roots(roots)
-        except _Timeout:
-            finished = False
-        bound = max([self.best_value] + [b for level in self.pending for b in level])
-        return finished, bound
+    def solve(self, workers: int = 1):
+        """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
+        return run_search(self, workers)
 
     def prepare(self) -> list:
         """The root work: prices, root bounds, and aircraft 1's roots ``(bound, position, k0, v, h)``, best first."""
