@@ -12,7 +12,7 @@ time limit the proved bound is the largest of the workers' pending bounds and th
 no worker took.
 
 ``fork`` is required (the workers inherit the prepared search without pickling it); where it is missing
-(Windows, macOS's default spawn) the search runs in one process.
+(Windows, macOS's default spawn), or inside a daemonic worker process, the search runs in one process.
 """
 
 from __future__ import annotations
@@ -29,7 +29,9 @@ class SearchTimeout(Exception):
 
 
 def can_fork() -> bool:
-    return "fork" in mp.get_all_start_methods() and os.name == "posix"
+    """Forking workers is possible: a POSIX ``fork`` start method, and not inside a daemonic process (a sweep's
+    worker pool), which may not have children."""
+    return "fork" in mp.get_all_start_methods() and os.name == "posix" and not mp.current_process().daemon
 
 
 def run_search(search, workers: int = 1):
