@@ -297,12 +297,12 @@ class TeamBranchAndBound:
         """Search these roots of aircraft 1 (all of them, or one a parallel worker took)."""
         self._search_children(0, 0.0, roots)
 
-    def _start_member(self, j: int, value: float) -> None:
+    def _start_member(self, j: int, value: float, cap: float = np.inf) -> None:
         """Branch over aircraft ``j``'s roots (its walk's first state) with the prefix fixed so far."""
         if j == self.n:
             self.offer(self.paths, value)
             return
-        self._search_children(j, value, self._member_children(j, value))
+        self._search_children(j, value, [(min(cap, b), *rest) for b, *rest in self._member_children(j, value)])
 
     def _member_children(self, j: int, value: float) -> list:
         """Aircraft ``j``'s roots worth searching, ``(bound, position, k0, v, h)``, best bound first."""
@@ -341,7 +341,7 @@ class TeamBranchAndBound:
                 self.root_pos[j] = i
                 gain = self._add(j, k0, v) if k0 > 0 else 0.0
                 self.paths[j].append((k0, v))
-                self._node(j, value + gain, k0, v, h, None)
+                self._node(j, value + gain, k0, v, h, None, b)
                 self.paths[j].pop()
                 if k0 > 0:
                     self._remove(j, k0, v)
@@ -351,10 +351,11 @@ class TeamBranchAndBound:
             if not level:
                 self.pending.pop()
 
-    def _node(self, j: int, value: float, k: int, v: int, h: int, stale) -> None:
+    def _node(self, j: int, value: float, k: int, v: int, h: int, stale, cap: float = np.inf) -> None:
+        """A node; ``cap`` is its bound from the parent (no child's bound needs to exceed it)."""
         self.nodes += 1
         if k == self.K:
-            self._start_member(j + 1, value)
+            self._start_member(j + 1, value, cap)
             return
         last = j == self.n - 1
         saved_lam, pre = None, None
@@ -364,7 +365,7 @@ class TeamBranchAndBound:
                 return
             saved_lam, self.lam = self.lam, lam          # the subtree's prices
         try:
-            self._expand(j, value, k, v, h, stale, pre)
+            self._expand(j, value, k, v, h, stale, pre, cap)
         finally:
             if saved_lam is not None:
                 self.lam = saved_lam
@@ -418,7 +419,7 @@ class TeamBranchAndBound:
             lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
         return best_b, best_lam, best_pre
 
-    def _expand(self, j: int, value: float, k: int, v: int, h: int, stale, pre=None) -> None:
+    def _expand(self, j: int, value: float, k: int, v: int, h: int, stale, pre=None, cap: float = np.inf) -> None:
         """Bound the children of a node of aircraft ``j`` and search them, best bound first.
 
         ``pre = (V, r, tail)``: the node's priced DP and the others' priced bound (with the constant) from
@@ -436,7 +437,7 @@ class TeamBranchAndBound:
             for v2, h2 in moves:
                 o = Vl[k + 1][v2, hs(h2)]
                 if o > NEG:
-                    children.append((value + rl[k, v2] + o + ptail, v2, h2))
+                    children.append((min(cap, value + rl[k, v2] + o + ptail), v2, h2))
             tails = (None, ptail)
         else:
             u, pr = self._weights()
@@ -463,7 +464,7 @@ class TeamBranchAndBound:
                 b = value + o + plain_tail if plain_tail is not None else np.inf
                 if use_priced:
                     b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
-                children.append((b, v2, h2))
+                children.append((min(cap, b), v2, h2))
         children.sort(reverse=True)
         level = [c[0] for c in children]
         self.pending.append(level)
@@ -475,7 +476,7 @@ class TeamBranchAndBound:
                     raise _Timeout
                 gain = self._add(j, k + 1, v2)
                 self.paths[j].append((k + 1, v2))
-                self._node(j, value + gain, k + 1, v2, h2, tails if not last else None)
+                self._node(j, value + gain, k + 1, v2, h2, tails if not last else None, b)
                 self.paths[j].pop()
                 self._remove(j, k + 1, v2)
                 level[c] = NEG
