@@ -66,15 +66,17 @@ def test_team_bnb_equals_highs_beyond_enumeration(seed):
 def test_symmetry_and_prices_change_the_search_not_the_optimum():
     team = build_team(dense_instance(3), [Platform(), Platform()], 4, dilated=False)
     runs = {}
-    for kw in ({}, {"symmetry": False}, {"priced": False}, {"node_price_depth": -1},
+    for kw in ({}, {"symmetry": False}, {"symmetry": "roots"}, {"priced": False}, {"node_price_depth": -1},
                {"node_price_depth": 10, "node_price_iterations": 3}):
         s = TeamBranchAndBound(team, **kw)
         finished, bound = s.solve()
         assert finished
-        runs[tuple(kw)] = (s.best_value, s.nodes)
+        runs[tuple(kw.items())] = (s.best_value, s.nodes)
     values = [v for v, _ in runs.values()]
     assert max(values) - min(values) <= 1e-12
-    assert runs[("symmetry",)][1] > runs[()][1]          # the mirror images are searched too
+    nodes = {k: n for k, (_, n) in runs.items()}
+    # without symmetry the mirror images are searched too (either rule: coverage order, the default, or roots)
+    assert nodes[(("symmetry", False),)] > max(nodes[()], nodes[(("symmetry", "roots"),)])
 
 
 def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
@@ -88,7 +90,8 @@ def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
     assert g.status.value == "feasible" and g.bound >= g.objective * 1.05 - 1e-12
 
 
-@pytest.mark.parametrize("variant", [{"symmetry": False}, {"priced": False}, {"node_price_depth": -1},
+@pytest.mark.parametrize("variant", [{"symmetry": False}, {"symmetry": "roots"}, {"symmetry": "coverage"},
+                                     {"priced": False}, {"node_price_depth": -1},
                                      {"node_price_depth": 10, "node_price_iterations": 3}])
 def test_every_search_variant_equals_enumeration(variant):
     """Each idea switched off (or on everywhere) on three small teams: the same optimum as enumeration."""
