@@ -127,7 +127,7 @@ class TeamBranchAndBound:
         self.occupied: set[tuple[int, int]] = set()          # (step, lattice node) of the aircraft planned so far
         # symmetry between interchangeable aircraft: "roots" orders their roots (twin[j]: aircraft j may be
         # swapped with j - 1, so its root comes no earlier); "coverage" makes aircraft 1 the one that covers
-        # most on its own, so its walk alone must reach 1/n of any better plan
+        # most on its own, so the plan is worth at most n times aircraft 1's walk alone
         if symmetry not in (True, False, "roots", "coverage"):
             raise ValueError(f"symmetry={symmetry!r}")
         swappable = [interchangeable(team.members[j - 1], team.members[j]) for j in range(1, n)]
@@ -317,18 +317,17 @@ class TeamBranchAndBound:
         u, pr = self._weights()
         vals, _, _ = m.root_values(u[m.idx])
         tail = self._tail(j, u, upto=j - 1)          # aircraft j's root is not chosen yet
-        pvals = ptail = None
+        lo = self._min_root(j, upto=j - 1)
+        b = value + vals + tail
+        b[:lo] = NEG
+        if not (b > self._threshold()).any():
+            return []                                # the plain bound prunes every root: no priced DP needed
         if pr is not None:
             lam, const = pr
             pvals, _, _ = m.root_values(lam[m.idx])
-            ptail = const + self._tail(j, lam, upto=j - 1)
-        lo = self._min_root(j, upto=j - 1)
-        b = value + vals + tail
-        if pr is not None:
-            b = np.minimum(b, value + pvals + ptail)
-        b[:lo] = NEG
+            b = np.minimum(b, value + pvals + const + self._tail(j, lam, upto=j - 1))
         if j == 0 and self.coverage_order:
-            b[value + vals <= self._threshold() / self.n] = NEG     # aircraft 1 alone reaches 1/n of a better plan
+            b = np.minimum(b, self.n * (value + vals))   # no aircraft covers more than aircraft 1 alone
         if self.sep and self.occupied:
             taken = np.zeros(b.size, dtype=bool)
             for k, node in self.occupied:
@@ -464,14 +463,18 @@ class TeamBranchAndBound:
                     self.tail_recomputed += 1
             plain_tail, priced_tail = tails
             use_priced = pr is not None and priced_tail is not None and (not last or len(self.paths[j]) <= 3)
+            if plain_tail is not None and value + max(own, default=NEG) + plain_tail <= self._threshold():
+                use_priced = False                   # the plain bound prunes every child: no priced DP needed
             if use_priced:
                 lam, const = pr
                 Vl, rl = m.bm.value_to_go(lam[m.idx], k + 1)
-            alone = self._threshold() / self.n if j == 0 and self.coverage_order else NEG
+            first = j == 0 and self.coverage_order
             for (v2, h2), o in zip(moves, own):
-                if o == NEG or value + o <= alone:
+                if o == NEG:
                     continue
                 b = value + o + plain_tail if plain_tail is not None else np.inf
+                if first:
+                    b = min(b, self.n * (value + o))      # no aircraft covers more than aircraft 1 alone
                 if use_priced:
                     b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
                 children.append((min(cap, b), v2, h2))
