@@ -209,14 +209,15 @@ def test_team_of_two(benchmark, K, solver):
                                  "model_size": None if result.size is None else vars(result.size)})
 
 
-@pytest.mark.parametrize("variant", ["default", "no-symmetry", "no-prices", "root-prices-only"])
+@pytest.mark.parametrize("variant", ["default", "root-order", "no-symmetry", "no-prices", "root-prices-only"])
 def test_team_bnb_ablation(benchmark, variant):
     """What each idea of the team branch and bound buys (dense-0, two fixed wings, K = 6; smoke: K = 3)."""
     from uavsearch.problem.team import build_team
     from uavsearch.solvers.team import sequential
     from uavsearch.solvers.team_bnb import TeamBranchAndBound
 
-    kw = {"default": {}, "no-symmetry": {"symmetry": False}, "no-prices": {"priced": False},
+    kw = {"default": {}, "root-order": {"symmetry": "roots"}, "no-symmetry": {"symmetry": False},
+          "no-prices": {"priced": False},
           "root-prices-only": {"node_price_depth": -1}}[variant]
     K = 3 if SMOKE else 6
     team = build_team(scattered_instance(3) if SMOKE else dense_instance(0), [Platform(), Platform()], K, dilated=False)
