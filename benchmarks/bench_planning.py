@@ -209,7 +209,8 @@ def test_team_of_two(benchmark, K, solver):
                                  "model_size": None if result.size is None else vars(result.size)})
 
 
-@pytest.mark.parametrize("variant", ["default", "root-order", "no-symmetry", "no-prices", "root-prices-only"])
+@pytest.mark.parametrize("variant", ["default", "root-order", "no-symmetry", "no-prices", "prices-everywhere",
+                                     "node-prices"])
 def test_team_bnb_ablation(benchmark, variant):
     """What each idea of the team branch and bound buys (dense-0, two fixed wings, K = 6; smoke: K = 3)."""
     from uavsearch.problem.team import build_team
@@ -218,7 +219,8 @@ def test_team_bnb_ablation(benchmark, variant):
 
     kw = {"default": {}, "root-order": {"symmetry": "roots"}, "no-symmetry": {"symmetry": False},
           "no-prices": {"priced": False},
-          "root-prices-only": {"node_price_depth": -1}}[variant]
+          "prices-everywhere": {"price_search": "all"},
+          "node-prices": {"price_search": "all", "node_price_depth": 1}}[variant]
     K = 3 if SMOKE else 6
     team = build_team(scattered_instance(3) if SMOKE else dense_instance(0), [Platform(), Platform()], K, dilated=False)
     seed = sequential(team)

@@ -66,8 +66,8 @@ def test_team_bnb_equals_highs_beyond_enumeration(seed):
 def test_symmetry_and_prices_change_the_search_not_the_optimum():
     team = build_team(dense_instance(3), [Platform(), Platform()], 4, dilated=False)
     runs = {}
-    for kw in ({}, {"symmetry": False}, {"symmetry": "roots"}, {"priced": False}, {"node_price_depth": -1},
-               {"node_price_depth": 10, "node_price_iterations": 3}):
+    for kw in ({}, {"symmetry": False}, {"symmetry": "roots"}, {"priced": False}, {"price_search": "all"},
+               {"node_price_depth": 1}, {"node_price_depth": 10, "node_price_iterations": 3, "price_search": "all"}):
         s = TeamBranchAndBound(team, **kw)
         finished, bound = s.solve()
         assert finished
@@ -91,7 +91,7 @@ def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
 
 
 @pytest.mark.parametrize("variant", [{"symmetry": False}, {"symmetry": "roots"}, {"symmetry": "coverage"},
-                                     {"priced": False}, {"node_price_depth": -1},
+                                     {"priced": False}, {"price_search": "all"}, {"node_price_depth": 1},
                                      {"node_price_depth": 10, "node_price_iterations": 3}])
 def test_every_search_variant_equals_enumeration(variant):
     """Each idea switched off (or on everywhere) on three small teams: the same optimum as enumeration."""

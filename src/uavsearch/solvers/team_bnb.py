@@ -20,9 +20,12 @@ bound is the smaller of the plain and the priced one.
 * The bound of the aircraft still to plan is computed lazily: a node first tries its parent's (larger,
   still valid, since the prices ``min(lam, u)`` only fall down the tree) value and recomputes only when
   that does not prune.
-* At the first waypoints of every aircraft but the last (``node_price_depth``) a few more subgradient
-  steps re-split the prices for the subtree (its DP walks are offered as plans); below, the subtree
-  keeps them, and the stale-bound rule above holds again.
+* Where the prices are used: by default (``price_search="roots"``) for the root bound and aircraft 1's
+  roots only; below them the plain bound, capped by the root's priced one, is searched, since with the
+  coverage order the priced DPs cost more than they prune (dense-0 K = 10: 84k nodes in 23 s against 79k
+  in 36 s with prices everywhere, ``price_search="all"``).  Optionally (``node_price_depth``) a few more
+  subgradient steps at the first waypoints re-split the prices for the subtree (its DP walks are offered
+  as plans); below, the subtree keeps them, and the stale-bound rule above holds again.
 * Searched aircraft by aircraft, not step by step: interleaving the aircraft by time, measured on dense-0
   (two fixed wings), took 17.0k nodes (6.3 s) at K = 6 and 156k (56 s) at K = 8, against 1.2k (4.0 s)
   and 9.2k (11.7 s) here, because the second aircraft's ~100 free-start roots are then branched on before
@@ -114,7 +117,8 @@ class TeamBranchAndBound:
     INCUMBENT = "best_paths"             # what a parallel worker sends back with its value
     def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
                  rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
-                 symmetry: bool | str = True, node_price_depth: int = 1, node_price_iterations: int = 5) -> None:
+                 symmetry: bool | str = True, node_price_depth: int = -1, node_price_iterations: int = 5,
+                 price_search: str = "roots") -> None:
         self.team = team
         self.sep = team.separation and team.same_lattice
         n = len(team.members)
@@ -139,6 +143,9 @@ class TeamBranchAndBound:
         self.lam = self.w.copy()
         self.lagrangian_iterations = lagrangian_iterations
         self.priced = priced
+        if price_search not in ("all", "roots"):
+            raise ValueError(f"price_search={price_search!r}")
+        self.price_search = price_search
         self.node_price_depth = node_price_depth if priced else 0
         self.node_price_iterations = node_price_iterations
         self.time_limit = time_limit
@@ -298,7 +305,13 @@ class TeamBranchAndBound:
         self._tighten_prices()
         plain, priced = self._bounds(-1)
         self.root_bound = plain if priced is None else min(plain, priced)
-        return self._member_children(0, 0.0)
+        roots = self._member_children(0, 0.0)
+        if self.priced and self.price_search == "roots":
+            # below aircraft 1's roots the plain bound, capped by the root's priced one, is searched: with the
+            # coverage order the priced DPs cost more than they prune there (dense-0 K = 8: 7.6k nodes in 3.6 s
+            # priced, 7.9k in 1.9 s plain)
+            self.priced = False
+        return roots
 
     def search_roots(self, roots: list) -> None:
         """Search these roots of aircraft 1 (all of them, or one a parallel worker took)."""
