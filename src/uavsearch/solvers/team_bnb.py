@@ -107,6 +107,9 @@ class _Member:
     def root_values(self, weights: np.ndarray):
         """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights."""
         V, r = self.bm.value_to_go(weights, self.k_from)
+        if isinstance(V, np.ndarray):                  # the compiled DP: one gather
+            r0 = np.vstack([np.zeros((1, r.shape[1])), r])     # r0[k0] = gain at step k0 (none at step 0)
+            return V[self.rk, self.rv, self.rh] + r0[self.rk, self.rv], V, r
         vals = np.empty(len(self.roots))
         for k0, sel in self.groups:
             vals[sel] = V[k0][self.rv[sel], self.rh[sel]] + (r[k0 - 1, self.rv[sel]] if k0 > 0 else 0.0)
