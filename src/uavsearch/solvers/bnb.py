@@ -31,8 +31,8 @@ from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from ..problem.bounds import NEG, StateBound
-from .parallel_bnb import SearchTimeout, run_search
-from .result import PROOF_GAP, SolveOptions, SolveResult, Status, Termination
+from .parallel_bnb import DepthFirstSearch, SearchTimeout
+from .result import SolveOptions, SolveResult
 
 
 #: Greedy incumbents are run from this many best-bounded starts.
@@ -42,8 +42,7 @@ GREEDY_STARTS = 16
 _Timeout = SearchTimeout
 
 
-class BranchAndBound:
-    INCUMBENT = "best_path"              # what a parallel worker sends back with its value
+class BranchAndBound(DepthFirstSearch):
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
@@ -61,7 +60,6 @@ class BranchAndBound:
         self.counts = np.zeros(self.bm.E, dtype=np.int32)
         self.best_value = NEG
         self.best_path: list[tuple[int, int]] = []
-        self.shared = self.shared_lock = None     # the incumbent value shared by parallel workers (parallel_bnb)
         self.nodes = 0
         self.t0 = time.perf_counter()           # reset by solve(); greedy() may run alone
         self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
@@ -132,16 +130,7 @@ class BranchAndBound:
         value = self.path_value(path) if value is None else value
         if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_path = value, list(path)
-            if self.shared is not None:               # a parallel search: tell the other workers
-                with self.shared_lock:
-                    if value > self.shared.value:
-                        self.shared.value = value
-
-    def _threshold(self) -> float:
-        best = self.best_value if self.shared is None else max(self.best_value, self.shared.value)
-        if best == NEG:
-            return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
-        return best + self.rel_gap * abs(best) + self.eps
+            self._publish(value)
 
     # -- incumbents -----------------------------------------------------------------------------------------
     def _dp_path(self, V, r, prefix, k, v, h):
@@ -227,16 +216,9 @@ class BranchAndBound:
                 yield k0, int(v), h
 
     # -- search ---------------------------------------------------------------------------------------------
-    def _expired(self) -> bool:
-        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
-
     def search_roots(self, roots: list) -> None:
         """Search these roots (all of them, or one a parallel worker took)."""
         self._expand_list(roots, [], 0.0)
-
-    def solve(self, workers: int = 1):
-        """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
-        return run_search(self, workers)
 
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
@@ -423,21 +405,7 @@ class BranchAndBoundBackend(NativeBackend):
         walk = None
         if solver.best_path:
             walk = make_walk(problem, [k for k, _ in solver.best_path], [v for _, v in solver.best_path])
-        if finished and walk is None:
-            status, termination = Status.INFEASIBLE, Termination.INFEASIBLE
-        elif finished and options.rel_gap <= PROOF_GAP:
-            status, termination = Status.OPTIMAL, Termination.OPTIMAL
-            bound = max(solver.best_value, min(bound, solver.best_value * (1 + options.rel_gap) + solver.eps))
-        elif finished:
-            # every subtree was pruned against best * (1 + rel_gap): that, not the incumbent, is the bound
-            status, termination = Status.FEASIBLE, Termination.GAP_LIMIT
-            bound = max(bound, solver.best_value * (1 + options.rel_gap) + solver.eps)
-        else:
-            status = Status.FEASIBLE if walk is not None else Status.NO_SOLUTION
-            termination = Termination.TIME_LIMIT
-            if walk is not None and options.rel_gap > 0:
-                # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
-                bound = max(bound, solver.best_value * (1 + options.rel_gap) + solver.eps)
+        status, termination, bound = solver.outcome(finished, walk is not None, bound)
         return SolveResult(
             solver=self.name, formulation=formulation, status=status,
             objective=solver.best_value if walk is not None else None, bound=float(bound) if bound > NEG else None,
@@ -447,5 +415,5 @@ class BranchAndBoundBackend(NativeBackend):
             extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound),
                    "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
                    "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
-                                                   if getattr(solver, "worker_nodes", None) else {})},
+                                                   if solver.worker_nodes else {})},
         )

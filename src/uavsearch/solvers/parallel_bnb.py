@@ -1,6 +1,6 @@
 """The native branch and bound on several cores: the root subtrees shared out, one incumbent value shared.
 
-The parent process does the root work once (:meth:`BranchAndBound.prepare`: greedy incumbent, root
+The parent process does the root work once (``prepare()`` of a :class:`DepthFirstSearch`: greedy incumbent, root
 prices, the roots sorted best bound first), then forks ``workers`` processes.  Each takes the next root
 not yet taken (a shared counter: the roots are handed out best first, so the largest subtrees start
 first and the load balances itself) and searches its subtree depth first, pruning against the largest
@@ -22,10 +22,59 @@ import os
 import time
 
 from ..problem.bounds import NEG
+from .result import PROOF_GAP, Status, Termination
 
 
 class SearchTimeout(Exception):
     """Raised inside a search when its time limit is reached (caught by :func:`run_search` and the workers)."""
+
+
+class DepthFirstSearch:
+    """What the single-aircraft and the team branch and bound share: the pruning threshold against the
+    incumbent (this process's or, in a parallel search, any worker's), the time limit, and the run.
+
+    A subclass sets ``best_value``, ``rel_gap``, ``eps``, ``time_limit``, ``t0`` and ``pending``, calls
+    :meth:`_publish` when it finds a better incumbent, and offers ``prepare()`` and ``search_roots(roots)``.
+    """
+
+    INCUMBENT = "best_path"          # the attribute a parallel worker sends back with its value
+    shared = shared_lock = None      # the incumbent value shared by parallel workers (set by run_search)
+    worker_nodes: list[int] | None = None
+
+    def _publish(self, value: float) -> None:
+        """Tell the other workers of a parallel search about a better incumbent value."""
+        if self.shared is not None:
+            with self.shared_lock:
+                if value > self.shared.value:
+                    self.shared.value = value
+
+    def _threshold(self) -> float:
+        best = self.best_value if self.shared is None else max(self.best_value, self.shared.value)
+        if best == NEG:
+            return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
+        return best + self.rel_gap * abs(best) + self.eps
+
+    def _expired(self) -> bool:
+        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
+
+    def solve(self, workers: int = 1):
+        """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
+        return run_search(self, workers)
+
+    def outcome(self, finished: bool, found: bool, bound: float) -> tuple[Status, Termination, float]:
+        """Status, termination and the bound to report, by how the search ended (a time limit is never optimal)."""
+        best, gap = self.best_value, self.rel_gap
+        if finished and not found:
+            return Status.INFEASIBLE, Termination.INFEASIBLE, bound
+        if finished and gap <= PROOF_GAP:
+            return Status.OPTIMAL, Termination.OPTIMAL, max(best, min(bound, best * (1 + gap) + self.eps))
+        if finished:
+            # every subtree was pruned against best * (1 + rel_gap): that, not the incumbent, is the bound
+            return Status.FEASIBLE, Termination.GAP_LIMIT, max(bound, best * (1 + gap) + self.eps)
+        if found and gap > 0:
+            # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
+            bound = max(bound, best * (1 + gap) + self.eps)
+        return (Status.FEASIBLE if found else Status.NO_SOLUTION), Termination.TIME_LIMIT, bound
 
 
 def can_fork() -> bool:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .result import SolveOptions, Status, relative_gap, termination_of
+from .result import SolveOptions, Status, Termination, relative_gap, termination_of
 
 #: refuse an enumeration of more walk combinations than this
 MAX_COMBINATIONS = 20_000_000
@@ -109,13 +109,17 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
                       raw.solve_seconds, raw.nodes, message, spec.size(), extra)
 
 
+_SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Termination.OPTIMAL: "search finished",
+                    Termination.GAP_LIMIT: "search finished within the relative gap",
+                    Termination.TIME_LIMIT: "time limit reached"}
+
+
 def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResult:
     """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
     from ..models.registry import formulation_turns
     from ..problem.walk import make_walk
     from .api import enforce_supports
     from .bnb import BranchAndBoundBackend
-    from .result import PROOF_GAP
     from .team_bnb import TeamBranchAndBound
 
     enforce_supports(BranchAndBoundBackend(), options)
@@ -136,22 +140,9 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
     extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
              "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed,
              "workers": options.threads, **({"worker_nodes": search.worker_nodes}
-                                            if getattr(search, "worker_nodes", None) else {})}
-    if finished and walks is None:
-        status, message = Status.INFEASIBLE, "search finished: no team plan"
-    elif finished and options.rel_gap <= PROOF_GAP:
-        status, message = Status.OPTIMAL, "search finished"
-        bound = search.best_value
-    elif finished:
-        status, message = Status.FEASIBLE, "search finished within the relative gap"
-        bound = max(bound, search.best_value * (1 + options.rel_gap) + search.eps)
-    else:
-        status = Status.FEASIBLE if walks is not None else Status.NO_SOLUTION
-        message = "time limit reached"
-        bound = min(bound, max(search.root_bound, search.best_value))    # the root bound holds for every subtree
-        if walks is not None and options.rel_gap > 0:
-            # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
-            bound = max(bound, search.best_value * (1 + options.rel_gap) + search.eps)
+                                            if search.worker_nodes else {})}
+    status, termination, bound = search.outcome(finished, walks is not None, bound)
+    message = _SEARCH_MESSAGES[termination]
     objective = None
     if walks is not None:
         broken = team.check(walks)

@@ -51,7 +51,7 @@ import numpy as np
 from ..problem.bounds import NEG
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
 from .bnb import BranchAndBound
-from .parallel_bnb import SearchTimeout as _Timeout, run_search
+from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
 
 
 def interchangeable(a, b) -> bool:
@@ -116,8 +116,9 @@ class _Member:
         return vals, V, r
 
 
-class TeamBranchAndBound:
+class TeamBranchAndBound(DepthFirstSearch):
     INCUMBENT = "best_paths"             # what a parallel worker sends back with its value
+
     def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
                  rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
                  symmetry: bool | str = True, node_price_depth: int = -1, node_price_iterations: int = 5,
@@ -156,7 +157,6 @@ class TeamBranchAndBound:
         self.paths: list[list[tuple[int, int]]] = [[] for _ in range(n)]
         self.best_value = NEG
         self.best_paths: list[list[tuple[int, int]]] | None = None
-        self.shared = self.shared_lock = None     # the incumbent value shared by parallel workers (parallel_bnb)
         self.nodes = 0
         self.tail_recomputed = 0
         self.pending: list[list[float]] = []
@@ -189,24 +189,12 @@ class TeamBranchAndBound:
         lam = np.minimum(self.lam, u)
         return u, (lam, float((u - lam).sum()))
 
-    def _threshold(self) -> float:
-        best = self.best_value if self.shared is None else max(self.best_value, self.shared.value)
-        if best == NEG:
-            return NEG                       # no incumbent yet: prune nothing (0 * inf would be nan)
-        return best + self.rel_gap * abs(best) + self.eps
-
-    def _expired(self) -> bool:
-        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
-
     def offer(self, paths, value: float | None = None) -> None:
         if value is None:
             value = self._paths_value(paths)
         if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_paths = value, [list(p) for p in paths]
-            if self.shared is not None:               # a parallel search: tell the other workers
-                with self.shared_lock:
-                    if value > self.shared.value:
-                        self.shared.value = value
+            self._publish(value)
 
     def _paths_value(self, paths) -> float:
         cover = np.zeros(self.E, dtype=bool)
@@ -296,10 +284,6 @@ class TeamBranchAndBound:
         self.offer(paths)
 
     # -- search -------------------------------------------------------------------------------------------------------
-    def solve(self, workers: int = 1):
-        """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
-        return run_search(self, workers)
-
     def prepare(self) -> list:
         """The root work: prices, root bounds, and aircraft 1's roots ``(bound, position, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
@@ -353,7 +337,9 @@ class TeamBranchAndBound:
         keep = keep[np.argsort(-b[keep], kind="stable")]
         return [(float(b[i]), int(i), *m.roots[i]) for i in keep]
 
-    def _search_children(self, j: int, value: float, children: list) -> None:
+    def _search_children(self, j: int, value: float, children: list, stale=None) -> None:
+        """Search aircraft ``j``'s children ``(bound, root position or None, k, v, h)``, best first, each with
+        its bound as the cap of its subtree; ``stale`` is the others' bound the children may reuse."""
         level = [c[0] for c in children]
         self.pending.append(level)
         try:
@@ -362,10 +348,11 @@ class TeamBranchAndBound:
                     break
                 if self._expired():
                     raise _Timeout
-                self.root_pos[j] = i
+                if i is not None:
+                    self.root_pos[j] = i
                 gain = self._add(j, k0, v) if k0 > 0 else 0.0
                 self.paths[j].append((k0, v))
-                self._node(j, value + gain, k0, v, h, None, b)
+                self._node(j, value + gain, k0, v, h, stale, b)
                 self.paths[j].pop()
                 if k0 > 0:
                     self._remove(j, k0, v)
@@ -495,21 +482,5 @@ class TeamBranchAndBound:
                     b = min(b, value + rl[k, v2] + Vl[k + 1][v2, hs(h2)] + priced_tail)
                 children.append((min(cap, b), v2, h2))
         children.sort(reverse=True)
-        level = [c[0] for c in children]
-        self.pending.append(level)
-        try:
-            for c, (b, v2, h2) in enumerate(children):
-                if b <= self._threshold():
-                    break
-                if self._expired():
-                    raise _Timeout
-                gain = self._add(j, k + 1, v2)
-                self.paths[j].append((k + 1, v2))
-                self._node(j, value + gain, k + 1, v2, h2, tails if not last else None, b)
-                self.paths[j].pop()
-                self._remove(j, k + 1, v2)
-                level[c] = NEG
-            level.clear()
-        finally:
-            if not level:
-                self.pending.pop()
+        self._search_children(j, value, [(b, None, k + 1, v2, h2) for b, v2, h2 in children],
+                              tails if not last else None)
