@@ -523,12 +523,10 @@ def cmd_team(args) -> int:
                                       title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                             f"POD {best.objective:.4g}"))
     if best is not None and args.export:
-        from .planning.missionfile import walk_waypoints, write_mission
+        from .planning.missionfile import walk_waypoints, write_team_missions
 
-        base = Path(args.export)
-        for j, (m, w) in enumerate(zip(team.members, best.walks), 1):
-            one = base.with_name(f"{base.stem}-a{j}{base.suffix}")       # one mission file per aircraft
-            written.append(write_mission(one, walk_waypoints(w, m.scenario), m.scenario, args.export_format))
+        written += write_team_missions(args.export, [(walk_waypoints(w, m.scenario), m.scenario)
+                                                     for m, w in zip(team.members, best.walks)], args.export_format)
     if args.json:
         print(json.dumps({"team": team.describe(), "results": [r.to_dict() for r in results]}, indent=1, default=float))
         for p in written:
@@ -877,15 +875,12 @@ def cmd_team_simulate(args) -> int:
         written.append(write_html_map(args.html, sc, result=results[0],
                                       title=f"{sc.name}: {results[0].planner}, team of {n}, POS {results[0].pod:.3f}"))
     if args.export:
-        from .planning.missionfile import mission_waypoints, write_mission
+        from .planning.missionfile import mission_waypoints, write_team_missions
         from .planning.team_mission import aircraft_track
 
-        base = Path(args.export)
-        for j, p in enumerate(platforms):
-            one = base.with_name(f"{base.stem}-a{j + 1}{base.suffix}")     # one mission file per aircraft
-            asc = sc.replace(platform=p)
-            written.append(write_mission(one, mission_waypoints(aircraft_track(results[0], j), asc), asc,
-                                         args.export_format))
+        scs = [sc.replace(platform=p) for p in platforms]
+        written += write_team_missions(args.export, [(mission_waypoints(aircraft_track(results[0], j), asc), asc)
+                                                     for j, asc in enumerate(scs)], args.export_format)
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
                            "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
@@ -978,7 +973,7 @@ def cmd_simulate(args) -> int:
             if args.mode == "sampled":
                 extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
                          else ", target not detected")
-            fb = sum("fallback" in s for s in r.sources)
+            fb = r.fallbacks
             print(f"{r.planner:8s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
         for p in (args.plot, args.gif, args.pod_plot):
             if p:

@@ -72,7 +72,7 @@ def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=
         apf = simulate(sc, APFPlanner(), steps)
         runs.add(inst, K, seed, pod_bilp=bilp.pod, pod_apf=apf.pod,
                  improvement_pct=100.0 * (bilp.pod - apf.pod) / apf.pod if apf.pod > 0 else None,
-                 fallbacks=sum("fallback" in s for s in bilp.sources),
+                 fallbacks=bilp.fallbacks,
                  stage_seconds_max=max((g["solve_seconds"] for g in bilp.stage_log), default=0.0))
         bar.update(1)
     bar.close()

@@ -56,6 +56,11 @@ class MissionResult(PODCurve):
     target_cells: list | None = None
     stage_log: list = field(default_factory=list)
 
+    @property
+    def fallbacks(self) -> int:
+        """Steps whose waypoint came from the fallback planner, not from the planner flown."""
+        return sum("fallback" in s for s in self.sources)
+
 
 def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", seed: int = 0,
              fallback=None, keep_maps: bool = False, sensor_range: float | None = None) -> MissionResult:

@@ -204,6 +204,14 @@ def write_mission(path: str | os.PathLike, wps: list[GeoWaypoint], scenario, fmt
     return write_text_atomic(path, WRITERS[format_of(path, fmt)](wps, scenario), field="export")
 
 
+def write_team_missions(path: str | os.PathLike, missions, fmt: str | None = None) -> list[Path]:
+    """One mission file per aircraft, since an autopilot loads one: ``NAME-a1.ext``, ``NAME-a2.ext``, ... beside
+    ``path`` = ``NAME.ext``; ``missions`` is ``[(waypoints, scenario), ...]`` in team order."""
+    base = Path(path)
+    return [write_mission(base.with_name(f"{base.stem}-a{j}{base.suffix}"), wps, sc, fmt)
+            for j, (wps, sc) in enumerate(missions, 1)]
+
+
 # -- readers (round-trip tests, and for loading a plan back) ------------------------------------------------
 
 def read_mission(path: str | os.PathLike, fmt: str | None = None) -> list[tuple[float, float, float]]:

@@ -70,8 +70,7 @@ def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered")
                   joint_stage_seconds_max=max((g["solve_seconds"] for g in log), default=0.0),
                   sequential_stage_gap_mean=float(np.mean(gaps)) if gaps else None,
                   sequential_stage_gap_max=float(np.max(gaps)) if gaps else None,
-                  fallbacks={name: sum("fallback" in s for s in r.sources) if name == "single" else r.fallbacks
-                             for name, r in runs.items()})
+                  fallbacks={name: r.fallbacks for name, r in runs.items()})
         bar.update(1)
     bar.close()
     return store.rows()
