@@ -517,9 +517,9 @@ def cmd_team(args) -> int:
                                    title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                          f"POD {best.objective:.4g}"))
     if best is not None and args.html:
-        from .planning.htmlmap import write_html_map
+        from .planning.htmlmap import write_team_html_map
 
-        written.append(write_html_map(args.html, sc, walk=best.walks,
+        written.append(write_team_html_map(args.html, sc, walks=best.walks,
                                       title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                             f"POD {best.objective:.4g}"))
     if best is not None and args.export:
@@ -870,9 +870,9 @@ def cmd_team_simulate(args) -> int:
     if args.plot:
         written.append(plots.team_mission_figure(sc, results[0], args.plot, platforms))
     if args.html:
-        from .planning.htmlmap import write_html_map
+        from .planning.htmlmap import write_team_html_map
 
-        written.append(write_html_map(args.html, sc, result=results[0],
+        written.append(write_team_html_map(args.html, sc, result=results[0],
                                       title=f"{sc.name}: {results[0].planner}, team of {n}, POS {results[0].pod:.3f}"))
     if args.export:
         from .planning.missionfile import mission_waypoints, write_team_missions

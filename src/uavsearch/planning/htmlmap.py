@@ -75,20 +75,14 @@ def _corner(scenario, x: float, y: float) -> list[float]:
     return [float(lat), float(lon)]
 
 
-#: one track (a single aircraft) is drawn as before: black path, orange FOV, blue first and red last step
+#: a single aircraft's track: black path, orange FOV discs (blue first and red last step markers)
 SINGLE = ("path", "#111111", "#e67e00")
 
 
-def page(scenario, steps_xy, prob: np.ndarray, title: str, tracks=None) -> str:
-    """The HTML text; ``steps_xy`` is ``[(step, x, y, bearing or None), ...]`` in flying order.
-
-    ``tracks``, for a team: ``[(label, colour, steps_xy), ...]``, one path, FOV layer and numbered steps per
-    aircraft in its colour (``steps_xy`` is then ignored)."""
-    if tracks is None:
-        tracks = [(SINGLE[0], SINGLE[1], steps_xy)]
-        fov_colour = SINGLE[2]
-    else:
-        fov_colour = None                                    # each aircraft's FOV in its own colour
+def page(scenario, tracks, prob: np.ndarray, title: str, team: bool = False) -> str:
+    """The HTML text.  ``tracks`` is ``[(label, path colour, FOV colour, steps), ...]``, ``steps`` being
+    ``[(step, x, y, bearing or None), ...]`` in flying order; a ``team`` map has one layer set per aircraft
+    and step markers in the aircraft's colour."""
     ny, nx = scenario.shape
     cs = scenario.cell_size
     w, h = scenario.extent
@@ -101,9 +95,9 @@ def page(scenario, steps_xy, prob: np.ndarray, title: str, tracks=None) -> str:
         "bounds": [_corner(scenario, 0, 0), _corner(scenario, w, h)],
         "image": _png(prob),
         "grid": grid,
-        "tracks": [{"label": label, "colour": colour, "fov_colour": fov_colour or colour,
-                    "steps": _points(scenario, st)} for label, colour, st in tracks],
-        "team": len(tracks) > 1 or fov_colour is None,
+        "tracks": [{"label": label, "colour": colour, "fov_colour": fov, "steps": _points(scenario, st)}
+                   for label, colour, fov, st in tracks],
+        "team": team,
         # FOV radius in metres on the Earth (L.circle), in model units otherwise
         "fov": scenario.sensor.fov_radius * (geo.metres_per_unit if geo is not None else 1.0),
         "title": title,
@@ -118,19 +112,20 @@ def write_html_map(path: str | os.PathLike, scenario, walk=None, result=None, ti
         raise ValueError("give a walk or a mission result")
     from .missionfile import mission_steps, walk_steps
 
-    if isinstance(walk, (list, tuple)) or (result is not None and hasattr(result, "final_map")):
-        return _write_team_map(path, scenario, walk, result, title)
     if walk is not None:
         steps, prob = walk_steps(walk, scenario.geo), scenario.map_at(1)
     else:
         steps = mission_steps(result, scenario.geo)
         prob = result.maps[-1] if result.maps else scenario.prior
-    return write_text_atomic(path, page(scenario, steps, np.asarray(prob, dtype=float), title or scenario.name),
-                             field="html")
+    return write_text_atomic(path, page(scenario, [(*SINGLE, steps)], np.asarray(prob, dtype=float),
+                                        title or scenario.name), field="html")
 
 
-def _write_team_map(path, scenario, walks, result, title: str) -> Path:
-    """A team's stage (``walks``, one per aircraft) or mission (a team mission result): one colour each."""
+def write_team_html_map(path: str | os.PathLike, scenario, walks=None, result=None, title: str = "") -> Path:
+    """The map of a team's stage (``walks``, one per aircraft) or mission (a team mission ``result``), each
+    aircraft in its colour; whole or not at all."""
+    if (walks is None) == (result is None):
+        raise ValueError("give the walks or a team mission result")
     from .missionfile import mission_steps, walk_steps
     from .plots import TEAM_COLOURS
     from .team_mission import aircraft_track
@@ -143,9 +138,10 @@ def _write_team_map(path, scenario, walks, result, title: str) -> Path:
         prob = result.final_map if result.final_map is not None else scenario.prior
     # white is the second team colour of the figures; on the light page background it would not show
     colours = [c if c != "#ffffff" else "#1f3a93" for c in TEAM_COLOURS]
-    tracks = [(f"aircraft {j + 1}", colours[j % len(colours)], st) for j, st in enumerate(steps)]
-    return write_text_atomic(path, page(scenario, None, np.asarray(prob, dtype=float), title or scenario.name, tracks),
-                             field="html")
+    tracks = [(f"aircraft {j + 1}", colours[j % len(colours)], colours[j % len(colours)], st)
+              for j, st in enumerate(steps)]
+    return write_text_atomic(path, page(scenario, tracks, np.asarray(prob, dtype=float), title or scenario.name,
+                                        team=True), field="html")
 
 
 TEMPLATE = """<!DOCTYPE html>
