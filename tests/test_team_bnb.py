@@ -29,9 +29,7 @@ def _variants(case):
 
 def _params():
     out = []
-    for c in CASES:
-        if "scaled" in c.id:
-            continue
+    for c in CASES:                          # the maps of small total mass (scaled) included: exact at any scale
         for name, plats, starts, K in _variants(c):
             for sep in (True, False):
                 quick = sep and name in ("twins", "same-state", "mixed") and c.id.endswith(("-s1", "-s7"))
