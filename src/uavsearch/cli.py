@@ -881,25 +881,29 @@ def cmd_team_simulate(args) -> int:
         scs = [sc.replace(platform=p) for p in platforms]
         written += write_team_missions(args.export, [(mission_waypoints(aircraft_track(results[0], j), asc), asc)
                                                      for j, asc in enumerate(scs)], args.export_format)
+    _print_missions(args, results, f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), "
+                                   f"{args.steps} steps, mode {args.mode}")
+    for p in written:
+        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    return EXIT_OK
+
+
+def _print_missions(args, results, header: str) -> None:
+    """The missions flown, as JSON (``--json``) or a header and one line per planner."""
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
                            "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
                            "stages": r.stage_log} for r in results], indent=1, default=float))
-        for p in written:
-            print(f"wrote {p}", file=sys.stderr)
-        return EXIT_OK
-    print(f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), {args.steps} steps, "
-          f"mode {args.mode}")
+        return
+    print(header)
+    width = max([8] + [len(r.planner) for r in results])
     for r in results:
         extra = ""
         if args.mode == "sampled":
             extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
                      else ", target not detected")
         fb = r.fallbacks
-        print(f"{r.planner:14s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
-    for p in written:
-        print(f"wrote {p}")
-    return EXIT_OK
+        print(f"{r.planner:{width}s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
 
 
 def cmd_simulate(args) -> int:
@@ -962,19 +966,8 @@ def cmd_simulate(args) -> int:
 
         write_html_map(args.html, sc, result=main_r, title=f"{sc.name}: {main_r.planner}, POS {main_r.pod:.3f}")
         print(f"wrote {args.html}", file=sys.stderr if args.json else sys.stdout)
-    if args.json:
-        print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
-                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
-                           "stages": r.stage_log} for r in results], indent=1))
-    else:
-        print(f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, mode {args.mode}")
-        for r in results:
-            extra = ""
-            if args.mode == "sampled":
-                extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
-                         else ", target not detected")
-            fb = r.fallbacks
-            print(f"{r.planner:8s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
+    _print_missions(args, results, f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, mode {args.mode}")
+    if not args.json:
         for p in (args.plot, args.gif, args.pod_plot):
             if p:
                 print(f"wrote {p}")
