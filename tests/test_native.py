@@ -53,3 +53,62 @@ def test_node_prices_keep_the_optimum(case, problems, oracle):
     s = BranchAndBound(p, node_price_depth=p.K, node_price_iterations=4)
     finished, bound = s.solve()
     assert finished and s.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
+
+
+def _search(p, **kw):
+    s = BranchAndBound(p, **kw)
+    finished, bound = s.solve()
+    return s, finished, bound
+
+
+@pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_compiled_search_is_the_python_search(case, problems, oracle):
+    """The compiled depth-first search visits the same nodes as the Python one and ends with the same optimum
+    (every case: fixed and rotary wing, free start, relocation, start state, scaled maps), with and without the
+    pairwise overlap and the prices."""
+    p = problems(case)
+    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False}):
+        c, fc, _ = _search(p, compiled=True, **kw)
+        py, fp, _ = _search(p, compiled=False, **kw)
+        assert fc and fp
+        assert c.nodes == py.nodes, kw
+        assert c.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
+        assert py.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
+        assert c.path_value(c.best_path) == pytest.approx(c.best_value, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("seed,K", [(0, 12), (1, 14), (3, 13)])
+def test_compiled_search_beyond_enumeration(seed, K):
+    """Dense maps past enumeration's reach: the compiled and the Python search prove the same optimum in the same
+    number of nodes (the kept rewards and overlaps, updated element by element, do not drift)."""
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+
+    p = build_problem(dense_instance(seed), K)
+    c, fc, _ = _search(p, compiled=True)
+    py, fp, _ = _search(p, compiled=False)
+    assert fc and fp and c.nodes == py.nodes
+    assert c.best_value == pytest.approx(py.best_value, rel=1e-12)
+
+
+@pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
+def test_compiled_search_time_limit_is_honest():
+    """Stopped by the clock, the compiled search returns its incumbent as feasible with a bound between the
+    incumbent and the root bound, and a second run to the end proves a value inside that interval."""
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+    from uavsearch.solvers import SolveOptions, solve
+
+    p = build_problem(dense_instance(0), 16)
+    r = solve(p, "bnb", options=SolveOptions(time_limit=0.05))
+    full = solve(p, "bnb")
+    assert full.status.value == "optimal"
+    if r.status.value == "optimal":           # a very fast machine: then it must be the optimum
+        assert r.objective == pytest.approx(full.objective)
+        return
+    assert r.status.value == "feasible" and r.termination.value == "time_limit"
+    assert r.objective <= full.objective + 1e-12
+    assert full.objective <= r.bound + 1e-12 <= r.extra["root_bound"] + 2e-12

@@ -117,3 +117,50 @@ def test_two_workers_plan_a_team_as_one_does():
     team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
     r = solve_team(team, "bnb", options=SolveOptions(threads=2, time_limit=1.0))
     assert r.status.value == "feasible" and r.objective <= r.bound <= r.extra["root_bound"] + 1e-12
+
+
+def _compiled_params():
+    out = []
+    for c in CASES:
+        for name, plats, starts, K in _variants(c):
+            quick = name in ("twins", "same-state", "two-states", "mixed") and c.id.endswith(("-s1", "-s2", "-s8"))
+            out.append(pytest.param(c, plats, starts, K, id=f"{c.id}-{name}-K{K}",
+                                    marks=() if quick else pytest.mark.slow))
+    return out
+
+
+@pytest.mark.parametrize("case,platforms,starts,K", _compiled_params())
+def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, starts, K):
+    """The last aircraft's search compiled (the default) visits the same nodes as the Python one, separation
+    (forbidden waypoints) included, and both equal enumeration."""
+    from uavsearch.problem import _dp_kernels
+
+    if not _dp_kernels.HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    team = build_team(case.problem().scenario, platforms, K, starts, separation=True)
+    best = solve_team(team, "enumerate")
+    runs = []
+    for compiled in (True, False):
+        s = TeamBranchAndBound(team, compiled=compiled)
+        finished, _ = s.solve()
+        assert finished
+        runs.append((s.best_value, s.nodes))
+        if best.objective is None:
+            assert s.best_paths is None
+        else:
+            assert s.best_value == pytest.approx(best.objective, rel=1e-9, abs=1e-12)
+    assert runs[0][1] == runs[1][1]
+
+
+def test_compiled_last_aircraft_search_on_the_dense_map():
+    """Two fixed wings at K = 6 on the paper's dense map: the same nodes compiled or not, and separation kept."""
+    from uavsearch.problem import _dp_kernels
+
+    if not _dp_kernels.HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    team = build_team(dense_instance(1), [Platform(), Platform()], 6, dilated=False)
+    c, py = TeamBranchAndBound(team, compiled=True), TeamBranchAndBound(team, compiled=False)
+    assert c.solve()[0] and py.solve()[0]
+    assert c.nodes == py.nodes and c.best_value == pytest.approx(py.best_value, rel=1e-12)
+    r = solve_team(team, "bnb")
+    assert team.check(r.walks) == [] and r.objective == pytest.approx(c.best_value, rel=1e-12)

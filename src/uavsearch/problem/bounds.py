@@ -172,6 +172,46 @@ class StateBound:
         c = self.columns[k - 1]
         return c.indices[c.indptr[v]:c.indptr[v + 1]]
 
+    def kernel_arrays(self) -> dict:
+        """The operators as flat int64/float64 arrays for the compiled search (:mod:`uavsearch.solvers._bnb_kernel`).
+
+        ``seen_ptr/seen_idx``: the elements seen from ``(k, v)`` at position ``(k-1) n + v``; ``rew_*``: the
+        reward operator's CSR (row ``(k-1) n + v``); ``ov_*``: the overlap operator's CSR (row
+        ``((k-1) n + v) H + slot``, steps ``1..K-1``); ``*_t_*``: their columns (CSC), for updates by element;
+        ``allowed[h_in, slot]`` and ``turn_next[h_in, i]``: the turn rule (fixed wing).
+        """
+        if getattr(self, "_kernel_arrays", None) is None:
+            i64 = np.int64
+            ptrs, idxs, off = [np.zeros(1, dtype=i64)], [], 0
+            for c in self.columns:
+                ptrs.append(c.indptr[1:].astype(i64) + off)
+                idxs.append(c.indices.astype(i64))
+                off += c.indptr[-1]
+            rew = self.reward_op
+            rew_t = rew.tocsc()
+            if self.pairwise:
+                ov, ov_t = self.overlap_op, self.overlap_op.tocsc()
+                ov_arrays = (ov.indptr.astype(i64), ov.indices.astype(i64), ov.data.astype(np.float64))
+                ov_t_arrays = (ov_t.indptr.astype(i64), ov_t.indices.astype(i64), ov_t.data.astype(np.float64))
+            else:
+                ov_arrays = (np.zeros(1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
+                ov_t_arrays = (np.zeros(self.E + 1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
+            allowed = np.zeros((7, self.H), dtype=np.bool_)
+            if self.fixed:
+                for h in range(7):
+                    allowed[h, next_headings(h, self.turns)] = True
+            self._kernel_arrays = dict(
+                nbr=self.nbr.astype(i64), allowed=allowed, turns=self.turns_arr.astype(i64),
+                alive_pen=np.ascontiguousarray(self.alive_pen, dtype=np.float64),
+                seen_ptr=np.concatenate(ptrs), seen_idx=np.concatenate(idxs) if idxs else np.zeros(0, dtype=i64),
+                rew_ptr=rew.indptr.astype(i64), rew_idx=rew.indices.astype(i64), rew_val=rew.data.astype(np.float64),
+                ov_ptr=ov_arrays[0], ov_idx=ov_arrays[1], ov_val=ov_arrays[2],
+                rew_t_ptr=rew_t.indptr.astype(i64), rew_t_idx=rew_t.indices.astype(i64),
+                rew_t_val=rew_t.data.astype(np.float64),
+                ov_t_ptr=ov_t_arrays[0], ov_t_idx=ov_t_arrays[1], ov_t_val=ov_t_arrays[2],
+                turn_next=np.array([[(h + t) % 6 for t in self.turns] for h in range(7)], dtype=i64))
+        return self._kernel_arrays
+
 
 def _scatter_columns(M: sp.csc_matrix, cols: np.ndarray, ncols: int) -> sp.csc_matrix:
     """Place the columns of ``M`` at positions ``cols`` of a wider zero matrix."""

@@ -42,11 +42,104 @@ GREEDY_STARTS = 16
 _Timeout = SearchTimeout
 
 
+class CompiledSearch:
+    """The depth-first search of :class:`BranchAndBound` in one compiled loop (:mod:`._bnb_kernel`).
+
+    It searches a list of roots ``(bound, k, v, h)`` of one aircraft from given coverage counts and returns
+    when they are all searched; between chunks of nodes it checks ``search``'s time limit (raising
+    :class:`SearchTimeout` with the pending bound appended to ``search.pending``) and its incumbent (the
+    shared one of a parallel search), and hands better walks to ``offer(value, walk)``.
+    """
+
+    def __init__(self, bm: StateBound) -> None:
+        from ._bnb_kernel import compiled_dfs
+
+        self.kernel = compiled_dfs()
+        self.bm = bm
+        self.a = bm.kernel_arrays()
+        K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
+        self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
+        self.r, self.rl = np.empty(K * n), np.empty(K * n)
+        self.ov, self.ovl = np.empty(max(K - 1, 1) * n * H), np.empty(max(K - 1, 1) * n * H)
+        self.u, self.lamu = np.empty(E), np.empty(E)
+        self.mark = np.zeros(E, dtype=np.bool_)
+        self.cone = np.zeros(n, dtype=np.int64)
+        self.dist = np.full(n, -1, dtype=np.int64)
+        self.layer_end = np.zeros(K + 2, dtype=np.int64)
+        self.lev_b = np.empty((K + 2, H))
+        self.lev_v = np.empty((K + 2, H), dtype=np.int64)
+        self.lev_h = np.empty((K + 2, H), dtype=np.int64)
+        self.lev_n = np.zeros(K + 2, dtype=np.int64)
+        self.lev_i = np.zeros(K + 2, dtype=np.int64)
+        self.node = [np.zeros(K + 2, dtype=np.int64) for _ in range(3)]
+        self.node_val = np.zeros(K + 2)
+        self.best_k = np.zeros(K + 1, dtype=np.int64)
+        self.best_v = np.zeros(K + 1, dtype=np.int64)
+        self.no_forbid = np.zeros((1, 1), dtype=np.bool_)
+        self.budget = 64
+
+    def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
+            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None) -> None:
+        bm, a = self.bm, self.a
+        if not roots:
+            return
+        roots_b = np.array([c[0] for c in roots], dtype=np.float64)
+        roots_k, roots_v, roots_h = (np.array([c[i] for c in roots], dtype=np.int64) for i in (1, 2, 3))
+        if not bm.fixed:
+            roots_h[:] = 0
+        self.lev_i[0] = 0
+        self.node_val[0] = value0
+        stats = np.zeros(5, dtype=np.int64)
+        best = np.zeros(1)
+        use_prices = lam is not None
+        lam = lam if use_prices else self.u
+        use_forbid = forbid is not None
+        forbid = forbid if use_forbid else self.no_forbid
+        nk, nv, nh = self.node
+        # the uncovered weights, their rewards and overlaps: computed once here, then kept up to date by the kernel
+        np.copyto(self.u, np.where(counts == 0, w, 0.0))
+        self.r[:] = bm.reward_op @ self.u
+        if bm.pairwise:
+            self.ov[:] = bm.overlap_op @ self.u
+        while True:
+            if search._expired():
+                pending = [float(roots_b[self.lev_i[0]])] if self.lev_i[0] < len(roots_b) else []
+                for d in range(1, int(stats[1]) + 1):
+                    if self.lev_i[d] < self.lev_n[d]:
+                        pending.append(float(self.lev_b[d, self.lev_i[d]:self.lev_n[d]].max()))
+                search.pending.append(pending)
+                raise SearchTimeout
+            shared = search.shared.value if search.shared is not None else NEG
+            best[0] = max(search.best_value, shared)
+            stats[4] = 0
+            before = int(stats[0])
+            t = time.perf_counter()
+            self.kernel(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
+                        a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"],
+                        a["ov_ptr"], a["ov_idx"], a["ov_val"], bm.pairwise,
+                        a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"],
+                        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid,
+                        counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
+                        self.cone, self.dist, self.layer_end,
+                        roots_b, roots_k, roots_v, roots_h,
+                        self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i, nk, nv, nh, self.node_val,
+                        best, self.best_k, self.best_v, stats, search.rel_gap, search.eps, self.budget)
+            dt = time.perf_counter() - t
+            search.nodes += int(stats[0]) - before
+            if stats[4]:
+                m = int(stats[3])
+                offer(float(best[0]), list(zip(self.best_k[:m].tolist(), self.best_v[:m].tolist())))
+            if stats[2]:
+                return
+            # chunks of about 5 ms: the clock and the shared incumbent are looked at that often
+            self.budget = int(min(max(self.budget * 0.005 / max(dt, 1e-6), 16), 1 << 16))
+
+
 class BranchAndBound(DepthFirstSearch):
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
-                 node_price_depth: int = -1, node_price_iterations: int = 5) -> None:
+                 node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -75,6 +168,14 @@ class BranchAndBound(DepthFirstSearch):
         # node prices: subgradient steps at the first waypoints, warm-started from the parent's prices
         self.node_price_depth = node_price_depth
         self.node_price_iterations = node_price_iterations
+        # the compiled search (the same nodes as the Python one, without Python per node) unless node prices,
+        # which only the Python search has, are asked for
+        if compiled is None:
+            compiled = self.bm.compiled and node_price_depth < 0
+        elif compiled and not (self.bm.compiled and node_price_depth < 0):
+            raise ValueError("the compiled search needs numba and no node prices")
+        self.compiled = compiled
+        self._kernel = None
 
     # -- coverage bookkeeping -------------------------------------------------------------------------------
     def _add(self, k: int, v: int) -> float:
@@ -218,7 +319,19 @@ class BranchAndBound(DepthFirstSearch):
     # -- search ---------------------------------------------------------------------------------------------
     def search_roots(self, roots: list) -> None:
         """Search these roots (all of them, or one a parallel worker took)."""
-        self._expand_list(roots, [], 0.0)
+        if not self.compiled:
+            self._expand_list(roots, [], 0.0)
+            return
+        if self._kernel is None:
+            self._kernel = CompiledSearch(self.bm)
+
+        def offer(value, walk):
+            self.best_value, self.best_path = value, walk
+            self._publish(value)
+
+        self._kernel.run(self, roots, self.counts, self.w, 0.0, offer,
+                         lam=self.lam if self.use_prices else None, price_depth=self.price_depth,
+                         dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1)
 
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""

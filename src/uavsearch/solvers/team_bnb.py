@@ -50,7 +50,7 @@ import numpy as np
 
 from ..problem.bounds import NEG
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import BranchAndBound
+from .bnb import BranchAndBound, CompiledSearch
 from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
 
 
@@ -122,7 +122,7 @@ class TeamBranchAndBound(DepthFirstSearch):
     def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
                  rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
                  symmetry: bool | str = True, node_price_depth: int = -1, node_price_iterations: int = 5,
-                 price_search: str = "roots") -> None:
+                 price_search: str = "roots", compiled: bool | None = None) -> None:
         self.team = team
         self.sep = team.separation and team.same_lattice
         n = len(team.members)
@@ -161,6 +161,15 @@ class TeamBranchAndBound(DepthFirstSearch):
         self.tail_recomputed = 0
         self.pending: list[list[float]] = []
         self.t0 = time.perf_counter()
+        # the last aircraft's search on the map the others left is the single-aircraft search, compiled
+        # (bnb.CompiledSearch) where numba is there and that aircraft is bounded plainly (not priced)
+        last = self.members[-1].bm
+        if compiled is None:
+            compiled = last.compiled
+        elif compiled and not last.compiled:
+            raise ValueError("the compiled search needs numba")
+        self.compiled = compiled
+        self._last_search = None
 
     # -- coverage bookkeeping over the shared elements ----------------------------------------------------------
     def _add(self, j: int, k: int, v: int) -> float:
@@ -309,7 +318,35 @@ class TeamBranchAndBound(DepthFirstSearch):
         if j == self.n:
             self.offer(self.paths, value)
             return
-        self._search_children(j, value, [(min(cap, b), *rest) for b, *rest in self._member_children(j, value)])
+        children = [(min(cap, b), *rest) for b, *rest in self._member_children(j, value)]
+        if j == self.n - 1 and self.compiled and not self.priced:
+            self._search_last(j, value, children)
+        else:
+            self._search_children(j, value, children)
+
+    def _search_last(self, j: int, value: float, children: list) -> None:
+        """The last aircraft's search, compiled: the single-aircraft search from its roots on the coverage the
+        others left, its waypoints on the others' (step, node) pairs forbidden when separated."""
+        m = self.members[j]
+        if self._last_search is None:
+            self._last_search = CompiledSearch(m.bm)
+            self._last_w = self.w[m.idx]
+            self._local = {int(node): v for v, node in enumerate(m.lattice)}
+            self._forbid = np.zeros((self.K + 1, m.bm.n), dtype=np.bool_)
+        forbid = None
+        if self.sep and self.occupied:
+            forbid = self._forbid
+            forbid[:] = False
+            for k, node in self.occupied:
+                v = self._local.get(node)
+                if v is not None:
+                    forbid[k, v] = True
+
+        def offer(total, walk):
+            self.offer(self.paths[:j] + [walk], total)
+
+        self._last_search.run(self, [(b, k0, v, h) for b, _, k0, v, h in children],
+                              self.counts[m.idx].astype(np.int32), self._last_w, value, offer, forbid=forbid)
 
     def _member_children(self, j: int, value: float) -> list:
         """Aircraft ``j``'s roots worth searching, ``(bound, position, k0, v, h)``, best bound first."""

@@ -1,0 +1,342 @@
+"""The branch and bound's depth-first search as one compiled loop (numba); :mod:`uavsearch.solvers.bnb` drives it.
+
+The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBound` (its ``_expand_list``,
+``_node`` and ``_children``), node for node, without Python per node:
+
+* a node's bound is the pairwise-overlap longest path of :class:`~uavsearch.problem.bounds.StateBound`
+  on the uncovered weights ``u`` (``value + r[k, v'] + V[k+1](v', h')`` for each child), capped by its
+  parent's bound, and at steps ``k < price_depth`` also the priced one
+  ``value + sum(u - min(lam, u)) + r_lam[k, v'] + V_lam[k+1](v', h')``;
+* only the rows of the steps still to come are multiplied (``r`` for steps ``k+1..K``, the overlaps for
+  ``k+1..K-1``) and the DP runs from ``K`` back to ``k + 1``;
+* children are searched best bound first (ties: larger node, then larger heading, as Python's tuple sort);
+* at walks of at most ``dp_depth`` waypoints the DP's argmax walk is evaluated exactly and offered;
+* ``forbid[k, v]`` removes waypoints (a team's separation: a node another aircraft holds at that step).
+
+The DFS stack lives in arrays the caller owns, so the loop stops after ``budget`` nodes and resumes where it
+stopped: the caller checks the clock and the shared incumbent between calls.  ``stats``: nodes, stack
+pointer, done flag, best walk length, improved flag.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
+        seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
+        rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val,
+        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid,
+        counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, cone, dist, layer_end,
+        roots_b, roots_k, roots_v, roots_h,
+        lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
+        best, best_k, best_v, stats, rel_gap, eps, budget):
+    NEGINF = -np.inf
+    E = w.shape[0]
+    nroots = roots_b.shape[0]
+    sp = stats[1]
+    done_here = 0
+    while True:
+        bv = best[0]
+        thr = NEGINF if bv == NEGINF else bv + rel_gap * abs(bv) + eps
+        i = lev_i[sp]
+        if sp == 0:
+            cnt = nroots
+            b = roots_b[i] if i < cnt else NEGINF
+        else:
+            cnt = lev_n[sp]
+            b = lev_b[sp, i] if i < cnt else NEGINF
+        if i >= cnt or b <= thr:
+            # the level is finished: back to the node that owns it
+            if sp == 0:
+                stats[2] = 1
+                stats[1] = 0
+                return
+            k = node_k[sp]
+            if k > 0:
+                p = (k - 1) * n + node_v[sp]
+                _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
+                       ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
+            sp -= 1
+            lev_i[sp] += 1
+            continue
+        if done_here >= budget:
+            stats[1] = sp
+            return
+        if sp == 0:
+            k = roots_k[i]
+            v = roots_v[i]
+            h = roots_h[i]
+        else:
+            k = node_k[sp] + 1
+            v = lev_v[sp, i]
+            h = lev_h[sp, i]
+        gain = 0.0
+        if k > 0:
+            gain = _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx,
+                          rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
+        value = node_val[sp] + gain
+        d = sp + 1
+        node_k[d] = k
+        node_v[d] = v
+        node_h[d] = h
+        node_val[d] = value
+        stats[0] += 1
+        done_here += 1
+        if k == K:
+            if value > best[0] + 1e-2 * eps:
+                best[0] = value
+                m = 0
+                for dd in range(1, d + 1):
+                    if node_k[dd] > 0:
+                        best_k[m] = node_k[dd]
+                        best_v[m] = node_v[dd]
+                        m += 1
+                stats[3] = m
+                stats[4] = 1
+            _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx,
+                   rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
+            lev_i[sp] += 1
+            continue
+        # -- the node's bound: the backward DP on the rewards and overlaps of the uncovered weights (kept up
+        # to date element by element), only on the cone of nodes the walk can still reach (within j moves of v
+        # at step k + j)
+        _cone(nbr, v, K - k, cone, dist, layer_end)
+        _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+        walk_len = d - 1 if node_k[1] == 0 else d
+        if walk_len <= dp_depth:
+            _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
+                          seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps)
+        priced = use_prices and k < price_depth
+        const = 0.0
+        if priced:
+            for e in range(E):
+                le = lam[e] if lam[e] < u[e] else u[e]
+                lamu[e] = le
+                const += u[e] - le
+            _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
+                       ov_ptr, ov_idx, ov_val, ovl)
+            _dp(Vl, rl, ovl, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+        # -- children, best bound first
+        cap = b
+        nc = 0
+        hin = h if fixed else 0
+        for slot in range(H):
+            if fixed and not allowed[hin, slot]:
+                continue
+            v2 = nbr[v, slot]
+            if v2 < 0:
+                continue
+            if use_forbid and forbid[k + 1, v2]:
+                continue
+            hs = slot if fixed else 0
+            cont = V[k + 1, v2, hs]
+            if cont == NEGINF:
+                continue
+            bb = value + r[k * n + v2] + cont
+            if bb > cap:
+                bb = cap
+            if priced:
+                pb = value + const + rl[k * n + v2] + Vl[k + 1, v2, hs]
+                if pb < bb:
+                    bb = pb
+            h2 = slot if fixed else 0
+            # insertion, descending by (bound, node, heading)
+            pos = nc
+            while pos > 0:
+                ob, ov2, oh2 = lev_b[d, pos - 1], lev_v[d, pos - 1], lev_h[d, pos - 1]
+                if ob > bb or (ob == bb and (ov2 > v2 or (ov2 == v2 and oh2 > h2))):
+                    break
+                lev_b[d, pos] = ob
+                lev_v[d, pos] = ov2
+                lev_h[d, pos] = oh2
+                pos -= 1
+            lev_b[d, pos] = bb
+            lev_v[d, pos] = v2
+            lev_h[d, pos] = h2
+            nc += 1
+        lev_n[d] = nc
+        lev_i[d] = 0
+        sp = d
+
+
+def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
+           ov_t_ptr, ov_t_idx, ov_t_val, sign):
+    """Count (``sign = 1``) or take back (``-1``) the sightings of waypoint ``p``; an element that becomes covered
+    (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to.  Returns the
+    mass newly covered."""
+    gain = 0.0
+    for q in range(seen_ptr[p], seen_ptr[p + 1]):
+        e = seen_idx[q]
+        if sign > 0:
+            counts[e] += 1
+            change = counts[e] == 1
+        else:
+            counts[e] -= 1
+            change = counts[e] == 0
+        if change:
+            we = w[e]
+            gain += we
+            u[e] = 0.0 if sign > 0 else we
+            d = -sign * we
+            for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
+                r[rew_t_idx[t]] += d * rew_t_val[t]
+            if use_ov:
+                for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
+                    ov[ov_t_idx[t]] += d * ov_t_val[t]
+    return gain
+
+
+def _cone(nbr, v, depth, cone, dist, layer_end):
+    """Breadth-first from ``v`` to ``depth`` moves: ``cone[:layer_end[j]]`` are the nodes within ``j`` moves."""
+    cone[0] = v
+    dist[v] = 0
+    size = 1
+    head = 0
+    layer_end[0] = 1
+    for j in range(1, depth + 1):
+        end = size
+        while head < end:
+            x = cone[head]
+            head += 1
+            for slot in range(nbr.shape[1]):
+                y = nbr[x, slot]
+                if y >= 0 and dist[y] < 0:
+                    dist[y] = j
+                    cone[size] = y
+                    size += 1
+        layer_end[j] = size
+    for t in range(size):
+        dist[cone[t]] = -1
+
+
+def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx, ov_val, ov):
+    """Rewards ``r[kk, y]`` (step ``kk + 1``) and overlaps ``ov[kk - 1, y, slot]`` (steps ``kk`` to ``kk + 1``) of the
+    weights ``x`` for the steps after ``k``, only at the nodes ``y`` of the cone a walk from step ``k`` can reach."""
+    for kk in range(k, K):
+        for t in range(layer_end[kk + 1 - k]):
+            row = kk * n + cone[t]
+            s = 0.0
+            for q in range(rew_ptr[row], rew_ptr[row + 1]):
+                s += rew_val[q] * x[rew_idx[q]]
+            r[row] = s
+    if use_ov:
+        for kk in range(k + 1, K):
+            for t in range(layer_end[kk - k]):
+                base = ((kk - 1) * n + cone[t]) * H
+                for slot in range(H):
+                    row = base + slot
+                    s = 0.0
+                    for q in range(ov_ptr[row], ov_ptr[row + 1]):
+                        s += ov_val[q] * x[ov_idx[q]]
+                    ov[row] = s
+
+
+def _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
+    """The backward pass of :mod:`uavsearch.problem._dp_kernels` on flat ``r`` and ``ov``, steps ``K .. k + 1``,
+    only on the cone (``V`` elsewhere is left as it was and never read)."""
+    Hs = 7 if fixed else 1
+    nt = turn_next.shape[1]
+    for t in range(layer_end[K - k]):
+        v = cone[t]
+        for hh in range(Hs):
+            V[K, v, hh] = alive_pen[K - 1, v, hh]
+    G = np.empty(H)
+    for kk in range(K - 1, k, -1):
+        for t in range(layer_end[kk - k]):
+            v = cone[t]
+            best_any = -np.inf
+            for h in range(H):
+                j = nbr[v, h]
+                if j < 0:
+                    G[h] = -np.inf
+                    continue
+                g = r[kk * n + j] + V[kk + 1, j, h if fixed else 0]
+                if use_ov:
+                    g -= ov[((kk - 1) * n + v) * H + h]
+                G[h] = g
+                if g > best_any:
+                    best_any = g
+            if fixed:
+                for hin in range(6):
+                    b = -np.inf
+                    for ti in range(nt):
+                        c = G[turn_next[hin, ti]]
+                        if c > b:
+                            b = c
+                    V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
+                V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
+            else:
+                V[kk, v, 0] = best_any + alive_pen[kk - 1, v, 0]
+
+
+def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
+                  seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps):
+    """Follow the DP's argmax moves from the node to ``K`` (``BranchAndBound._dp_path``) and offer the walk."""
+    m = 0
+    tk = np.empty(K + 1, dtype=np.int64)
+    tv = np.empty(K + 1, dtype=np.int64)
+    for dd in range(1, d + 1):
+        if node_k[dd] > 0:
+            tk[m] = node_k[dd]
+            tv[m] = node_v[dd]
+            m += 1
+    kk, vv, hh = k, v, h
+    while kk < K:
+        bestg = -np.inf
+        av, ah = -1, -1
+        hin = hh if fixed else 0
+        for slot in range(H):
+            if fixed and not allowed[hin, slot]:
+                continue
+            v2 = nbr[vv, slot]
+            if v2 < 0:
+                continue
+            val = V[kk + 1, v2, slot if fixed else 0]
+            if val == -np.inf:
+                continue
+            val += r[kk * n + v2]
+            if val > bestg:
+                bestg = val
+                av, ah = v2, (slot if fixed else 0)
+        if av < 0:
+            return
+        kk += 1
+        vv, hh = av, ah
+        tk[m] = kk
+        tv[m] = vv
+        m += 1
+    total = 0.0
+    for t in range(m):
+        p = (tk[t] - 1) * n + tv[t]
+        for q in range(seen_ptr[p], seen_ptr[p + 1]):
+            e = seen_idx[q]
+            if not mark[e]:
+                mark[e] = True
+                total += w[e]
+    for t in range(m):
+        p = (tk[t] - 1) * n + tv[t]
+        for q in range(seen_ptr[p], seen_ptr[p + 1]):
+            mark[seen_idx[q]] = False
+    if total > best[0] + 1e-2 * eps:
+        best[0] = total
+        for t in range(m):
+            best_k[t] = tk[t]
+            best_v[t] = tv[t]
+        stats[3] = m
+        stats[4] = 1
+
+
+_compiled: dict = {}
+
+
+def compiled_dfs():
+    """The compiled :func:`dfs` (numba imported and the kernel compiled, or loaded from its cache, on first use)."""
+    if "dfs" not in _compiled:
+        from numba import njit
+
+        g = globals()
+        for name in ("_count", "_cone", "_cone_rows", "_dp", "_dp_incumbent"):
+            g[name] = njit(cache=True)(g[name])
+        _compiled["dfs"] = njit(cache=True)(dfs)
+    return _compiled["dfs"]
