@@ -73,6 +73,11 @@ class StateBound:
         if self.fixed:
             self.turn_cols = [np.array([next_headings(h, (t,))[0] for h in range(6)]) for t in self.turns]
         self.turns_arr = np.array(self.turns, dtype=np.int64)
+        # allowed[h_in, h_out]: the turn rule as a table (h_in = 6: no heading yet, any direction)
+        self.allowed = np.zeros((7, self.H), dtype=np.bool_)
+        if self.fixed:
+            for h in range(7):
+                self.allowed[h, next_headings(h, self.turns)] = True
         self._moves = self._move_table()
         self._mark = np.zeros(self.E, dtype=bool)
 
@@ -135,17 +140,10 @@ class StateBound:
 
     def _move_table(self) -> list[list[list[tuple[int, int]]]]:
         nbr, valid = self.nbr.tolist(), self.valid.tolist()
-        table = []
-        for v in range(self.n):
-            if not self.fixed:
-                table.append([[(nbr[v][j], 0) for j in range(self.H) if valid[v][j]]])
-                continue
-            row = []
-            for h in range(7):
-                hs = next_headings(h, self.turns)
-                row.append([(nbr[v][j], j) for j in hs if valid[v][j]])
-            table.append(row)
-        return table
+        if not self.fixed:
+            return [[[(nbr[v][j], 0) for j in range(self.H) if valid[v][j]]] for v in range(self.n)]
+        heads = [next_headings(h, self.turns) for h in range(7)]
+        return [[[(nbr[v][j], j) for j in hs if valid[v][j]] for hs in heads] for v in range(self.n)]
 
     def path_value(self, path) -> float:
         """Exact coverage of a walk given as ``(k, node)`` pairs: each element counted once."""
@@ -196,12 +194,8 @@ class StateBound:
             else:
                 ov_arrays = (np.zeros(1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
                 ov_t_arrays = (np.zeros(self.E + 1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
-            allowed = np.zeros((7, self.H), dtype=np.bool_)
-            if self.fixed:
-                for h in range(7):
-                    allowed[h, next_headings(h, self.turns)] = True
             self._kernel_arrays = dict(
-                nbr=self.nbr.astype(i64), allowed=allowed, turns=self.turns_arr.astype(i64),
+                nbr=self.nbr.astype(i64), allowed=self.allowed, turns=self.turns_arr.astype(i64),
                 alive_pen=np.ascontiguousarray(self.alive_pen, dtype=np.float64),
                 seen_ptr=np.concatenate(ptrs), seen_idx=np.concatenate(idxs) if idxs else np.zeros(0, dtype=i64),
                 rew_ptr=rew.indptr.astype(i64), rew_idx=rew.indices.astype(i64), rew_val=rew.data.astype(np.float64),

@@ -233,41 +233,57 @@ def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use
 
 
 def _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
-    """The backward pass of :mod:`uavsearch.problem._dp_kernels` on flat ``r`` and ``ov``, steps ``K .. k + 1``,
-    only on the cone (``V`` elsewhere is left as it was and never read)."""
-    Hs = 7 if fixed else 1
+    """The backward pass of :mod:`uavsearch.problem._dp_kernels` on flat ``r`` and ``ov`` (zeros without the
+    pairwise overlap), steps ``K .. k + 1``, only on the cone (``V`` elsewhere is left as it was and never read)."""
+    if fixed:
+        _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end)
+    else:
+        _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end)
+
+
+def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
     nt = turn_next.shape[1]
     for t in range(layer_end[K - k]):
         v = cone[t]
-        for hh in range(Hs):
+        for hh in range(7):
             V[K, v, hh] = alive_pen[K - 1, v, hh]
-    G = np.empty(H)
+    G = np.empty(6)
     for kk in range(K - 1, k, -1):
+        rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
+            base = ((kk - 1) * n + v) * 6
             best_any = -np.inf
+            for h in range(6):
+                j = nbr[v, h]
+                g = -np.inf
+                if j >= 0:
+                    g = r[rk + j] + V[kk + 1, j, h] - ov[base + h]
+                G[h] = g
+                best_any = max(best_any, g)
+            for hin in range(6):
+                b = G[turn_next[hin, 0]]
+                for ti in range(1, nt):
+                    b = max(b, G[turn_next[hin, ti]])
+                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
+            V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
+
+
+def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
+    for t in range(layer_end[K - k]):
+        v = cone[t]
+        V[K, v, 0] = alive_pen[K - 1, v, 0]
+    for kk in range(K - 1, k, -1):
+        rk = kk * n
+        for t in range(layer_end[kk - k]):
+            v = cone[t]
+            base = ((kk - 1) * n + v) * H
+            best = -np.inf
             for h in range(H):
                 j = nbr[v, h]
-                if j < 0:
-                    G[h] = -np.inf
-                    continue
-                g = r[kk * n + j] + V[kk + 1, j, h if fixed else 0]
-                if use_ov:
-                    g -= ov[((kk - 1) * n + v) * H + h]
-                G[h] = g
-                if g > best_any:
-                    best_any = g
-            if fixed:
-                for hin in range(6):
-                    b = -np.inf
-                    for ti in range(nt):
-                        c = G[turn_next[hin, ti]]
-                        if c > b:
-                            b = c
-                    V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
-                V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
-            else:
-                V[kk, v, 0] = best_any + alive_pen[kk - 1, v, 0]
+                if j >= 0:
+                    best = max(best, r[rk + j] + V[kk + 1, j, 0] - ov[base + h])
+            V[kk, v, 0] = best + alive_pen[kk - 1, v, 0]
 
 
 def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
@@ -336,7 +352,7 @@ def compiled_dfs():
         from numba import njit
 
         g = globals()
-        for name in ("_count", "_cone", "_cone_rows", "_dp", "_dp_incumbent"):
+        for name in ("_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent"):
             g[name] = njit(cache=True)(g[name])
         _compiled["dfs"] = njit(cache=True)(dfs)
     return _compiled["dfs"]

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from ..problem.kinematics import FIXED_WING_TURNS, turn_allowed
+from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
@@ -60,7 +60,8 @@ class CompiledSearch:
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
         self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
         self.r, self.rl = np.empty(K * n), np.empty(K * n)
-        self.ov, self.ovl = np.empty(max(K - 1, 1) * n * H), np.empty(max(K - 1, 1) * n * H)
+        # overlaps stay zero without the pairwise bound
+        self.ov, self.ovl = np.zeros(max(K - 1, 1) * n * H), np.zeros(max(K - 1, 1) * n * H)
         self.u, self.lamu = np.empty(E), np.empty(E)
         self.mark = np.zeros(E, dtype=np.bool_)
         self.cone = np.zeros(n, dtype=np.int64)
@@ -294,14 +295,11 @@ class BranchAndBound(DepthFirstSearch):
         nbr = self.p.structure.neighbours
         if not self.bm.fixed:
             return bool(reach[v])          # hover at v one step earlier
+        # a predecessor u with heading h0 into v (u = v's neighbour opposite h0), then the turn h0 -> h1
+        pred = nbr[v, (np.arange(6) + 3) % 6]
+        ok = (pred >= 0) & reach[np.maximum(pred, 0)]
         for _, h1 in self.bm.moves(v, NO_HEADING):
-            preceded = False
-            for h0 in range(6):            # a predecessor u with heading h0 into v, then the turn h0 -> h1
-                u = nbr[v, (h0 + 3) % 6]
-                if u >= 0 and reach[u] and turn_allowed(h0, h1, self.bm.turns):
-                    preceded = True
-                    break
-            if not preceded:
+            if not (ok & self.bm.allowed[:6, h1]).any():
                 return False
         return True
 
