@@ -116,6 +116,8 @@ def test_native_solve_vs_lattice_spacing(benchmark, spacing_over_radius):
 BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
           "pairwise": dict(pairwise=True, lagrangian_iterations=0),
           "pairwise+lagrangian": dict(pairwise=True, lagrangian_iterations=40),
+          # the same search run by the Python loop instead of the compiled one (the nodes are the same)
+          "pairwise+lagrangian+python-search": dict(pairwise=True, lagrangian_iterations=40, compiled=False),
           # prices re-split by subgradient steps at every node of the first 6 waypoints (issue 10 ablation)
           "pairwise+lagrangian+node-prices": dict(pairwise=True, lagrangian_iterations=40, node_price_depth=6,
                                                   node_price_iterations=3)}
@@ -210,7 +212,7 @@ def test_team_of_two(benchmark, K, solver):
 
 
 @pytest.mark.parametrize("variant", ["default", "root-order", "no-symmetry", "no-prices", "prices-everywhere",
-                                     "node-prices"])
+                                     "node-prices", "python-last-aircraft"])
 def test_team_bnb_ablation(benchmark, variant):
     """What each idea of the team branch and bound buys (dense-0, two fixed wings, K = 6; smoke: K = 3)."""
     from uavsearch.problem.team import build_team
@@ -220,7 +222,8 @@ def test_team_bnb_ablation(benchmark, variant):
     kw = {"default": {}, "root-order": {"symmetry": "roots"}, "no-symmetry": {"symmetry": False},
           "no-prices": {"priced": False},
           "prices-everywhere": {"price_search": "all"},
-          "node-prices": {"price_search": "all", "node_price_depth": 1}}[variant]
+          "node-prices": {"price_search": "all", "node_price_depth": 1},
+          "python-last-aircraft": {"compiled": False}}[variant]
     K = 3 if SMOKE else 6
     team = build_team(scattered_instance(3) if SMOKE else dense_instance(0), [Platform(), Platform()], K, dilated=False)
     seed = sequential(team)

@@ -343,16 +343,37 @@ def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v
         stats[4] = 1
 
 
+def update_rewards(ids, w, sign, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val):
+    """Elements ``ids`` covered (``sign = 1``) or uncovered (``-1``): their weights leave (re-enter) ``r`` and ``ov``."""
+    for e in ids:
+        d = -sign * w[e]
+        for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
+            r[rew_t_idx[t]] += d * rew_t_val[t]
+        if use_ov:
+            for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
+                ov[ov_t_idx[t]] += d * ov_t_val[t]
+
+
+def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dist, layer_end):
+    """The backward DP from ``K`` to ``k + 1`` on the cone a walk in ``v`` at step ``k`` can reach."""
+    _cone(nbr, v, K - k, cone, dist, layer_end)
+    _dp(V, r, ov, True, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+
+
 _compiled: dict = {}
+_HELPERS = ("_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
-def compiled_dfs():
-    """The compiled :func:`dfs` (numba imported and the kernel compiled, or loaded from its cache, on first use)."""
-    if "dfs" not in _compiled:
+def compiled(name: str = "dfs"):
+    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp` or ``dp``); numba is imported
+    and the kernels compiled, or loaded from numba's cache, on first use."""
+    if not _compiled:
         from numba import njit
 
         g = globals()
-        for name in ("_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent"):
-            g[name] = njit(cache=True)(g[name])
-        _compiled["dfs"] = njit(cache=True)(dfs)
-    return _compiled["dfs"]
+        for helper in _HELPERS:
+            g[helper] = njit(cache=True)(g[helper])
+        for kernel in ("dfs", "update_rewards", "cone_dp"):
+            _compiled[kernel] = njit(cache=True)(g[kernel])
+        _compiled["dp"] = g["_dp"]
+    return _compiled[name]

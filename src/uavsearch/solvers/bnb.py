@@ -52,9 +52,9 @@ class CompiledSearch:
     """
 
     def __init__(self, bm: StateBound) -> None:
-        from ._bnb_kernel import compiled_dfs
+        from ._bnb_kernel import compiled
 
-        self.kernel = compiled_dfs()
+        self.kernel = compiled("dfs")
         self.bm = bm
         self.a = bm.kernel_arrays()
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
@@ -97,12 +97,14 @@ class CompiledSearch:
         use_forbid = forbid is not None
         forbid = forbid if use_forbid else self.no_forbid
         nk, nv, nh = self.node
-        # the uncovered weights, their rewards and overlaps: computed once here, then kept up to date by the kernel
+        # the uncovered weights (kept up to date by the kernel, by assignment: exact)
         np.copyto(self.u, np.where(counts == 0, w, 0.0))
-        self.r[:] = bm.reward_op @ self.u
-        if bm.pairwise:
-            self.ov[:] = bm.overlap_op @ self.u
         while True:
+            # their rewards and overlaps, which the kernel updates by sums: recomputed before every chunk, so
+            # rounding cannot pile up over a long search
+            self.r[:] = bm.reward_op @ self.u
+            if bm.pairwise:
+                self.ov[:] = bm.overlap_op @ self.u
             if search._expired():
                 pending = [float(roots_b[self.lev_i[0]])] if self.lev_i[0] < len(roots_b) else []
                 for d in range(1, int(stats[1]) + 1):
@@ -134,6 +136,55 @@ class CompiledSearch:
                 return
             # chunks of about 5 ms: the clock and the shared incumbent are looked at that often
             self.budget = int(min(max(self.budget * 0.005 / max(dt, 1e-6), 16), 1 << 16))
+
+
+class KeptRewards:
+    """One aircraft's rewards and overlaps of the uncovered weights, kept up to date as elements are covered and
+    uncovered (compiled), for the longest-path bound without a matrix product per node: the same values as
+    ``StateBound.value_to_go(u, ...)`` on the current ``u``.  A team's aircraft other than the last use it."""
+
+    def __init__(self, bm: StateBound, w: np.ndarray) -> None:
+        from ._bnb_kernel import compiled
+
+        self.update_kernel, self.dp_kernel, self.full_kernel = compiled("update_rewards"), compiled("cone_dp"), \
+            compiled("dp")
+        self.bm, self.a, self.w = bm, bm.kernel_arrays(), np.ascontiguousarray(w, dtype=np.float64)
+        K, n, H = bm.K, bm.n, bm.H
+        self.r = np.zeros(K * n)
+        self.r2 = self.r.reshape(K, n)
+        self.ov = np.zeros(max(K - 1, 1) * n * H)
+        self.V = np.empty((K + 1, n, bm.Hs))
+        self.cone = np.zeros(n, dtype=np.int64)
+        self.dist = np.full(n, -1, dtype=np.int64)
+        self.layer_end = np.zeros(K + 2, dtype=np.int64)
+        self.reset(self.w)
+
+    def reset(self, u: np.ndarray) -> None:
+        self.r[:] = self.bm.reward_op @ u
+        if self.bm.pairwise:
+            self.ov[:] = self.bm.overlap_op @ u
+
+    def update(self, ids: np.ndarray, sign: int) -> None:
+        """Elements ``ids`` (this aircraft's numbering) became covered (``sign = 1``) or uncovered (``-1``)."""
+        a = self.a
+        self.update_kernel(ids, self.w, float(sign), self.r, self.ov, self.bm.pairwise, a["rew_t_ptr"],
+                           a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
+
+    def value_to_go(self, k: int, v: int):
+        """``(V, r)`` for a walk in ``v`` at step ``k``: ``V`` is valid on the nodes it can still reach."""
+        bm, a = self.bm, self.a
+        self.dp_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
+                       bm.K, k, v, self.cone, self.dist, self.layer_end)
+        return self.V, self.r2
+
+    def all_to_go(self):
+        """``(V, r)`` at every state from step 1 on (``V[1..K]``): the bound of every root."""
+        bm, a = self.bm, self.a
+        self.cone[:] = np.arange(bm.n)
+        self.layer_end[:] = bm.n
+        self.full_kernel(self.V, self.r, self.ov, True, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n,
+                         bm.H, bm.K, 0, self.cone, self.layer_end)
+        return self.V, self.r2
 
 
 class BranchAndBound(DepthFirstSearch):

@@ -50,7 +50,7 @@ import numpy as np
 
 from ..problem.bounds import NEG
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import BranchAndBound, CompiledSearch
+from .bnb import BranchAndBound, CompiledSearch, KeptRewards
 from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
 
 
@@ -103,6 +103,39 @@ class _Member:
             if preds < need:
                 return False
         return True
+
+    def keep_rewards(self, weights: np.ndarray, n_shared: int) -> None:
+        """Keep this aircraft's rewards up to date element by element (:class:`~uavsearch.solvers.bnb.KeptRewards`)
+        instead of a matrix product per bound; ``weights`` are the shared weights."""
+        self.kept = KeptRewards(self.bm, weights[self.idx])
+        self.local = np.full(n_shared, -1, dtype=np.int64)
+        self.local[self.idx] = np.arange(self.idx.size)
+
+    kept = None
+
+    def covered(self, shared_ids: np.ndarray, sign: int) -> None:
+        """Shared elements became covered (``sign = 1``) or uncovered (``-1``)."""
+        if self.kept is not None and shared_ids.size:
+            ids = self.local[shared_ids]
+            self.kept.update(ids[ids >= 0], sign)
+
+    def plain_root_values(self, u: np.ndarray) -> np.ndarray:
+        """The bound of each root on the uncovered shared weights ``u`` (kept rewards where there are)."""
+        if self.kept is None:
+            return self.root_values(u[self.idx])[0]
+        V, r = self.kept.all_to_go()
+        if self.k_from == 0:                           # a start state: its one root's best first move
+            v0, h0 = int(self.rv[0]), int(self.rh[0])
+            best = max((r[0, v2] + V[1, v2, h2 if self.fixed else 0] for v2, h2 in self.bm.moves(v0, h0)),
+                       default=NEG)
+            return np.array([best])
+        return V[self.rk, self.rv, self.rh] + r[self.rk - 1, self.rv]
+
+    def plain_value_to_go(self, u: np.ndarray, k: int, v: int):
+        """``(V, r)`` on the uncovered shared weights ``u`` for a walk in ``v`` at step ``k``."""
+        if self.kept is None:
+            return self.bm.value_to_go(u[self.idx], k + 1)
+        return self.kept.value_to_go(k, v)
 
     def root_values(self, weights: np.ndarray):
         """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights."""
@@ -170,20 +203,32 @@ class TeamBranchAndBound(DepthFirstSearch):
             raise ValueError("the compiled search needs numba")
         self.compiled = compiled
         self._last_search = None
+        if compiled:
+            for m in self.members:
+                m.keep_rewards(self.w, self.E)
 
     # -- coverage bookkeeping over the shared elements ----------------------------------------------------------
     def _add(self, j: int, k: int, v: int) -> float:
         m = self.members[j]
         idx = m.idx[m.bm.seen(k, v)]
-        gain = float(self.w[idx[self.counts[idx] == 0]].sum())
+        fresh = idx[self.counts[idx] == 0]
+        gain = float(self.w[fresh].sum())
         self.counts[idx] += 1
+        if self.compiled:
+            for mm in self.members:
+                mm.covered(fresh, 1)
         if self.sep:
             self.occupied.add((k, int(m.lattice[v])))
         return gain
 
     def _remove(self, j: int, k: int, v: int) -> None:
         m = self.members[j]
-        self.counts[m.idx[m.bm.seen(k, v)]] -= 1
+        idx = m.idx[m.bm.seen(k, v)]
+        self.counts[idx] -= 1
+        if self.compiled:
+            freed = idx[self.counts[idx] == 0]
+            for mm in self.members:
+                mm.covered(freed, -1)
         if self.sep:
             self.occupied.discard((k, int(m.lattice[v])))
 
@@ -191,10 +236,11 @@ class TeamBranchAndBound(DepthFirstSearch):
         return np.where(self.counts == 0, self.w, 0.0)
 
     def _weights(self):
-        """The plain weights ``u`` and, when priced, ``(min(lam, u), sum(u - min(lam, u)))``."""
-        u = self._uncovered()
+        """The plain weights ``u`` and, when priced, ``(min(lam, u), sum(u - min(lam, u)))``; ``u`` is ``None``
+        when the plain bounds come from the kept rewards and no prices are used."""
         if not self.priced:
-            return u, None
+            return (None if self.compiled else self._uncovered()), None
+        u = self._uncovered()
         lam = np.minimum(self.lam, u)
         return u, (lam, float((u - lam).sum()))
 
@@ -214,14 +260,14 @@ class TeamBranchAndBound(DepthFirstSearch):
         return float(self.w[cover].sum())
 
     # -- the bound of the aircraft still to plan ------------------------------------------------------------------
-    def _tail(self, j: int, weights: np.ndarray, upto: int | None = None) -> float:
+    def _tail(self, j: int, weights: np.ndarray, upto: int | None = None, plain: bool = False) -> float:
         """Sum over aircraft ``j+1..n`` of their best root bound for these (shared) weights, the roots of
-        aircraft ``0..upto`` (default ``j``) fixed."""
+        aircraft ``0..upto`` (default ``j``) fixed; ``plain``: the weights are the uncovered ones."""
         total = 0.0
         upto = j if upto is None else upto
         for jj in range(j + 1, self.n):
             m = self.members[jj]
-            vals, _, _ = m.root_values(weights[m.idx])
+            vals = m.plain_root_values(weights) if plain else m.root_values(weights[m.idx])[0]
             lo = self._min_root(jj, upto=upto)
             best = vals[lo:].max(initial=NEG)
             if best == NEG:
@@ -241,7 +287,7 @@ class TeamBranchAndBound(DepthFirstSearch):
     def _bounds(self, j: int):
         """Fresh (plain, priced) tails for aircraft after ``j`` at the current coverage."""
         u, pr = self._weights()
-        plain = self._tail(j, u)
+        plain = self._tail(j, u, plain=True)
         if pr is None:
             return plain, None
         lam, const = pr
@@ -297,7 +343,7 @@ class TeamBranchAndBound(DepthFirstSearch):
         """The root work: prices, root bounds, and aircraft 1's roots ``(bound, position, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
         u, pr = self._weights()
-        self.plain_root_bound = self._tail(-1, u)
+        self.plain_root_bound = self._tail(-1, u, plain=True)
         self._tighten_prices()
         plain, priced = self._bounds(-1)
         self.root_bound = plain if priced is None else min(plain, priced)
@@ -352,8 +398,8 @@ class TeamBranchAndBound(DepthFirstSearch):
         """Aircraft ``j``'s roots worth searching, ``(bound, position, k0, v, h)``, best bound first."""
         m = self.members[j]
         u, pr = self._weights()
-        vals, _, _ = m.root_values(u[m.idx])
-        tail = self._tail(j, u, upto=j - 1)          # aircraft j's root is not chosen yet
+        vals = m.plain_root_values(u)
+        tail = self._tail(j, u, upto=j - 1, plain=True)          # aircraft j's root is not chosen yet
         lo = self._min_root(j, upto=j - 1)
         b = value + vals + tail
         b[:lo] = NEG
@@ -489,7 +535,7 @@ class TeamBranchAndBound(DepthFirstSearch):
             tails = (None, ptail)
         else:
             u, pr = self._weights()
-            V, r = m.bm.value_to_go(u[m.idx], k + 1)
+            V, r = m.plain_value_to_go(u, k, v)
             own = [r[k, v2] + V[k + 1][v2, hs(h2)] for v2, h2 in moves]
             if last:
                 tails = (0.0, None if pr is None else pr[1])

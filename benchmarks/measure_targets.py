@@ -1,0 +1,130 @@
+"""Issues 10 and 13, their targets measured in one run on an idle machine (resumable: one JSON line per run).
+
+    python benchmarks/measure_targets.py OUT.jsonl [GROUP ...]
+
+Groups (all by default): ``k14`` (dense K = 14, seeds 0-19, one and two processes), ``k20`` (dense K = 20,
+seeds 0-9), ``k24`` (dense K = 24, seeds 0-4, two processes, 480 s), ``scattered24`` (seeds 0-4), ``area``
+(the dense prior on a 500 x 500 grid, K = 14), ``anytime30`` (dense K = 30, 10 s, seeds 0-4), ``search``
+(compiled against Python search, dense K = 14/16, seeds 0-2), ``team10`` (two fixed wings, K = 10, seeds 0-9,
+two processes), ``team12`` (K = 12, seeds 0-2, 120 s).  A line already in OUT is not run again, so an
+interrupted run resumes where it stopped.
+"""
+import json
+import os
+import sys
+import time
+
+import numpy as np
+from scipy.special import ndtr
+
+from uavsearch.problem import build_problem
+from uavsearch.problem.team import build_team
+from uavsearch.scenario import Platform, Scenario, dense_instance, scattered_instance
+from uavsearch.solvers import SolveOptions, solve
+from uavsearch.solvers.bnb import BranchAndBound, _fix_nodes
+from uavsearch.solvers.team import solve_team
+
+out_path = sys.argv[1]
+groups = sys.argv[2:] or ["k14", "k20", "k24", "scattered24", "area", "anytime30", "search", "team10", "team12"]
+done = set()
+if os.path.exists(out_path):
+    with open(out_path) as f:
+        done = {json.loads(line)["key"] for line in f if line.strip()}
+
+
+def record(key, **kw):
+    kw = {"key": key, **kw}
+    with open(out_path, "a") as f:
+        f.write(json.dumps(kw) + "\n")
+    print(json.dumps(kw), flush=True)
+
+
+def instance(kind, seed):
+    if kind == "area":
+        nx = ny = 500
+        ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
+        ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
+        prior = np.outer(np.diff(ey), np.diff(ex))
+        return Scenario(prior=prior / prior.sum())
+    return dense_instance(seed) if kind == "dense" else scattered_instance(seed)
+
+
+def single(kind, K, seed, threads, limit):
+    key = f"bnb/{kind}/K{K}/s{seed}/t{threads}/lim{limit:g}"
+    if key in done:
+        return
+    t = time.perf_counter()
+    p = build_problem(instance(kind, seed), K, **({"dilated": False} if kind == "area" else {}))
+    r = solve(p, "bnb", options=SolveOptions(time_limit=limit, threads=threads))
+    dt = time.perf_counter() - t
+    record(key, what="bnb", kind=kind, K=K, seed=seed, threads=threads, limit=limit, status=r.status.value,
+           objective=r.objective, bound=r.bound, gap=r.gap, root_bound=r.extra["root_bound"], nodes=r.nodes,
+           solve_seconds=r.solve_seconds, build_seconds=r.build_seconds, seconds=dt, nodes_kept=r.extra["nodes_kept"])
+
+
+def search_variant(K, seed, compiled):
+    key = f"search/dense/K{K}/s{seed}/{'compiled' if compiled else 'python'}"
+    if key in done:
+        return
+    from uavsearch.models.registry import formulation_turns
+
+    turns = formulation_turns("paper-corrected")
+    p, _ = _fix_nodes(build_problem(dense_instance(seed), K), turns)
+    s = BranchAndBound(p, turns, compiled=compiled)
+    t = time.perf_counter()
+    finished, bound = s.solve(1)
+    dt = time.perf_counter() - t
+    record(key, what="search", K=K, seed=seed, compiled=compiled, finished=finished, objective=s.best_value,
+           nodes=s.nodes, seconds=dt, us_per_node=1e6 * dt / max(s.nodes, 1))
+
+
+def team(K, seed, threads, limit):
+    key = f"team/dense/K{K}/s{seed}/t{threads}/lim{limit:g}"
+    if key in done:
+        return
+    tm = build_team(dense_instance(seed), [Platform(), Platform()], K, dilated=False)
+    t = time.perf_counter()
+    r = solve_team(tm, "bnb", options=SolveOptions(time_limit=limit, threads=threads))
+    dt = time.perf_counter() - t
+    record(key, what="team", K=K, seed=seed, threads=threads, limit=limit, status=r.status.value,
+           objective=r.objective, bound=r.bound, gap=r.gap, root_bound=r.extra["root_bound"],
+           sequential=r.extra["sequential_objective"], nodes=r.nodes, seconds=dt)
+
+
+solve(build_problem(dense_instance(0), 6), "bnb")            # load the compiled kernels outside the timings
+solve_team(build_team(dense_instance(0), [Platform(), Platform()], 3, dilated=False), "bnb")
+for g in groups:
+    if g == "k14":
+        for s in range(20):
+            for th in (1, 2):
+                single("dense", 14, s, th, 60)
+    elif g == "k20":
+        for s in range(10):
+            for th in (1, 2):
+                single("dense", 20, s, th, 120)
+    elif g == "k24":
+        for s in range(5):
+            single("dense", 24, s, 2, 480)
+    elif g == "scattered24":
+        for s in range(5):
+            for th in (1, 2):
+                single("scattered", 24, s, th, 120)
+    elif g == "area":
+        for th in (1, 2):
+            single("area", 14, 0, th, 60)
+    elif g == "anytime30":
+        for s in range(5):
+            single("dense", 30, s, 2, 10)
+    elif g == "search":
+        for K in (14, 16):
+            for s in range(3):
+                for c in (False, True):
+                    search_variant(K, s, c)
+    elif g == "team10":
+        for s in range(10):
+            team(10, s, 2, 60)
+    elif g == "team12":
+        for s in range(3):
+            team(12, s, 2, 120)
+    else:
+        raise SystemExit(f"unknown group {g!r}")
