@@ -84,10 +84,12 @@ class StateBound:
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
 
-    def value_to_go(self, u: np.ndarray, k_from: int):
+    def value_to_go(self, u: np.ndarray, k_from: int, overlaps: bool = False):
         """``(V, r)``: ``V[k]`` is ``(n, Hs)``, the bound on what steps ``k+1..K`` can still add from a state at ``k``.
 
         ``V`` is indexed by step ``k`` (``k_from - 1 .. K``); ``r[k-1, v]`` is the gain of ``v`` at step ``k``.
+        With ``overlaps``, ``(V, r, ov)``: ``ov[k-1, v, slot]`` is what the move out of ``v`` through ``slot``
+        at step ``k`` sees again (``None`` without the pairwise bound), for :meth:`argmax_walk`.
         """
         K, n = self.K, self.n
         if self.pairwise:
@@ -96,6 +98,13 @@ class StateBound:
             ov = both[K * n:].reshape(K - 1, n, self.H)
         else:
             r, ov = self.rewards(u), None
+        if overlaps:
+            V, r = self._backward(r, ov, k_from)
+            return V, r, ov
+        return self._backward(r, ov, k_from)
+
+    def _backward(self, r, ov, k_from):
+        K, n = self.K, self.n
         k_lo = max(k_from - 1, 0)
         if self.compiled:
             ov_arr = ov if ov is not None else np.zeros((max(K - 1, 1), n, self.H))
@@ -133,6 +142,32 @@ class StateBound:
         if alive_pen is not None:
             Vk += alive_pen
         return Vk
+
+    def argmax_walk(self, V, r, ov, k: int, v: int, h: int, prefix=()) -> list[tuple[int, int]] | None:
+        """The walk the DP of :meth:`value_to_go` (``overlaps=True``) maximises from state ``(v, h)`` at step ``k``:
+        ``prefix`` then its ``(step, node)`` waypoints to ``K`` (``None`` if no walk goes on).  Each move earns
+        ``r[k, v'] - ov[k-1, v, slot]`` plus the value to go, so the walk's pairwise count equals the DP value
+        (what a subgradient of the priced bound needs)."""
+        path = list(prefix)
+        while k < self.K:
+            best, arg = NEG, None
+            hin = h if self.fixed else 0
+            for slot in range(self.H):
+                v2 = self.nbr[v, slot]
+                if v2 < 0 or (self.fixed and not self.allowed[hin, slot]):
+                    continue
+                h2 = slot if self.fixed else 0
+                val = V[k + 1][v2, h2]
+                if val == NEG:
+                    continue
+                val += r[k, v2] - (ov[k - 1, v, slot] if k >= 1 and ov is not None else 0.0)
+                if val > best:
+                    best, arg = val, (int(v2), h2)
+            if arg is None:
+                return None
+            k, (v, h) = k + 1, arg
+            path.append((k, v))
+        return path
 
     def moves(self, v: int, h: int) -> list[tuple[int, int]]:
         """Successor (node, heading) pairs; for a rotary wing the heading slot is 0."""
@@ -205,6 +240,33 @@ class StateBound:
                 ov_t_ptr=ov_t_arrays[0], ov_t_idx=ov_t_arrays[1], ov_t_val=ov_t_arrays[2],
                 turn_next=np.array([[(h + t) % 6 for t in self.turns] for h in range(7)], dtype=i64))
         return self._kernel_arrays
+
+
+class StepSize:
+    """Step lengths of the subgradient method on the Lagrangian prices: Polyak's ``theta (b - target) / |g|^2``
+    toward the incumbent ``target``, with ``theta`` multiplied by ``shrink`` after ``patience`` steps that did
+    not lower the best bound (Held, Wolfe and Crowder's rule).
+
+    The default (``theta = 2``, halved after 5 steps in vain) against the first rule (``theta = 1``, times 0.7
+    after every step in vain), both with the DP's exact argmax walks, on dense K = 20 after node fixing:
+    root bound 4.2-4.5 % above the optimum in 200 steps, against 6.4-7.1 %.
+    """
+
+    def __init__(self, theta: float = 2.0, patience: int = 5, shrink: float = 0.5) -> None:
+        self.theta, self.patience, self.shrink = theta, patience, shrink
+        self._bad = 0
+
+    def record(self, improved: bool) -> None:
+        if improved:
+            self._bad = 0
+            return
+        self._bad += 1
+        if self._bad >= self.patience:
+            self.theta *= self.shrink
+            self._bad = 0
+
+    def length(self, bound: float, target: float, norm: float) -> float:
+        return self.theta * (bound - target) / norm
 
 
 def _scatter_columns(M: sp.csc_matrix, cols: np.ndarray, ncols: int) -> sp.csc_matrix:
@@ -333,27 +395,11 @@ class ThroughBounds:
 
     def _trace(self, V, r, ov, m, roots=None):
         """The DP's argmax walks from the ``m`` best roots; returns the best by exact coverage."""
-        bm, K = self.bm, self.bm.K
+        bm = self.bm
         roots = self._roots(V, r) if roots is None else roots
         best, best_val = None, NEG
         for _, k, v, h in roots[:m]:
-            path = [(k, v)] if k > 0 else []
-            while k < K:
-                cand = NEG, None
-                for v2, h2 in bm.moves(v, h):
-                    val = V[k + 1][v2, h2 if bm.fixed else 0]
-                    if val == NEG:
-                        continue
-                    if k >= 1 and bm.pairwise:
-                        val -= ov[k - 1, v, h2 if bm.fixed else int(np.flatnonzero(bm.nbr[v] == v2)[0])]
-                    val += r[k, v2]
-                    if val > cand[0]:
-                        cand = val, (v2, h2)
-                if cand[1] is None:
-                    path = None
-                    break
-                k, (v, h) = k + 1, cand[1]
-                path.append((k, v))
+            path = bm.argmax_walk(V, r, ov, k, v, h, [(k, v)] if k > 0 else [])
             if path:
                 val = self.value(path)
                 if val > best_val:

@@ -26,7 +26,7 @@ import numpy as np
 def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
         rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val,
-        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid,
+        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone,
         counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, cone, dist, layer_end,
         roots_b, roots_k, roots_v, roots_h,
         lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
@@ -55,7 +55,7 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
             k = node_k[sp]
             if k > 0:
                 p = (k - 1) * n + node_v[sp]
-                _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
+                _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
                        ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
             sp -= 1
             lev_i[sp] += 1
@@ -73,8 +73,8 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
             h = lev_h[sp, i]
         gain = 0.0
         if k > 0:
-            gain = _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx,
-                          rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
+            gain = _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr,
+                          rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
         value = node_val[sp] + gain
         d = sp + 1
         node_k[d] = k
@@ -94,14 +94,19 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
                         m += 1
                 stats[3] = m
                 stats[4] = 1
-            _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx,
+            _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx,
                    rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
             lev_i[sp] += 1
             continue
         # -- the node's bound: the backward DP on the rewards and overlaps of the uncovered weights (kept up
         # to date element by element), only on the cone of nodes the walk can still reach (within j moves of v
         # at step k + j)
-        _cone(nbr, v, K - k, cone, dist, layer_end)
+        if use_cone:
+            _cone(nbr, v, K - k, cone, dist, layer_end)
+        if not keep:
+            # (ablation) the rewards and overlaps multiplied out at every node instead
+            _cone_rows(rew_ptr, rew_idx, rew_val, u, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx,
+                       ov_val, ov)
         _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         walk_len = d - 1 if node_k[1] == 0 else d
         if walk_len <= dp_depth:
@@ -160,7 +165,7 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         sp = d
 
 
-def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
+def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
            ov_t_ptr, ov_t_idx, ov_t_val, sign):
     """Count (``sign = 1``) or take back (``-1``) the sightings of waypoint ``p``; an element that becomes covered
     (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to.  Returns the
@@ -178,6 +183,8 @@ def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, rew_t_ptr, rew_t_
             we = w[e]
             gain += we
             u[e] = 0.0 if sign > 0 else we
+            if not keep:
+                continue
             d = -sign * we
             for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                 r[rew_t_idx[t]] += d * rew_t_val[t]

@@ -30,7 +30,7 @@ from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
-from ..problem.bounds import NEG, StateBound
+from ..problem.bounds import NEG, StateBound, StepSize
 from .parallel_bnb import DepthFirstSearch, SearchTimeout
 from .result import SolveOptions, SolveResult
 
@@ -51,8 +51,12 @@ class CompiledSearch:
     shared one of a parallel search), and hands better walks to ``offer(value, walk)``.
     """
 
-    def __init__(self, bm: StateBound) -> None:
+    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True) -> None:
         from ._bnb_kernel import compiled
+
+        # keep: rewards and overlaps updated element by element (else multiplied out at every node);
+        # cone: the DP on the nodes the walk can still reach (else on all of them); both only for the ablation
+        self.keep, self.use_cone = keep, cone
 
         self.kernel = compiled("dfs")
         self.bm = bm
@@ -99,6 +103,9 @@ class CompiledSearch:
         nk, nv, nh = self.node
         # the uncovered weights (kept up to date by the kernel, by assignment: exact)
         np.copyto(self.u, np.where(counts == 0, w, 0.0))
+        if not self.use_cone:
+            self.cone[:] = np.arange(bm.n)
+            self.layer_end[:] = bm.n
         while True:
             # their rewards and overlaps, which the kernel updates by sums: recomputed before every chunk, so
             # rounding cannot pile up over a long search
@@ -121,7 +128,7 @@ class CompiledSearch:
                         a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"],
                         a["ov_ptr"], a["ov_idx"], a["ov_val"], bm.pairwise,
                         a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"],
-                        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid,
+                        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
                         counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
                         self.cone, self.dist, self.layer_end,
                         roots_b, roots_k, roots_v, roots_h,
@@ -191,7 +198,8 @@ class BranchAndBound(DepthFirstSearch):
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
-                 node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None) -> None:
+                 node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
+                 kept_rewards: bool = True, cone: bool = True) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -212,8 +220,9 @@ class BranchAndBound(DepthFirstSearch):
         if lagrangian_iterations is None:
             # Prices pay off when many root starts and shallow nodes must be pruned (free start:
             # dense-0 K=14, 3053 -> 2522 nodes); from a start state they cost more than they save
-            # (272 vs 276 nodes, +65 ms), so they are off there.
-            lagrangian_iterations = 40 if problem.start_nodes is None else 0
+            # (272 vs 276 nodes, +65 ms), so they are off there.  100 steps of StepSize's rule, not 40: dense
+            # K = 18-20 after node fixing, 4.0-4.6 % root gap against 5.6-6.4 %, 7-25 % faster (K = 14: +15 ms)
+            lagrangian_iterations = 100 if problem.start_nodes is None else 0
         self.lagrangian_iterations = lagrangian_iterations
         self.use_prices = lagrangian_iterations > 0
         self.price_depth = price_depth
@@ -228,6 +237,7 @@ class BranchAndBound(DepthFirstSearch):
             raise ValueError("the compiled search needs numba and no node prices")
         self.compiled = compiled
         self._kernel = None
+        self._kernel_options = {"keep": kept_rewards, "cone": cone}
 
     # -- coverage bookkeeping -------------------------------------------------------------------------------
     def _add(self, k: int, v: int) -> float:
@@ -251,20 +261,20 @@ class BranchAndBound(DepthFirstSearch):
     def _tighten_root_prices(self, roots_fn) -> None:
         """Subgradient steps on ``lam`` at the root (Polyak step against the incumbent)."""
         best_bound, best_lam = np.inf, self.lam.copy()
-        theta = 1.0
+        steps = StepSize()
         for _ in range(self.lagrangian_iterations):
             lam, const = self._priced()
-            V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+            V, r, ov = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1, overlaps=True)
             roots = roots_fn(V, r, const)
             if not roots:
                 return
             b, k0, v, h = roots[0]
-            if b < best_bound - 10 * self.eps:
+            improved = b < best_bound - 10 * self.eps
+            if improved:
                 best_bound, best_lam = b, self.lam.copy()
-            else:
-                theta *= 0.7
-            prefix = [(k0, v)] if k0 > 0 else []
-            path = self._dp_path(V, r, prefix, k0, v, h)
+            steps.record(improved)
+            # the DP's own maximiser: its pairwise count is the subgradient of the priced bound
+            path = self.bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else [])
             if path is None:
                 return
             self._offer(path)
@@ -272,8 +282,7 @@ class BranchAndBound(DepthFirstSearch):
             norm = float(g @ g)
             if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
                 break
-            step = theta * (b - self.best_value) / norm
-            self.lam = np.clip(self.lam - step * g, 0.0, self.w)
+            self.lam = np.clip(self.lam - steps.length(b, self.best_value, norm) * g, 0.0, self.w)
         self.lam = best_lam
 
     def path_value(self, path: list[tuple[int, int]]) -> float:
@@ -372,7 +381,7 @@ class BranchAndBound(DepthFirstSearch):
             self._expand_list(roots, [], 0.0)
             return
         if self._kernel is None:
-            self._kernel = CompiledSearch(self.bm)
+            self._kernel = CompiledSearch(self.bm, **self._kernel_options)
 
         def offer(value, walk):
             self.best_value, self.best_path = value, walk

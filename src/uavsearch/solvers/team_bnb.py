@@ -48,7 +48,7 @@ import time
 
 import numpy as np
 
-from ..problem.bounds import NEG
+from ..problem.bounds import NEG, StepSize
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
 from .bnb import BranchAndBound, CompiledSearch, KeptRewards
 from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
@@ -137,16 +137,18 @@ class _Member:
             return self.bm.value_to_go(u[self.idx], k + 1)
         return self.kept.value_to_go(k, v)
 
-    def root_values(self, weights: np.ndarray):
-        """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights."""
-        V, r = self.bm.value_to_go(weights, self.k_from)
+    def root_values(self, weights: np.ndarray, overlaps: bool = False):
+        """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights; with
+        ``overlaps``, ``(values, V, r, ov)`` (for :meth:`StateBound.argmax_walk`)."""
+        V, r, ov = self.bm.value_to_go(weights, self.k_from, overlaps=True)
         if isinstance(V, np.ndarray):                  # the compiled DP: one gather
             r0 = np.vstack([np.zeros((1, r.shape[1])), r])     # r0[k0] = gain at step k0 (none at step 0)
-            return V[self.rk, self.rv, self.rh] + r0[self.rk, self.rv], V, r
-        vals = np.empty(len(self.roots))
-        for k0, sel in self.groups:
-            vals[sel] = V[k0][self.rv[sel], self.rh[sel]] + (r[k0 - 1, self.rv[sel]] if k0 > 0 else 0.0)
-        return vals, V, r
+            vals = V[self.rk, self.rv, self.rh] + r0[self.rk, self.rv]
+        else:
+            vals = np.empty(len(self.roots))
+            for k0, sel in self.groups:
+                vals[sel] = V[k0][self.rv[sel], self.rh[sel]] + (r[k0 - 1, self.rv[sel]] if k0 > 0 else 0.0)
+        return (vals, V, r, ov) if overlaps else (vals, V, r)
 
 
 class TeamBranchAndBound(DepthFirstSearch):
@@ -298,33 +300,34 @@ class TeamBranchAndBound(DepthFirstSearch):
         """Subgradient steps on ``lam`` at the root against the incumbent (Polyak step)."""
         if not self.priced or self.lagrangian_iterations <= 0:
             return
-        best_bound, best_lam, theta = np.inf, self.lam.copy(), 1.0
+        best_bound, best_lam, steps = np.inf, self.lam.copy(), StepSize()
         for _ in range(self.lagrangian_iterations):
             lam = self.lam
             b = float((self.w - lam).sum())
             g = -(lam < self.w * (1 - 1e-12)).astype(np.float64)
             paths = []
             for m in self.members:
-                vals, V, r = m.root_values(lam[m.idx])
+                vals, V, r, ov = m.root_values(lam[m.idx], overlaps=True)
                 if not vals.size or vals.max() == NEG:
                     return
                 i = int(np.argmax(vals))
                 b += float(vals[i])
                 k0, v, h = m.roots[i]
-                path = m.solo._dp_path(V, r, [(k0, v)] if k0 > 0 else [], k0, v, h)
+                # the DP's own maximiser: its pairwise count is the member's part of the subgradient
+                path = m.bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else [])
                 if path is None:
                     return
                 paths.append(path)
                 g[m.idx] += m.bm.runs(path)       # idx is one-to-one
             self._offer_if_feasible(paths)
-            if b < best_bound - 10 * self.eps:
+            improved = b < best_bound - 10 * self.eps
+            if improved:
                 best_bound, best_lam = b, self.lam.copy()
-            else:
-                theta *= 0.7
+            steps.record(improved)
             norm = float(g @ g)
             if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
                 break
-            self.lam = np.clip(self.lam - theta * (b - self.best_value) / norm * g, 0.0, self.w)
+            self.lam = np.clip(self.lam - steps.length(b, self.best_value, norm) * g, 0.0, self.w)
         self.lam = best_lam
 
     def _offer_if_feasible(self, paths) -> None:
