@@ -107,9 +107,26 @@ def test_a_stage_without_a_separated_plan():
     seq = solve_team(team, "sequential")
     assert seq.status.value == "no_solution" and "keeps clear" in seq.message
     assert solve_team(build_team(sc, [sc.platform] * 2, 3, st, separation=False), "bnb").status.value == "optimal"
-    r = simulate_team(sc, [sc.platform] * 2, JointPlanner(8, solver="sequential"), 60)
-    relaxed = [g for g in r.stage_log if not g["separation"]]
-    assert relaxed and all(g["status"] == "feasible" for g in relaxed) and r.fallbacks == 0
+    # the mission's stage from there (each aircraft's last two waypoints give these start states): planned
+    # without separation, and logged so, by the joint planner and the sequential one
+    from uavsearch.graphs import hex_lattice
+    from uavsearch.planning.bilp import stage_start
+    from uavsearch.planning.state import MissionState
+
+    lat = hex_lattice(*sc.extent, sc.platform.spacing)
+    states = []
+    for s in st:
+        cur = int(np.argmin((lat.x - s.x) ** 2 + (lat.y - s.y) ** 2))
+        h = round(s.heading_deg / 60) % 6
+        states.append(MissionState(sc, lat, 5, prev=int(lat.neighbours()[cur][(h + 3) % 6]), cur=cur))
+        got = stage_start(states[-1])
+        assert (got.x, got.y, got.heading_deg) == pytest.approx((s.x, s.y, s.heading_deg))
+    for solver in ("bnb", "sequential"):
+        planner = JointPlanner(3, solver=solver)
+        plans = planner.plan(states, 60)
+        (g,) = planner.log
+        assert g["separation"] is False and g["status"] in ("optimal", "feasible"), (solver, g)
+        assert all(plan and len(plan) == 3 for plan in plans)
 
 
 def test_cli_team_mission_map_and_one_mission_file_per_aircraft(tmp_path, capsys):

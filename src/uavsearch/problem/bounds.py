@@ -78,7 +78,8 @@ class StateBound:
         if self.fixed:
             for h in range(7):
                 self.allowed[h, next_headings(h, self.turns)] = True
-        self._moves = self._move_table()
+        self._moves: dict = {}
+        self._heads = [next_headings(h, self.turns) for h in range(7)]
         self._mark = np.zeros(self.E, dtype=bool)
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
@@ -143,6 +144,16 @@ class StateBound:
             Vk += alive_pen
         return Vk
 
+    def root_values(self, V, r, rk: np.ndarray, rv: np.ndarray, rh: np.ndarray) -> np.ndarray:
+        """The bound of each root state ``(rk[i], rv[i], rh[i])`` from one :meth:`value_to_go`: ``V[0]`` at a
+        start state (step 0, which earns nothing), else the gain at step ``k0`` plus ``V[k0]``."""
+        out = np.empty(rk.size)
+        for k0 in np.unique(rk):
+            sel = rk == k0
+            col = np.asarray(V[k0])[rv[sel], rh[sel]]
+            out[sel] = col if k0 == 0 else col + r[k0 - 1, rv[sel]]
+        return out
+
     def argmax_walk(self, V, r, ov, k: int, v: int, h: int, prefix=()) -> list[tuple[int, int]] | None:
         """The walk the DP of :meth:`value_to_go` (``overlaps=True``) maximises from state ``(v, h)`` at step ``k``:
         ``prefix`` then its ``(step, node)`` waypoints to ``K`` (``None`` if no walk goes on).  Each move earns
@@ -170,15 +181,18 @@ class StateBound:
         return path
 
     def moves(self, v: int, h: int) -> list[tuple[int, int]]:
-        """Successor (node, heading) pairs; for a rotary wing the heading slot is 0."""
-        return self._moves[v][h if self.fixed else 0]
-
-    def _move_table(self) -> list[list[list[tuple[int, int]]]]:
-        nbr, valid = self.nbr.tolist(), self.valid.tolist()
-        if not self.fixed:
-            return [[[(nbr[v][j], 0) for j in range(self.H) if valid[v][j]]] for v in range(self.n)]
-        heads = [next_headings(h, self.turns) for h in range(7)]
-        return [[[(nbr[v][j], j) for j in hs if valid[v][j]] for hs in heads] for v in range(self.n)]
+        """Successor (node, heading) pairs; for a rotary wing the heading slot is 0 (memoised: the Python
+        loops ask for a few states many times, the compiled search for none)."""
+        key = (v, h if self.fixed else 0)
+        out = self._moves.get(key)
+        if out is None:
+            row = self.nbr[v]
+            if self.fixed:
+                out = [(int(row[j]), j) for j in self._heads[h] if row[j] >= 0]
+            else:
+                out = [(int(row[j]), 0) for j in range(self.H) if row[j] >= 0]
+            self._moves[key] = out
+        return out
 
     def path_value(self, path) -> float:
         """Exact coverage of a walk given as ``(k, node)`` pairs: each element counted once."""
@@ -384,14 +398,12 @@ class ThroughBounds:
         if self.start_state:
             return [(0.0, 0, p.start_nodes[1], p.structure.start[1] if bm.fixed else 0)]
         h = NO_HEADING if bm.fixed else 0
-        latest = latest_start(K)
-        roots = []
-        for k in range(1, latest + 1):
-            col = np.asarray(V[k])[:, h]
-            for v in np.flatnonzero(np.isfinite(col)):
-                roots.append((float(r[k - 1, v] + col[v]), k, int(v), h))
-        roots.sort(reverse=True)
-        return roots
+        ks = np.arange(1, latest_start(K) + 1)
+        alive = np.isfinite(np.stack([np.asarray(V[k])[:, h] for k in ks]))
+        rk, rv = (ks[:, None] * np.ones(bm.n, dtype=np.int64))[alive], np.nonzero(alive)[1]
+        vals = bm.root_values(V, r, rk, rv, np.full(rk.size, h))
+        order = np.lexsort((-rv, -rk, -vals))         # best first; ties as a descending tuple sort
+        return [(float(vals[i]), int(rk[i]), int(rv[i]), h) for i in order]
 
     def _trace(self, V, r, ov, m, roots=None):
         """The DP's argmax walks from the ``m`` best roots; returns the best by exact coverage."""

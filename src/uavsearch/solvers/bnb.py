@@ -265,7 +265,7 @@ class BranchAndBound(DepthFirstSearch):
         for _ in range(self.lagrangian_iterations):
             lam, const = self._priced()
             V, r, ov = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1, overlaps=True)
-            roots = roots_fn(V, r, const)
+            roots = roots_fn(V, r, const, best_only=True)
             if not roots:
                 return
             b, k0, v, h = roots[0]
@@ -343,25 +343,30 @@ class BranchAndBound(DepthFirstSearch):
                 break
         return best_path
 
-    def _dominated_start(self, k0: int, v: int, h: int) -> bool:
-        """A free start at ``k0 >= 2`` is dominated when every first move could have been preceded.
+    def _undominated_starts(self) -> list[tuple[int, int, int]]:
+        """The root states of :meth:`_starts` less the dominated free starts.
 
-        Prepending a waypoint at ``k0 - 1`` keeps the walk feasible and covers a superset, so the
-        search may skip such starts without losing the optimum.
+        A free start at ``k0 >= 2`` is dominated when every first move could have been preceded: prepending a
+        waypoint at ``k0 - 1`` keeps the walk feasible and covers a superset, so the search may skip such
+        starts without losing the optimum.  (A rotary wing can always hover one step earlier where it may be.)
         """
-        if self.p.start_nodes is not None or k0 < 2:
-            return False
-        reach = self.p.reach[k0 - 2]
+        starts = list(self._starts())
+        if self.p.start_nodes is not None:
+            return starts
         nbr = self.p.structure.neighbours
-        if not self.bm.fixed:
-            return bool(reach[v])          # hover at v one step earlier
-        # a predecessor u with heading h0 into v (u = v's neighbour opposite h0), then the turn h0 -> h1
-        pred = nbr[v, (np.arange(6) + 3) % 6]
-        ok = (pred >= 0) & reach[np.maximum(pred, 0)]
-        for _, h1 in self.bm.moves(v, NO_HEADING):
-            if not (ok & self.bm.allowed[:6, h1]).any():
-                return False
-        return True
+        turn = self.bm.allowed[:6, :6].astype(np.int64)
+        dominated = {}
+        for k0 in {k for k, _, _ in starts if k >= 2}:
+            reach = np.asarray(self.p.reach[k0 - 2], dtype=bool)
+            if not self.bm.fixed:
+                dominated[k0] = reach
+                continue
+            # a predecessor u with heading h0 into v (u = v's neighbour opposite h0), then the turn h0 -> h1
+            pred = nbr[:, (np.arange(6) + 3) % 6]
+            ok = (pred >= 0) & reach[np.maximum(pred, 0)]
+            preceded = (ok.astype(np.int64) @ turn) > 0           # [v, h1]: the first move h1 has a predecessor
+            dominated[k0] = np.all(preceded | (nbr[:, :6] < 0), axis=1)
+        return [s for s in starts if not (s[0] >= 2 and dominated[s[0]][s[1]])]
 
     def _starts(self):
         """(k0, v, h) root states: the start state at step 0, or every free start."""
@@ -394,16 +399,16 @@ class BranchAndBound(DepthFirstSearch):
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
-        starts = [s for s in self._starts() if not self._dominated_start(*s)]
+        starts = self._undominated_starts()
+        sk, sv, sh = (np.array([s[i] for s in starts], dtype=np.int64) for i in range(3))
+        slot = sh if self.bm.fixed else np.zeros_like(sh)
 
-        def roots_fn(V, r, const):
-            out = []
-            for k0, v, h in starts:
-                b = V[0][v, h if self.bm.fixed else 0] if k0 == 0 else r[k0 - 1, v] + V[k0][v, h]
-                if b > NEG:
-                    out.append((b + const, k0, v, h))
-            out.sort(reverse=True)
-            return out
+        def roots_fn(V, r, const, best_only=False):
+            b = self.bm.root_values(V, r, sk, sv, slot)
+            keep = np.flatnonzero(b > NEG)
+            order = keep[np.lexsort((-sh[keep], -sv[keep], -sk[keep], -b[keep]))]   # best first, ties as a tuple sort
+            order = order[:1] if best_only else order
+            return [(float(b[i]) + const, int(sk[i]), int(sv[i]), int(sh[i])) for i in order]
 
         lam, const = self._priced()
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
@@ -521,7 +526,7 @@ class BranchAndBound(DepthFirstSearch):
 def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
     """A feasible walk by one-step lookahead from the best-bounded starts (a MIP start; the APF-free baseline)."""
     solver = BranchAndBound(problem, turns, lagrangian_iterations=0)
-    starts = [s for s in solver._starts() if not solver._dominated_start(*s)]
+    starts = solver._undominated_starts()
     V, r = solver.bm.value_to_go(solver._uncovered(), 0 if problem.start_nodes is not None else 1)
     scored = sorted(((V[0][v, h] if k0 == 0 else r[k0 - 1, v] + V[k0][v, h]), k0, v, h) for k0, v, h in starts)
     path = solver.greedy([(k0, v, h) for _, k0, v, h in scored[::-1][:GREEDY_STARTS]])

@@ -75,7 +75,6 @@ class _Member:
         self.rk = np.array([r[0] for r in roots], dtype=np.int64)
         self.rv = np.array([r[1] for r in roots], dtype=np.int64)
         self.rh = np.array([r[2] if self.fixed else 0 for r in roots], dtype=np.int64)
-        self.groups = [(int(k0), np.flatnonzero(self.rk == k0)) for k0 in np.unique(self.rk)]
         self.lattice = problem.nodes
         self.root_lattice = problem.nodes[self.rv] if len(roots) else np.empty(0, dtype=np.int64)
 
@@ -141,13 +140,7 @@ class _Member:
         """``(values, V, r)``: the bound of each root (in symmetry order) for these member weights; with
         ``overlaps``, ``(values, V, r, ov)`` (for :meth:`StateBound.argmax_walk`)."""
         V, r, ov = self.bm.value_to_go(weights, self.k_from, overlaps=True)
-        if isinstance(V, np.ndarray):                  # the compiled DP: one gather
-            r0 = np.vstack([np.zeros((1, r.shape[1])), r])     # r0[k0] = gain at step k0 (none at step 0)
-            vals = V[self.rk, self.rv, self.rh] + r0[self.rk, self.rv]
-        else:
-            vals = np.empty(len(self.roots))
-            for k0, sel in self.groups:
-                vals[sel] = V[k0][self.rv[sel], self.rh[sel]] + (r[k0 - 1, self.rv[sel]] if k0 > 0 else 0.0)
+        vals = self.bm.root_values(V, r, self.rk, self.rv, self.rh)
         return (vals, V, r, ov) if overlaps else (vals, V, r)
 
 
