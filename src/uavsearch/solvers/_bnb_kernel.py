@@ -86,13 +86,7 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         if k == K:
             if value > best[0] + 1e-2 * eps:
                 best[0] = value
-                m = 0
-                for dd in range(1, d + 1):
-                    if node_k[dd] > 0:
-                        best_k[m] = node_k[dd]
-                        best_v[m] = node_v[dd]
-                        m += 1
-                stats[3] = m
+                stats[3] = _walk_of(node_k, node_v, d, best_k, best_v)
                 stats[4] = 1
             _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx,
                    rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
@@ -127,12 +121,8 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         nc = 0
         hin = h if fixed else 0
         for slot in range(H):
-            if fixed and not allowed[hin, slot]:
-                continue
-            v2 = nbr[v, slot]
-            if v2 < 0:
-                continue
-            if use_forbid and forbid[k + 1, v2]:
+            v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
+            if v2 < 0 or (use_forbid and forbid[k + 1, v2]):
                 continue
             hs = slot if fixed else 0
             cont = V[k + 1, v2, hs]
@@ -163,6 +153,24 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         lev_n[d] = nc
         lev_i[d] = 0
         sp = d
+
+
+def _next_node(nbr, allowed, fixed, v, hin, slot):
+    """The node the move out of ``v`` through ``slot`` reaches, or -1 (no neighbour, or a turn the rule forbids)."""
+    if fixed and not allowed[hin, slot]:
+        return -1
+    return nbr[v, slot]
+
+
+def _walk_of(node_k, node_v, d, out_k, out_v):
+    """The walk of the stack's nodes ``1..d`` (step-0 start states left out) into ``out_k, out_v``; its length."""
+    m = 0
+    for dd in range(1, d + 1):
+        if node_k[dd] > 0:
+            out_k[m] = node_k[dd]
+            out_v[m] = node_v[dd]
+            m += 1
+    return m
 
 
 def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
@@ -296,23 +304,16 @@ def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
 def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
                   seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps):
     """Follow the DP's argmax moves from the node to ``K`` (``BranchAndBound._dp_path``) and offer the walk."""
-    m = 0
     tk = np.empty(K + 1, dtype=np.int64)
     tv = np.empty(K + 1, dtype=np.int64)
-    for dd in range(1, d + 1):
-        if node_k[dd] > 0:
-            tk[m] = node_k[dd]
-            tv[m] = node_v[dd]
-            m += 1
+    m = _walk_of(node_k, node_v, d, tk, tv)
     kk, vv, hh = k, v, h
     while kk < K:
         bestg = -np.inf
         av, ah = -1, -1
         hin = hh if fixed else 0
         for slot in range(H):
-            if fixed and not allowed[hin, slot]:
-                continue
-            v2 = nbr[vv, slot]
+            v2 = _next_node(nbr, allowed, fixed, vv, hin, slot)
             if v2 < 0:
                 continue
             val = V[kk + 1, v2, slot if fixed else 0]
@@ -368,7 +369,7 @@ def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dis
 
 
 _compiled: dict = {}
-_HELPERS = ("_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
+_HELPERS = ("_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
