@@ -60,6 +60,33 @@ def test_every_backend_equals_enumeration_on_random_instances(inst):
         assert r.bound >= best - tol, backend
 
 
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(small_instances(), st.booleans())
+def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pairwise):
+    """The compiled branch and bound (kept rewards, reachable cone) against the Python loop on random maps,
+    drifts, platforms, starts and scales: the same nodes, the same value, equal to enumeration."""
+    from uavsearch.problem import _dp_kernels
+    from uavsearch.solvers.bnb import BranchAndBound
+
+    if not _dp_kernels.HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    sc, K, start = inst
+    try:
+        problem = build_problem(sc, K, start, tau=0.0)
+    except ValueError:
+        return
+    best, _, _ = enumerate_optimum(problem)
+    runs = []
+    for compiled in (True, False):
+        bb = BranchAndBound(problem, pairwise=pairwise, compiled=compiled)
+        finished, bound = bb.solve()
+        assert finished
+        runs.append((bb.nodes, bb.best_value))
+        assert bb.best_value == pytest.approx(best, rel=1e-9, abs=1e-12 * float(sc.prior.sum()))
+    assert runs[0][0] == runs[1][0]
+
+
 def _islands(K=7):
     """Three hot spots far apart on an empty sea."""
     prior = np.zeros((40, 60))
