@@ -7,8 +7,11 @@ The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBou
   on the uncovered weights ``u`` (``value + r[k, v'] + V[k+1](v', h')`` for each child), capped by its
   parent's bound, and at steps ``k < price_depth`` also the priced one
   ``value + sum(u - min(lam, u)) + r_lam[k, v'] + V_lam[k+1](v', h')``;
-* only the rows of the steps still to come are multiplied (``r`` for steps ``k+1..K``, the overlaps for
-  ``k+1..K-1``) and the DP runs from ``K`` back to ``k + 1``;
+* the rewards ``r`` and overlaps ``ov`` of ``u`` are kept up to date as waypoints cover and give back
+  elements (:func:`_count`, through the operators' columns; the driver recomputes them exactly between
+  chunks), and the DP runs from ``K`` back to ``k + 1`` only on the cone of nodes within ``j`` moves of the
+  node's ``v`` at step ``k + j`` (:func:`_cone`), all a walk from it can reach (``keep=False`` and
+  ``use_cone=False`` switch both off, for the ablation);
 * children are searched best bound first (ties: larger node, then larger heading, as Python's tuple sort);
 * at walks of at most ``dp_depth`` waypoints the DP's argmax walk is evaluated exactly and offered;
 * ``forbid[k, v]`` removes waypoints (a team's separation: a node another aircraft holds at that step).
