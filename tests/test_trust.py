@@ -221,16 +221,43 @@ def test_bad_input_names_the_field(argv, field, capsys, tmp_path, monkeypatch):
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["scip", "cpsat"])
 def test_ctrl_c_inside_a_solver_that_catches_it_still_stops_the_command(backend):
+    """Ctrl-C while SCIP or CP-SAT runs (both catch SIGINT themselves and return as if at a limit): the command
+    still stops, with exit 130.  The signal is sent once the solver's own log shows it has started, not after a
+    fixed sleep, so that on a loaded machine it does not land before the solve (or after it)."""
     import signal
     import subprocess
     import sys
+    import threading
     import time
 
+    marker = {"scip": "presolving", "cpsat": "Starting CP-SAT"}[backend]
     proc = subprocess.Popen([sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "dense", "-K", "8",
-                             "--solver", backend, "--time-limit", "60"], stdout=subprocess.PIPE,
+                             "--solver", backend, "--time-limit", "120", "--verbose"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(6)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and "interrupted" in err
+    started = threading.Event()
+    err_lines: list[str] = []
+
+    def read_stdout():
+        for line in proc.stdout:
+            if marker in line:
+                started.set()
+
+    readers = [threading.Thread(target=read_stdout, daemon=True),
+               threading.Thread(target=lambda: err_lines.extend(proc.stderr), daemon=True)]
+    for t in readers:
+        t.start()
+    try:
+        assert started.wait(timeout=120), f"{backend} never started"
+        time.sleep(2)                                 # inside the solve
+        proc.send_signal(signal.SIGINT)
+        # SCIP takes about 30 s to act on it (its own check interval, in every phase measured); a solver that
+        # ignored it would run to the 120 s limit and exit 0
+        proc.wait(timeout=300)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    for t in readers:
+        t.join(timeout=5)
+    assert proc.returncode == 130 and "interrupted" in "".join(err_lines)

@@ -91,7 +91,7 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
     g.add_argument("--threads", type=int, default=1)
     g.add_argument("--gap", type=float, default=1e-6, help="relative optimality gap")
-    g.add_argument("--verbose", action="store_true", help="show the solver's log (on stderr)")
+    g.add_argument("--verbose", action="store_true", help="show the solver's log (the solver prints it, on standard output)")
     g.add_argument("--solver-seed", type=int, default=0, help="the solver's own random seed (--seed is the instance's)")
     g.add_argument("--solver-option", action="append", default=[], metavar="KEY=VALUE",
                    help="an option passed to the solver as it is (repeatable), e.g. mip_heuristic_effort=0.1")
