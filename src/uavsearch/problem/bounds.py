@@ -81,6 +81,7 @@ class StateBound:
         self._moves: dict = {}
         self._heads = [next_headings(h, self.turns) for h in range(7)]
         self._mark = np.zeros(self.E, dtype=bool)
+        self._kernel_arrays: dict | None = None         # built on first use (kernel_arrays)
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
@@ -147,6 +148,8 @@ class StateBound:
     def root_values(self, V, r, rk: np.ndarray, rv: np.ndarray, rh: np.ndarray) -> np.ndarray:
         """The bound of each root state ``(rk[i], rv[i], rh[i])`` from one :meth:`value_to_go`: ``V[0]`` at a
         start state (step 0, which earns nothing), else the gain at step ``k0`` plus ``V[k0]``."""
+        if isinstance(V, np.ndarray):                  # the compiled DP's (K + 1, n, Hs) array: one gather
+            return V[rk, rv, rh] + np.where(rk > 0, r[np.maximum(rk - 1, 0), rv], 0.0)
         out = np.empty(rk.size)
         for k0 in np.unique(rk):
             sel = rk == k0
@@ -227,7 +230,7 @@ class StateBound:
         ``((k-1) n + v) H + slot``, steps ``1..K-1``); ``*_t_*``: their columns (CSC), for updates by element;
         ``allowed[h_in, slot]`` and ``turn_next[h_in, i]``: the turn rule (fixed wing).
         """
-        if getattr(self, "_kernel_arrays", None) is None:
+        if self._kernel_arrays is None:
             i64 = np.int64
             ptrs, idxs, off = [np.zeros(1, dtype=i64)], [], 0
             for c in self.columns:
@@ -400,7 +403,8 @@ class ThroughBounds:
         h = NO_HEADING if bm.fixed else 0
         ks = np.arange(1, latest_start(K) + 1)
         alive = np.isfinite(np.stack([np.asarray(V[k])[:, h] for k in ks]))
-        rk, rv = (ks[:, None] * np.ones(bm.n, dtype=np.int64))[alive], np.nonzero(alive)[1]
+        ki, rv = np.nonzero(alive)
+        rk = ks[ki]
         vals = bm.root_values(V, r, rk, rv, np.full(rk.size, h))
         order = np.lexsort((-rv, -rk, -vals))         # best first; ties as a descending tuple sort
         return [(float(vals[i]), int(rk[i]), int(rv[i]), h) for i in order]

@@ -104,7 +104,7 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
             # (ablation) the rewards and overlaps multiplied out at every node instead
             _cone_rows(rew_ptr, rew_idx, rew_val, u, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx,
                        ov_val, ov)
-        _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+        _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         walk_len = d - 1 if node_k[1] == 0 else d
         if walk_len <= dp_depth:
             _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
@@ -118,7 +118,7 @@ def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
                 const += u[e] - le
             _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
                        ov_ptr, ov_idx, ov_val, ovl)
-            _dp(Vl, rl, ovl, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            _dp(Vl, rl, ovl, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         # -- children, best bound first
         cap = b
         nc = 0
@@ -250,7 +250,7 @@ def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use
                     ov[row] = s
 
 
-def _dp(V, r, ov, use_ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
+def _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
     """The backward pass of :mod:`uavsearch.problem._dp_kernels` on flat ``r`` and ``ov`` (zeros without the
     pairwise overlap), steps ``K .. k + 1``, only on the cone (``V`` elsewhere is left as it was and never read)."""
     if fixed:
@@ -368,7 +368,7 @@ def update_rewards(ids, w, sign, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
 def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dist, layer_end):
     """The backward DP from ``K`` to ``k + 1`` on the cone a walk in ``v`` at step ``k`` can reach."""
     _cone(nbr, v, K - k, cone, dist, layer_end)
-    _dp(V, r, ov, True, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+    _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
 
 
 _compiled: dict = {}

@@ -107,11 +107,6 @@ class CompiledSearch:
             self.cone[:] = np.arange(bm.n)
             self.layer_end[:] = bm.n
         while True:
-            # their rewards and overlaps, which the kernel updates by sums: recomputed before every chunk, so
-            # rounding cannot pile up over a long search
-            self.r[:] = bm.reward_op @ self.u
-            if bm.pairwise:
-                self.ov[:] = bm.overlap_op @ self.u
             if search._expired():
                 pending = [float(roots_b[self.lev_i[0]])] if self.lev_i[0] < len(roots_b) else []
                 for d in range(1, int(stats[1]) + 1):
@@ -119,6 +114,11 @@ class CompiledSearch:
                         pending.append(float(self.lev_b[d, self.lev_i[d]:self.lev_n[d]].max()))
                 search.pending.append(pending)
                 raise SearchTimeout
+            # their rewards and overlaps, which the kernel updates by sums: recomputed before every chunk, so
+            # rounding cannot pile up over a long search
+            self.r[:] = bm.reward_op @ self.u
+            if bm.pairwise:
+                self.ov[:] = bm.overlap_op @ self.u
             shared = search.shared.value if search.shared is not None else NEG
             best[0] = max(search.best_value, shared)
             stats[4] = 0
@@ -164,12 +164,10 @@ class KeptRewards:
         self.cone = np.zeros(n, dtype=np.int64)
         self.dist = np.full(n, -1, dtype=np.int64)
         self.layer_end = np.zeros(K + 2, dtype=np.int64)
-        self.reset(self.w)
-
-    def reset(self, u: np.ndarray) -> None:
-        self.r[:] = self.bm.reward_op @ u
-        if self.bm.pairwise:
-            self.ov[:] = self.bm.overlap_op @ u
+        self.all_nodes, self.all_layers = np.arange(n, dtype=np.int64), np.full(K + 2, n, dtype=np.int64)
+        self.r[:] = bm.reward_op @ self.w            # nothing covered yet
+        if bm.pairwise:
+            self.ov[:] = bm.overlap_op @ self.w
 
     def update(self, ids: np.ndarray, sign: int) -> None:
         """Elements ``ids`` (this aircraft's numbering) became covered (``sign = 1``) or uncovered (``-1``)."""
@@ -187,10 +185,8 @@ class KeptRewards:
     def all_to_go(self):
         """``(V, r)`` at every state from step 1 on (``V[1..K]``): the bound of every root."""
         bm, a = self.bm, self.a
-        self.cone[:] = np.arange(bm.n)
-        self.layer_end[:] = bm.n
-        self.full_kernel(self.V, self.r, self.ov, True, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n,
-                         bm.H, bm.K, 0, self.cone, self.layer_end)
+        self.full_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
+                         bm.K, 0, self.all_nodes, self.all_layers)
         return self.V, self.r2
 
 
@@ -296,7 +292,9 @@ class BranchAndBound(DepthFirstSearch):
 
     # -- incumbents -----------------------------------------------------------------------------------------
     def _dp_path(self, V, r, prefix, k, v, h):
-        """Follow the DP's argmax moves from state (k, v, h) to K (uses the arrays of one DP solve)."""
+        """The incumbent heuristic of the search: from state (k, v, h) to K, each move the best of ``r + V`` of
+        one DP solve, the move's overlap not subtracted (so not always the DP's maximiser, which
+        ``StateBound.argmax_walk`` is); the compiled search's ``_dp_incumbent`` follows the same rule."""
         path = list(prefix)
         while k < self.K:
             best, arg = NEG, None
@@ -368,6 +366,21 @@ class BranchAndBound(DepthFirstSearch):
             dominated[k0] = np.all(preceded | (nbr[:, :6] < 0), axis=1)
         return [s for s in starts if not (s[0] >= 2 and dominated[s[0]][s[1]])]
 
+    def _start_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The undominated root states as arrays ``(k0, v, h)`` (``h`` is 0 for a rotary wing)."""
+        starts = self._undominated_starts()
+        return tuple(np.array([s[i] for s in starts], dtype=np.int64) for i in range(3))
+
+    def _ranked_roots(self, starts, V, r, const: float = 0.0, limit: int | None = None, finite: bool = True):
+        """``(bound + const, k0, v, h)`` of the root states ``starts`` (:meth:`_start_arrays`) from one DP, best
+        first, ties as a descending tuple sort; ``finite``: only the roots a walk can leave; ``limit``: the
+        first so many."""
+        sk, sv, sh = starts
+        b = self.bm.root_values(V, r, sk, sv, sh)
+        keep = np.flatnonzero(b > NEG) if finite else np.arange(b.size)
+        order = keep[np.lexsort((-sh[keep], -sv[keep], -sk[keep], -b[keep]))][:limit]
+        return [(float(b[i]) + const, int(sk[i]), int(sv[i]), int(sh[i])) for i in order]
+
     def _starts(self):
         """(k0, v, h) root states: the start state at step 0, or every free start."""
         if self.p.start_nodes is not None:
@@ -388,27 +401,17 @@ class BranchAndBound(DepthFirstSearch):
         if self._kernel is None:
             self._kernel = CompiledSearch(self.bm, **self._kernel_options)
 
-        def offer(value, walk):
-            self.best_value, self.best_path = value, walk
-            self._publish(value)
-
-        self._kernel.run(self, roots, self.counts, self.w, 0.0, offer,
+        self._kernel.run(self, roots, self.counts, self.w, 0.0, lambda value, walk: self._offer(walk, value),
                          lam=self.lam if self.use_prices else None, price_depth=self.price_depth,
                          dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1)
 
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
         self.t0 = time.perf_counter()
-        starts = self._undominated_starts()
-        sk, sv, sh = (np.array([s[i] for s in starts], dtype=np.int64) for i in range(3))
-        slot = sh if self.bm.fixed else np.zeros_like(sh)
+        starts = self._start_arrays()
 
         def roots_fn(V, r, const, best_only=False):
-            b = self.bm.root_values(V, r, sk, sv, slot)
-            keep = np.flatnonzero(b > NEG)
-            order = keep[np.lexsort((-sh[keep], -sv[keep], -sk[keep], -b[keep]))]   # best first, ties as a tuple sort
-            order = order[:1] if best_only else order
-            return [(float(b[i]) + const, int(sk[i]), int(sv[i]), int(sh[i])) for i in order]
+            return self._ranked_roots(starts, V, r, const, 1 if best_only else None)
 
         lam, const = self._priced()
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
@@ -526,10 +529,9 @@ class BranchAndBound(DepthFirstSearch):
 def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
     """A feasible walk by one-step lookahead from the best-bounded starts (a MIP start; the APF-free baseline)."""
     solver = BranchAndBound(problem, turns, lagrangian_iterations=0)
-    starts = solver._undominated_starts()
     V, r = solver.bm.value_to_go(solver._uncovered(), 0 if problem.start_nodes is not None else 1)
-    scored = sorted(((V[0][v, h] if k0 == 0 else r[k0 - 1, v] + V[k0][v, h]), k0, v, h) for k0, v, h in starts)
-    path = solver.greedy([(k0, v, h) for _, k0, v, h in scored[::-1][:GREEDY_STARTS]])
+    best = solver._ranked_roots(solver._start_arrays(), V, r, limit=GREEDY_STARTS, finite=False)
+    path = solver.greedy([(k0, v, h) for _, k0, v, h in best])
     if not path:
         return None
     return make_walk(problem, [k for k, _ in path], [v for _, v in path])

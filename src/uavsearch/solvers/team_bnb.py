@@ -77,6 +77,8 @@ class _Member:
         self.rh = np.array([r[2] if self.fixed else 0 for r in roots], dtype=np.int64)
         self.lattice = problem.nodes
         self.root_lattice = problem.nodes[self.rv] if len(roots) else np.empty(0, dtype=np.int64)
+        self.kept: KeptRewards | None = None     # set by keep_rewards (the compiled team search)
+        self.local: np.ndarray | None = None     # shared element -> this aircraft's (-1: not seen by it)
 
     def _dominated(self, k0: int, v: int, h: int, n_team: int, separation: bool) -> bool:
         """A free start at ``k0 >= 2`` whose every first move has more preceding nodes than other aircraft.
@@ -110,8 +112,6 @@ class _Member:
         self.local = np.full(n_shared, -1, dtype=np.int64)
         self.local[self.idx] = np.arange(self.idx.size)
 
-    kept = None
-
     def covered(self, shared_ids: np.ndarray, sign: int) -> None:
         """Shared elements became covered (``sign = 1``) or uncovered (``-1``)."""
         if self.kept is not None and shared_ids.size:
@@ -128,7 +128,7 @@ class _Member:
             best = max((r[0, v2] + V[1, v2, h2 if self.fixed else 0] for v2, h2 in self.bm.moves(v0, h0)),
                        default=NEG)
             return np.array([best])
-        return V[self.rk, self.rv, self.rh] + r[self.rk - 1, self.rv]
+        return self.bm.root_values(V, r, self.rk, self.rv, self.rh)
 
     def plain_value_to_go(self, u: np.ndarray, k: int, v: int):
         """``(V, r)`` on the uncovered shared weights ``u`` for a walk in ``v`` at step ``k``."""
@@ -372,7 +372,6 @@ class TeamBranchAndBound(DepthFirstSearch):
         m = self.members[j]
         if self._last_search is None:
             self._last_search = CompiledSearch(m.bm)
-            self._last_w = self.w[m.idx]
             self._local = {int(node): v for v, node in enumerate(m.lattice)}
             self._forbid = np.zeros((self.K + 1, m.bm.n), dtype=np.bool_)
         forbid = None
@@ -388,7 +387,7 @@ class TeamBranchAndBound(DepthFirstSearch):
             self.offer(self.paths[:j] + [walk], total)
 
         self._last_search.run(self, [(b, k0, v, h) for b, _, k0, v, h in children],
-                              self.counts[m.idx].astype(np.int32), self._last_w, value, offer, forbid=forbid)
+                              self.counts[m.idx].astype(np.int32), m.kept.w, value, offer, forbid=forbid)
 
     def _member_children(self, j: int, value: float) -> list:
         """Aircraft ``j``'s roots worth searching, ``(bound, position, k0, v, h)``, best bound first."""
