@@ -39,6 +39,11 @@ from .result import SolveOptions, SolveResult
 GREEDY_STARTS = 16
 
 
+#: The step rule of node prices (:class:`StepSize`): a few steps at each node, so theta shrinks after every
+#: step in vain.
+NODE_PRICE_STEPS = {"theta": 1.0, "patience": 1, "shrink": 0.7}
+
+
 _Timeout = SearchTimeout
 
 
@@ -488,19 +493,21 @@ class BranchAndBound(DepthFirstSearch):
         hs = h if self.bm.fixed else 0
         lam = np.minimum(self.lam, u)
         live = u > 0
-        best_b, best_lam, best_pre, theta = np.inf, lam, None, 1.0
+        best_b, best_lam, best_pre = np.inf, lam, None
+        steps = StepSize(**NODE_PRICE_STEPS)
         for _ in range(self.node_price_iterations):
-            V, r = self.bm.value_to_go(lam, k + 1)
+            V, r, ov = self.bm.value_to_go(lam, k + 1, overlaps=True)
             own = V[k][v, hs]
             if own == NEG:
                 return NEG, lam, None
             const = float((u - lam).sum())
             b = value + const + own
-            rest = self._dp_path(V, r, [], k, v, h)
-            if b < best_b - 10 * self.eps:
+            # the DP's own maximiser from the node: its pairwise count is the subgradient
+            rest = self.bm.argmax_walk(V, r, ov, k, v, h)
+            improved = b < best_b - 10 * self.eps
+            if improved:
                 best_b, best_lam, best_pre = b, lam, (V, r, const)
-            else:
-                theta *= 0.7
+            steps.record(improved)
             if rest is None or b <= self._threshold() or self.best_value == NEG:
                 break
             g = self.bm.runs(rest) - (lam < u * (1 - 1e-12))
@@ -508,7 +515,7 @@ class BranchAndBound(DepthFirstSearch):
             norm = float(g @ g)
             if norm == 0:
                 break
-            lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
+            lam = np.clip(lam - steps.length(b, self.best_value, norm) * g, 0.0, u)
         return best_b, best_lam, best_pre
 
     def _children(self, path, value, k, v, h, V, r, Vl, rl, const, cap=np.inf):

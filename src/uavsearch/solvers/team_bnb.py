@@ -50,7 +50,7 @@ import numpy as np
 
 from ..problem.bounds import NEG, StepSize
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import BranchAndBound, CompiledSearch, KeptRewards
+from .bnb import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
 from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
 
 
@@ -470,13 +470,14 @@ class TeamBranchAndBound(DepthFirstSearch):
         u = self._uncovered()
         live = u > 0
         lam = np.minimum(self.lam, u)
-        best_b, best_lam, best_pre, theta = np.inf, lam, None, 1.0
+        best_b, best_lam, best_pre, steps = np.inf, lam, None, StepSize(**NODE_PRICE_STEPS)
         hs = h if m.fixed else 0
         for _ in range(self.node_price_iterations):
             g = -(lam < u * (1 - 1e-12)).astype(np.float64)
-            V, r = m.bm.value_to_go(lam[m.idx], k + 1)
+            V, r, ov = m.bm.value_to_go(lam[m.idx], k + 1, overlaps=True)
             own = V[k][v, hs]
-            rest = m.solo._dp_path(V, r, [], k, v, h) if own > NEG else None
+            # the DPs' own maximisers: their pairwise counts make the subgradient
+            rest = m.bm.argmax_walk(V, r, ov, k, v, h) if own > NEG else None
             if rest is None:
                 return NEG, lam, None
             tail = float((u - lam).sum())
@@ -484,28 +485,28 @@ class TeamBranchAndBound(DepthFirstSearch):
             plan = [list(p) for p in self.paths[:j]] + [self.paths[j] + rest]
             for jj in range(j + 1, self.n):
                 mm = self.members[jj]
-                vals, Vt, rt = mm.root_values(lam[mm.idx])
+                vals, Vt, rt, ovt = mm.root_values(lam[mm.idx], overlaps=True)
                 lo = self._min_root(jj, upto=j)
                 if lo >= vals.size or vals[lo:].max() == NEG:
                     return NEG, lam, None
                 i = lo + int(np.argmax(vals[lo:]))
                 k0, v0, h0 = mm.roots[i]
-                path = mm.solo._dp_path(Vt, rt, [(k0, v0)] if k0 > 0 else [], k0, v0, h0)
+                path = mm.bm.argmax_walk(Vt, rt, ovt, k0, v0, h0, [(k0, v0)] if k0 > 0 else [])
                 tail += float(vals[i])
                 g[mm.idx] += mm.bm.runs(path)
                 plan.append(path)
             self._offer_if_feasible(plan)
             b = value + own + tail
-            if b < best_b - 10 * self.eps:
+            improved = b < best_b - 10 * self.eps
+            if improved:
                 # the children's bounds come from this DP: value + r[k, v'] + V[k+1][v', h'] + tail
                 best_b, best_lam, best_pre = b, lam, (V, r, tail)
-            else:
-                theta *= 0.7
+            steps.record(improved)
             g[~live] = 0.0
             norm = float(g @ g)
             if norm == 0 or self.best_value == NEG or best_b <= self._threshold():
                 break
-            lam = np.clip(lam - theta * (b - self.best_value) / norm * g, 0.0, u)
+            lam = np.clip(lam - steps.length(b, self.best_value, norm) * g, 0.0, u)
         return best_b, best_lam, best_pre
 
     def _expand(self, j: int, value: float, k: int, v: int, h: int, stale, pre=None, cap: float = np.inf) -> None:
