@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
 import pytest
-from scipy.special import ndtr
 
-from conftest import SMOKE, grid
+from conftest import SMOKE, grid, scaled_dense_scenario
 from uavsearch.models import build_spec
 from uavsearch.problem import StartState, build_problem
-from uavsearch.scenario import Platform, Scenario, Sensor, dense_instance, scattered_instance
+from uavsearch.scenario import Platform, Sensor, dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, available_backends, solve
 
 TIME_LIMIT = float(os.environ.get("UAVSEARCH_BENCH_TIME_LIMIT", "60"))
@@ -93,11 +91,7 @@ def test_native_solve(benchmark, problem_cache, kind, K, start):
 @pytest.mark.parametrize("K", grid([6, 14], [4]))
 def test_preprocessing_vs_grid_size(benchmark, size, K):
     ny, nx = size
-    ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
-    ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
-    prior = np.outer(np.diff(ey), np.diff(ex))
-    sc = Scenario(prior=prior / prior.sum())
-    problem = benchmark(build_problem, sc, K)
+    problem = benchmark(build_problem, scaled_dense_scenario(ny, nx), K)
     benchmark.extra_info.update({"grid": f"{nx}x{ny}", "K": K, "reduced_nodes": problem.n,
                                  "elements": problem.elements.num_elements})
 
@@ -183,10 +177,7 @@ def test_native_long_horizon(benchmark, problem_cache, kind, K, seed):
 def test_native_large_area(benchmark, size):
     """The dense prior scaled to a 500 x 500 grid (sigma^2 in proportion), K = 14: the issue's larger area."""
     ny, nx = size
-    ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
-    ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
-    prior = np.outer(np.diff(ey), np.diff(ex))
-    problem = build_problem(Scenario(prior=prior / prior.sum()), grid(14, 4), dilated=False)
+    problem = build_problem(scaled_dense_scenario(ny, nx), grid(14, 4), dilated=False)
     solve(problem, "bnb", options=SolveOptions(time_limit=1.0))
     result = benchmark.pedantic(solve, args=(problem, "bnb"), kwargs={"options": SolveOptions(time_limit=LONG_LIMIT)},
                                 rounds=1, iterations=1)

@@ -10,13 +10,26 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
+from scipy.special import ndtr
 
 SMOKE = os.environ.get("UAVSEARCH_BENCH_SMOKE", "") not in ("", "0")
 
 
 def grid(full, smoke):
     return smoke if SMOKE else full
+
+
+def scaled_dense_scenario(ny: int, nx: int):
+    """A centred Gaussian prior whose spread scales with the grid (sigma = size / 12 per axis): the dense map's
+    shape on an ``ny x nx`` target grid, for the grid-size and large-area benchmarks."""
+    from uavsearch.scenario import Scenario
+
+    ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
+    ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
+    prior = np.outer(np.diff(ey), np.diff(ex))
+    return Scenario(prior=prior / prior.sum())
 
 
 @pytest.fixture(scope="session")

@@ -14,12 +14,10 @@ import os
 import sys
 import time
 
-import numpy as np
-from scipy.special import ndtr
-
+from conftest import scaled_dense_scenario          # benchmarks/ is this script's directory
 from uavsearch.problem import build_problem
 from uavsearch.problem.team import build_team
-from uavsearch.scenario import Platform, Scenario, dense_instance, scattered_instance
+from uavsearch.scenario import Platform, dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, solve
 from uavsearch.solvers.bnb import BranchAndBound, _fix_nodes
 from uavsearch.solvers.team import solve_team
@@ -41,11 +39,7 @@ def record(key, **kw):
 
 def instance(kind, seed):
     if kind == "area":
-        nx = ny = 500
-        ex = ndtr((np.arange(nx + 1) - nx / 2) / (nx / 12))
-        ey = ndtr((np.arange(ny + 1) - ny / 2) / (ny / 12))
-        prior = np.outer(np.diff(ey), np.diff(ex))
-        return Scenario(prior=prior / prior.sum())
+        return scaled_dense_scenario(500, 500)
     return dense_instance(seed) if kind == "dense" else scattered_instance(seed)
 
 
