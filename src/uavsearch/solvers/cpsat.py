@@ -126,19 +126,19 @@ class CpSatBackend(SpecBackend):
                 setattr(p, key, value)
             except (AttributeError, TypeError, ValueError) as exc:
                 raise InputError("solver_option", f"{key}={value}", f"CP-SAT does not accept it ({exc})") from None
+        # OR-Tools' own Ctrl-C handler logs from inside the signal handler; a Ctrl-C that lands while CP-SAT is in
+        # malloc deadlocks the process for good (seen: main thread blocked in malloc's arena lock under
+        # SigintHandler's LogMessage, in presolve). So it is off, and the search is stopped from Python instead.
+        p.catch_sigint_signal = False
         t1 = time.perf_counter()
-        st = solver.solve(model)
+        st, interrupted = _solve_interruptibly(solver, model)
         t2 = time.perf_counter()
         has_x = st in (cp_model.OPTIMAL, cp_model.FEASIBLE)
         x = None
         if has_x:
             x = np.asarray(solver.response_proto.solution, dtype=float)
         termination = CPSAT_TERMINATION.get(solver.status_name(st), Termination.ERROR)
-        if termination == Termination.TIME_LIMIT and (
-                options.time_limit is None
-                or (t2 - t1 < 0.5 * float(options.time_limit) and float(options.time_limit) - (t2 - t1) > 1.0)):
-            # CP-SAT catches Ctrl-C itself and returns as if at a limit. Time is the only limit set, so
-            # stopping more than a second and half the time early (or with no limit) means an interrupt.
+        if interrupted:
             termination = Termination.INTERRUPTED
         status = status_of(termination, has_x)
         bound = None
@@ -153,3 +153,36 @@ class CpSatBackend(SpecBackend):
             extra={"integer_scale": S, "rounding_error_bound": delta}, termination=termination,
             raw_status=solver.status_name(st),
         )
+
+
+def _solve_interruptibly(solver, model):
+    """``(status, interrupted)``: ``solver.solve(model)`` on a helper thread (CP-SAT releases the GIL while it
+    searches), the calling thread polling in short sleeps so that a Ctrl-C reaches it; the Ctrl-C stops the search
+    (``stop_search``), which then returns its incumbent as at a limit.  (Sleeps, not ``Thread.join``: a join
+    interrupted by KeyboardInterrupt can mark a running thread as finished, CPython 3.11.)"""
+    import threading
+
+    out: dict = {}
+    done = threading.Event()
+
+    def run():
+        try:
+            out["status"] = solver.solve(model)
+        except BaseException as exc:               # handed to the caller below
+            out["error"] = exc
+        finally:
+            done.set()
+
+    worker = threading.Thread(target=run, name="cp-sat", daemon=True)
+    worker.start()
+    interrupted = False
+    while not done.is_set():
+        try:
+            time.sleep(0.05)
+        except KeyboardInterrupt:
+            interrupted = True
+            solver.stop_search()
+    worker.join()
+    if "error" in out:
+        raise out["error"]
+    return out["status"], interrupted
