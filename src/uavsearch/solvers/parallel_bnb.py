@@ -119,6 +119,10 @@ def run_search(search, workers: int = 1):
     try:
         for recv in pipes:
             results.append(recv.recv())
+    except BaseException:                 # Ctrl-C (or a lost worker): stop the workers now, not after the joins
+        for p in procs:
+            p.terminate()
+        raise
     finally:
         for p in procs:
             p.join(timeout=5)
