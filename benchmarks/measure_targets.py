@@ -4,7 +4,9 @@
 
 Groups (all by default): ``k14`` (dense K = 14, seeds 0-19, one and two processes), ``k20`` (dense K = 20,
 seeds 0-9), ``k24`` (dense K = 24, seeds 0-4, two processes, 480 s), ``scattered24`` (seeds 0-4), ``area``
-(the dense prior on a 500 x 500 grid, K = 14), ``anytime30`` (dense K = 30, 10 s, seeds 0-4), ``search``
+(the dense prior on a 500 x 500 grid, K = 14), ``anytime30`` (dense K = 30, 10 s, seeds 0-4), ``anytimeK``
+(the same at K = 22-28: where a 10 s run still certifies a small gap), ``long30`` (dense K = 30, seeds 0-4,
+one process, 300 s: the best walks known, to tell the relaxation's gap from the incumbent's), ``search``
 (compiled against Python search, dense K = 14/16, seeds 0-2), ``team10`` (two fixed wings, K = 10, seeds 0-9,
 two processes), ``team12`` (K = 12, seeds 0-2, 120 s).  A line already in OUT is not run again, so an
 interrupted run resumes where it stopped.
@@ -109,6 +111,13 @@ for g in groups:
     elif g == "anytime30":
         for s in range(5):
             single("dense", 30, s, 2, 10)
+    elif g == "anytimeK":
+        for K in (22, 24, 26, 28):
+            for s in range(5):
+                single("dense", K, s, 2, 10)
+    elif g == "long30":
+        for s in range(5):
+            single("dense", 30, s, 1, 300)
     elif g == "search":
         for K in (14, 16):
             for s in range(3):

@@ -1,0 +1,151 @@
+"""The LP over walks: the exact Lagrangian dual of bnb's bound, by column generation.
+
+bnb's root bound is, for prices ``0 <= lam <= w`` on the elements,
+
+    B(lam) = sum_e (w_e - lam_e) + max over walks W of sum_e lam_e runs_e(W),
+
+where ``runs_e(W)`` is how often ``W`` sees ``e`` at a step after a step that did not (what the pairwise DP
+counts).  Its best value over all prices, ``min_lam B(lam)``, is by LP duality the optimum of the
+Dantzig-Wolfe master
+
+    max  sum_e w_e y_e
+    s.t. y_e - sum_W runs_e(W) x_W <= 0     (pi_e)      for every element e
+         sum_W x_W = 1                     (sigma)
+         0 <= y <= 1,  x >= 0,
+
+an LP over mixtures of walks.  Column generation solves it exactly: the restricted master (HiGHS, warm
+started) gives prices ``pi``; the pairwise DP priced with ``min(pi, w)`` finds the walk of largest reduced
+cost and evaluates ``B`` there, a valid bound at every iteration.  It stops when the restricted master's
+value (a lower bound on the dual) meets the best ``B`` (an upper bound on it).  Wentges' smoothing prices
+the DP also at ``a pi_best + (1 - a) pi``, which damps the duals' oscillation.
+
+This is the strongest bound any prices give (the subgradient method of bnb approaches it from above);
+what stays between it and the optimum is the relaxation's own gap: a mixture of walks, each of which sees
+part of the mass more than once, is credited with the union.  No price vector can close that.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..problem.kinematics import FIXED_WING_TURNS
+from .._highs import new_highs
+
+
+@dataclass
+class WalkLPResult:
+    """``bound``: the least ``B(lam)`` met, a valid upper bound on the optimum at any stop; ``lp_value``: the
+    restricted master's optimum, a lower bound on the dual (``bound - lp_value`` is what column generation has
+    left to close; ``converged`` when it is within the tolerance); ``walk``/``value``: the best walk met;
+    ``subgradient_bound``: bnb's root bound (100 subgradient steps), the start."""
+
+    bound: float
+    lp_value: float
+    converged: bool
+    iterations: int
+    columns: int
+    seconds: float
+    value: float
+    walk: list[tuple[int, int]]
+    subgradient_bound: float
+    prices: np.ndarray = field(repr=False)
+    trace: list[tuple[float, float, float]] = field(repr=False, default_factory=list)  # (seconds, lp, bound)
+
+
+def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
+                  rel_tol: float = 1e-6, smoothing: float = 0.5, walks_per_pricing: int = 4,
+                  max_iterations: int = 10_000) -> WalkLPResult:
+    """Solve the LP over walks of ``problem`` (see the module's docstring) by column generation.
+
+    The walks' starts are bnb's root states (undominated free starts, or the start state), so the value
+    bounds bnb's optimum on the same problem (after node fixing, if the caller fixed nodes).  Every pricing
+    adds the best walk of each of the ``walks_per_pricing`` best roots, at the master's and at the smoothed
+    prices.
+    """
+    import highspy
+
+    from .bnb import BranchAndBound
+
+    t0 = time.perf_counter()
+    bb = BranchAndBound(problem, turns)
+    bm, w, E = bb.bm, bb.w, bb.bm.E
+    bb.prepare()                                   # greedy incumbent and the subgradient prices: the start
+    start = bb._start_arrays()
+    k_from = 0 if problem.start_nodes is not None else 1
+
+    def price(pi):
+        """``(B(pi), walks)``: the bound at ``min(pi, w)`` and the maximising walks of the best roots."""
+        pi = np.minimum(pi, w)
+        const = float((w - pi).sum())
+        V, r, ov = bm.value_to_go(pi, k_from, overlaps=True)
+        roots = bb._ranked_roots(start, V, r, const, walks_per_pricing)
+        if not roots:
+            return -np.inf, []
+        walks = [bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else []) for _, k0, v, h in roots]
+        return roots[0][0], [wk for wk in walks if wk]
+
+    h = new_highs()
+    inf = highspy.kHighsInf
+    rows = np.arange(E, dtype=np.int32)
+    # the master in units of the map's mass: HiGHS's tolerances are absolute, and a late-mission map may weigh
+    # 1e-6 (its duals come back in these units too)
+    scale = max(float(w.sum()), 1e-300)
+    h.addVars(E, np.zeros(E), np.ones(E))
+    h.changeColsCost(E, rows, -w / scale)                      # HiGHS minimises: -sum w y
+    h.addRows(E, np.full(E, -inf), np.zeros(E), E, rows, rows, np.ones(E))
+    h.addRow(1.0, 1.0, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
+    columns, known = 0, set()
+
+    def add(walk) -> bool:
+        nonlocal columns
+        key = tuple(walk)
+        if key in known:
+            return False
+        known.add(key)
+        a = bm.runs(walk)
+        idx = np.flatnonzero(a)
+        h.addCol(0.0, 0.0, inf, idx.size + 1, np.append(idx, E).astype(np.int32), np.append(-a[idx], 1.0))
+        columns += 1
+        return True
+
+    if not bb.best_path:                           # no walk at all: the problem is infeasible
+        return WalkLPResult(-np.inf, -np.inf, True, 0, 0, time.perf_counter() - t0, -np.inf, [], -np.inf,
+                            np.zeros(E))
+    add(bb.best_path)
+    best_bound, best_pi = float(bb.root_bound), np.minimum(bb.lam, w)
+    lp, converged, it, trace = -np.inf, False, 0, []
+    while it < max_iterations:
+        it += 1
+        h.run()
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            raise RuntimeError(f"the restricted master LP ended {h.modelStatusToString(h.getModelStatus())}")
+        lp = -float(h.getInfo().objective_function_value) * scale
+        # the duals of the <= rows of a minimisation are <= 0: pi = -dual
+        pi = np.maximum(-np.asarray(h.getSolution().row_dual[:E]), 0.0) * scale
+        new = []
+        for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
+            b, walks = price(prices)
+            if b < best_bound:
+                best_bound, best_pi = b, np.minimum(prices, w)
+            new += walks
+        trace.append((time.perf_counter() - t0, lp, best_bound))
+        if best_bound - lp <= rel_tol * abs(best_bound):
+            converged = True
+            break
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            break
+        added = False
+        for walk in new:
+            bb._offer(walk)
+            added |= add(walk)
+        if not added:                              # the master has every walk the prices ask for: it is stuck
+            break
+    return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=columns,
+                        seconds=time.perf_counter() - t0, value=bb.best_value, walk=list(bb.best_path),
+                        subgradient_bound=float(bb.root_bound), prices=best_pi, trace=trace)
+
+
+__all__ = ["WalkLPResult", "walk_lp_bound"]

@@ -1,0 +1,85 @@
+"""The LP over walks (column generation): it equals the master LP over every walk, and it is a bound."""
+
+import highspy
+import numpy as np
+import pytest
+
+from cases import CASES
+from uavsearch._highs import new_highs
+from uavsearch.problem import FIXED_WING_TURNS
+from uavsearch.problem.bounds import StateBound
+from uavsearch.solvers.enumeration import _enumerate
+from uavsearch.solvers.walk_lp import walk_lp_bound
+
+PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "free-s7", "state-s8", "scaled1e-06-s22"))]
+
+
+def full_master(p) -> float:
+    """The master LP with a column for every feasible walk (dominated starts included), by HiGHS."""
+    bm = StateBound(p)
+    pos = {int(v): i for i, v in enumerate(p.nodes)}
+    cols = [bm.runs([(k, pos[v]) for k, v in walk]) for walk in _enumerate(p, FIXED_WING_TURNS)]
+    A = np.array(cols).T                                        # E x walks
+    E, N = A.shape
+    h = new_highs()
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = E + N, E + 1
+    scale = float(bm.w.sum())                                 # HiGHS's tolerances are absolute
+    lp.col_cost_ = np.concatenate([-bm.w / scale, np.zeros(N)])
+    lp.col_lower_ = np.zeros(E + N)
+    lp.col_upper_ = np.concatenate([np.ones(E), np.full(N, inf)])
+    lp.row_lower_ = np.concatenate([np.full(E, -inf), [1.0]])
+    lp.row_upper_ = np.concatenate([np.zeros(E), [1.0]])
+    M = np.zeros((E + 1, E + N))
+    M[:E, :E] = np.eye(E)
+    M[:E, E:] = -A
+    M[E, E:] = 1.0
+    import scipy.sparse as sp
+
+    C = sp.csc_matrix(M)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = C.indptr, C.indices, C.data
+    h.passModel(lp)
+    h.run()
+    assert h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+    return -h.getInfo().objective_function_value * scale
+
+
+@pytest.mark.parametrize("case", PICK, ids=lambda c: c.id)
+def test_column_generation_solves_the_master_over_all_walks(case, problems, oracle):
+    p = problems(case)
+    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    r = walk_lp_bound(p)
+    assert r.converged
+    exact = full_master(p)
+    scale = float(p.elements.weights.sum())
+    assert r.bound == pytest.approx(exact, rel=1e-6, abs=1e-9 * scale)
+    assert r.lp_value <= r.bound + 1e-12 * scale
+    # a bound, no higher than where it started (bnb's subgradient prices), and its walk is a real one
+    assert best - 1e-12 * scale <= r.bound <= r.subgradient_bound + 1e-12 * scale
+    assert r.value == pytest.approx(StateBound(p).path_value(r.walk), rel=1e-12)
+    assert r.value <= best + 1e-12 * scale
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_the_lp_over_walks_bounds_the_optimum(case, problems, oracle):
+    p = problems(case)
+    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    r = walk_lp_bound(p)
+    scale = float(p.elements.weights.sum())
+    assert r.converged and r.bound >= best - 1e-12 * scale
+
+
+def test_a_stopped_column_generation_still_gives_a_bound():
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+    from uavsearch.solvers import solve
+
+    p = build_problem(dense_instance(0), 10)
+    opt = solve(p, "bnb").objective
+    r = walk_lp_bound(p, max_iterations=2)
+    assert not r.converged and r.iterations == 2
+    assert r.lp_value < r.bound and r.bound >= opt - 1e-12
+    full = walk_lp_bound(p)
+    assert full.converged and opt - 1e-12 <= full.bound <= r.bound
