@@ -56,8 +56,7 @@ class CompiledSearch:
     shared one of a parallel search), and hands better walks to ``offer(value, walk)``.
     """
 
-    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True,
-                 alive_pen: np.ndarray | None = None) -> None:
+    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True) -> None:
         from ._bnb_kernel import compiled
 
         # keep: rewards and overlaps updated element by element (else multiplied out at every node);
@@ -66,9 +65,7 @@ class CompiledSearch:
 
         self.kernel = compiled("dfs")
         self.bm = bm
-        # alive_pen: another mask of the states (0 / -inf, the caller may change it between runs): the
-        # large-neighbourhood search's (:mod:`.lns`)
-        self.a = bm.kernel_arrays() if alive_pen is None else dict(bm.kernel_arrays(), alive_pen=alive_pen)
+        self.a = bm.kernel_arrays()
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
         self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
         self.r, self.rl = np.empty(K * n), np.empty(K * n)
