@@ -28,6 +28,18 @@ def test_solve_all_backends_agree_and_print_json(capsys):
         assert (r["model_size"] is None) == (r["solver"] == "bnb")  # a native solver builds no model
 
 
+def test_root_lp_reports_the_lp_over_walks_equal_to_the_flow_lp(capsys):
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "-K", "4", "--solver", "highs", "--formulation", "flow",
+                       "--root-lp", "--json")
+    assert code == 0
+    d = json.loads(out)
+    walk_lp = d["walk_lp"]
+    assert walk_lp["converged"] and walk_lp["bound"] == pytest.approx(d["extra"]["root_lp_bound"], rel=1e-7)
+    assert walk_lp["bound"] >= d["objective"] - 1e-12 and walk_lp["subgradient_bound"] >= walk_lp["bound"] - 1e-12
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "-K", "4", "--root-lp")
+    assert code == 0 and "LP over walks" in out and "converged" in out
+
+
 def test_solve_prints_size_status_and_walk(capsys):
     code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "1", "-K", "3", "--solver", "highs",
                        "--platform", "rotary-wing")

@@ -83,3 +83,26 @@ def test_a_stopped_column_generation_still_gives_a_bound():
     assert r.lp_value < r.bound and r.bound >= opt - 1e-12
     full = walk_lp_bound(p)
     assert full.converged and opt - 1e-12 <= full.bound <= r.bound
+
+
+QUICK = {c.id for c in PICK} | {c.id for c in CASES if "scaled" in c.id}
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=() if c.id in QUICK else pytest.mark.slow) for c in CASES],
+                         ids=lambda c: c.id)
+def test_the_lp_over_walks_is_the_flow_formulations_lp(case, problems, oracle):
+    """Dantzig-Wolfe: the walk polytope is the flow polytope's integer hull and the flow polytope is integral,
+    so the LP relaxation of ``flow`` is the LP over walks.  Two independent computations of one number (and,
+    on the maps of mass 1e-3 and 1e-6, of a root LP that once came out under the integer optimum)."""
+    from uavsearch.models import build_spec
+    from uavsearch.solvers.lp_bound import root_lp_bound
+
+    p = problems(case)
+    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    flow, _ = root_lp_bound(build_spec(p, "flow"))
+    scale = float(p.elements.weights.sum())
+    assert walk_lp_bound(p).bound == pytest.approx(flow, rel=1e-7, abs=1e-12 * scale)
+    assert flow >= best - 1e-12 * scale
+    for form in ("paper-corrected", "flow-fixed"):
+        lp, _ = root_lp_bound(build_spec(p, form))
+        assert lp is not None and lp >= best * (1 - 1e-9), form

@@ -86,7 +86,9 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
                    help="bnb (native exact, default) | highs | scip | cpsat | cvxpy | enumerate | all")
     g.add_argument("--formulation", default=None,
                    help="paper-corrected (default) | paper | paper-reduced | flow | flow-occupancy | all")
-    g.add_argument("--root-lp", action="store_true", help="also solve each model's LP relaxation (root bound)")
+    g.add_argument("--root-lp", action="store_true",
+                   help="also solve each model's LP relaxation (root bound), and the LP over walks (the strongest "
+                        "bound any prices on the elements give: the Lagrangian dual of bnb's bound)")
     g.add_argument("--warm-start", action="store_true", help="give each MILP backend a greedy walk as MIP start")
     g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
     g.add_argument("--threads", type=int, default=1)
@@ -585,6 +587,11 @@ def cmd_solve(args) -> int:
     with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
         results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
                                         progress=not args.json and sys.stderr.isatty(), without=without)
+    walk_lp = None
+    if want_root:
+        from .solvers.walk_lp import walk_lp_bound
+
+        walk_lp = walk_lp_bound(problem, time_limit=args.time_limit)
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -592,6 +599,10 @@ def cmd_solve(args) -> int:
                "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
         if len(results) == 1:
             out = {**out, **results[0].to_dict()}
+        if walk_lp is not None:
+            out["walk_lp"] = {"bound": walk_lp.bound, "lp_value": walk_lp.lp_value, "converged": walk_lp.converged,
+                              "iterations": walk_lp.iterations, "columns": walk_lp.columns,
+                              "seconds": walk_lp.seconds, "subgradient_bound": walk_lp.subgradient_bound}
         best = next((r for r in results if r.walk is not None), None)
         if sc.geo is not None and best is not None:
             from dataclasses import asdict
@@ -611,6 +622,10 @@ def cmd_solve(args) -> int:
             print(f"model {form}: {spec.size().format()}")
         print()
         print(results_table(results))
+        if walk_lp is not None:
+            state = "converged" if walk_lp.converged else f"stopped, the master at {walk_lp.lp_value:.6g}"
+            print(f"\nLP over walks (the Lagrangian dual of bnb's bound, by column generation): {walk_lp.bound:.6g} "
+                  f"({state}; {walk_lp.iterations} iterations, {walk_lp.columns} walks, {walk_lp.seconds:.2f} s)")
         best = next((r for r in results if r.walk is not None), None)
         if best is not None:
             print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")

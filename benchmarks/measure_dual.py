@@ -1,0 +1,39 @@
+"""The LP over walks (the exact Lagrangian dual of bnb's bound) on the dense instances, beside bnb's root bound.
+
+    python benchmarks/measure_dual.py OUT.jsonl [K ...]
+
+For each K (default 14 20 24 30) and seeds 0-4: the node-fixed problem bnb solves, its root bound after 100
+subgradient steps, and the dual's value by column generation (:func:`uavsearch.solvers.walk_lp.walk_lp_bound`).
+``summarize_dual.py`` sets them beside the optima (or best walks) of a ``measure_targets.py`` run.  Resumable:
+one JSON line per run; a line already in OUT is not run again.
+"""
+import json
+import os
+import sys
+
+from uavsearch.models.registry import formulation_turns
+from uavsearch.problem import build_problem
+from uavsearch.scenario import dense_instance
+from uavsearch.solvers.bnb import _fix_nodes
+from uavsearch.solvers.walk_lp import walk_lp_bound
+
+out_path = sys.argv[1]
+Ks = [int(k) for k in sys.argv[2:]] or [14, 20, 24, 30]
+done = set()
+if os.path.exists(out_path):
+    with open(out_path) as f:
+        done = {json.loads(line)["key"] for line in f if line.strip()}
+turns = formulation_turns("paper-corrected")
+for K in Ks:
+    for seed in range(5):
+        key = f"dual/dense/K{K}/s{seed}"
+        if key in done:
+            continue
+        p, _ = _fix_nodes(build_problem(dense_instance(seed), K), turns)
+        r = walk_lp_bound(p, turns)
+        line = dict(key=key, K=K, seed=seed, nodes_kept=p.n, dual=r.bound, lp_value=r.lp_value,
+                    converged=r.converged, subgradient_bound=r.subgradient_bound, iterations=r.iterations,
+                    columns=r.columns, seconds=r.seconds, walk_value=r.value)
+        with open(out_path, "a") as f:
+            f.write(json.dumps(line) + "\n")
+        print(json.dumps(line), flush=True)
