@@ -17,7 +17,7 @@ import pytest
 
 from conftest import SMOKE, grid, scaled_dense_scenario
 from uavsearch.models import build_spec
-from uavsearch.problem import StartState, build_problem
+from uavsearch.problem import FIXED_WING_TURNS, StartState, build_problem
 from uavsearch.scenario import Platform, Sensor, dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, available_backends, solve
 
@@ -134,6 +134,19 @@ def test_native_bound_variants(benchmark, problem_cache, bound, K):
     bb, finished, proved = benchmark.pedantic(run, rounds=1, iterations=1)
     benchmark.extra_info.update({"status": "optimal" if finished else "feasible", "objective": bb.best_value,
                                  "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K})
+
+
+@pytest.mark.parametrize("K", grid([14, 20, 24, 30], [4]))
+def test_root_bound_lp_over_walks(benchmark, problem_cache, K):
+    """The LP over walks by column generation (the best bound prices give), beside bnb's subgradient root bound."""
+    from uavsearch.solvers.bnb import _fix_nodes
+    from uavsearch.solvers.walk_lp import walk_lp_bound
+
+    problem, _ = _fix_nodes(_problem(problem_cache, grid("dense", "scattered"), 0, K), FIXED_WING_TURNS)
+    result = benchmark.pedantic(walk_lp_bound, args=(problem,), rounds=1, iterations=1)
+    benchmark.extra_info.update({"K": K, "bound": result.bound, "subgradient_bound": result.subgradient_bound,
+                                 "converged": result.converged, "iterations": result.iterations,
+                                 "columns": result.columns, "walk_value": result.value})
 
 
 @pytest.mark.parametrize("K", grid([6, 10, 14], [3]))
