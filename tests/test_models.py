@@ -59,16 +59,16 @@ def test_enumerated_optimum_is_feasible_in_the_spec(problem, oracle):
 
 @pytest.mark.parametrize("fmt", ["mps", pytest.param("lp", marks=pytest.mark.slow)])
 def test_export_is_read_back_with_the_same_optimum(problem, tmp_path, fmt):
-    from uavsearch._highs import new_highs
+    from uavsearch._highs import PRESOLVE_ENUMERATION_OFF, new_highs
 
     spec = build_spec(problem)
     path = spec.write(tmp_path / f"m.{fmt}")
     h = new_highs()
     h.setOptionValue("mip_rel_gap", 0.0)
-    h.setOptionValue("presolve", "off")
+    h.setOptionValue("presolve_rule_off", PRESOLVE_ENUMERATION_OFF)   # HiGHS's wrong-optimum rule (test_solver_bugs)
     h.readModel(str(path))
     h.run()
-    direct = solve(problem, "highs", options=SolveOptions(rel_gap=0.0))
+    direct = solve(problem, "bnb")
     assert h.getInfo().objective_function_value == pytest.approx(direct.objective, abs=1e-9)
     assert h.getLp().num_col_ == spec.num_vars and h.getLp().num_row_ == spec.num_rows
     text = path.read_text()

@@ -62,15 +62,6 @@ def test_column_generation_solves_the_master_over_all_walks(case, problems, orac
     assert r.value <= best + 1e-12 * scale
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
-def test_the_lp_over_walks_bounds_the_optimum(case, problems, oracle):
-    p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
-    r = walk_lp_bound(p)
-    scale = float(p.elements.weights.sum())
-    assert r.converged and r.bound >= best - 1e-12 * scale
-
-
 def test_a_stopped_column_generation_still_gives_a_bound():
     from uavsearch.problem import build_problem
     from uavsearch.scenario import dense_instance
@@ -85,7 +76,8 @@ def test_a_stopped_column_generation_still_gives_a_bound():
     assert full.converged and opt - 1e-12 <= full.bound <= r.bound
 
 
-QUICK = {c.id for c in PICK} | {c.id for c in CASES if "scaled" in c.id}
+# quick: the maps of small mass (where a root LP once came out under the optimum); the rest run with the slow set
+QUICK = {c.id for c in CASES if "scaled" in c.id}
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, marks=() if c.id in QUICK else pytest.mark.slow) for c in CASES],
@@ -101,8 +93,9 @@ def test_the_lp_over_walks_is_the_flow_formulations_lp(case, problems, oracle):
     best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
     flow, _ = root_lp_bound(build_spec(p, "flow"))
     scale = float(p.elements.weights.sum())
-    assert walk_lp_bound(p).bound == pytest.approx(flow, rel=1e-7, abs=1e-12 * scale)
-    assert flow >= best - 1e-12 * scale
+    walk = walk_lp_bound(p)
+    assert walk.converged and walk.bound == pytest.approx(flow, rel=1e-7, abs=1e-12 * scale)
+    assert flow >= best - 1e-12 * scale            # so the LP over walks is a bound on every case
     for form in ("paper-corrected", "flow-fixed"):
         lp, _ = root_lp_bound(build_spec(p, form))
         assert lp is not None and lp >= best * (1 - 1e-9), form
