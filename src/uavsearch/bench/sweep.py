@@ -73,12 +73,35 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     return plan
 
 
+_NATIVE_WARM = False
+
+
+def _warm_native() -> None:
+    """Load bnb's compiled kernels (numba's on-disk cache) once per worker process, outside every run's timing,
+    as the MILP backends' imports are: a fresh process pays about 0.35 s for it on its first solve, and in the
+    sweep that fell on whichever run came first (dense K = 6 showed a max of 0.63 s against 0.08 s)."""
+    global _NATIVE_WARM
+    if _NATIVE_WARM:
+        return
+    from ..problem import build_problem
+    from ..scenario import scattered_instance
+    from ..solvers import solve
+
+    solve(build_problem(scattered_instance(0), 3), "bnb")
+    _NATIVE_WARM = True
+
+
 def run_one(spec: RunSpec) -> dict:
     """Build the instance and solve it; never raises (a failure is a stored result too)."""
     from ..problem import build_problem
     from ..scenario import Platform, generate
     from ..solvers import SolveOptions, solve
 
+    if spec.backend == "bnb":
+        try:
+            _warm_native()
+        except Exception:  # noqa: BLE001 - the run itself will report what is wrong
+            pass
     t0 = time.perf_counter()
     try:
         sc = generate(spec.instance, spec.seed, platform=Platform(kind=spec.platform))
