@@ -50,14 +50,14 @@ def _check(problem, r, best, sized=True):
         assert r.size.variables > 0 and r.size.nonzeros > 0
 
 
-#: The quick run: every formulation on two corners, paper-corrected and flow-fixed on all six, and the
-#: scaled maps; the whole product (every formulation x backend x case) runs with -m slow in CI.
+#: The quick run: every formulation on two corners, paper-corrected and flow-fixed on all six, flow-fixed on the
+#: scaled maps and paper-corrected on those of mass 1e-6; the whole product (every formulation x backend x case) runs with -m slow in CI.
 SCALED = [c for c in CASES if "scaled" in c.id]
 
 
 def _quick(f, c) -> bool:
-    if c in SCALED:
-        return f in ("paper-corrected", "flow-fixed")
+    if c in SCALED:                                    # the smallest mass quick, the 1e-3 maps with the slow set
+        return f in ("paper-corrected", "flow-fixed") and ("scaled1e-06" in c.id or f == "flow-fixed")
     if f in ("paper-corrected", "flow-fixed"):
         return c in CORNERS
     return c in CORNERS[1:2]     # a rotary-wing corner: quick; fixed-wing corners of the others run with -m slow
@@ -93,7 +93,8 @@ def test_native_solver_equals_enumeration(backend, case, problems, oracle):
     _check(problem, solve(problem, backend, "paper-corrected", EXACT), best, sized=False)
 
 
-@pytest.mark.parametrize("backend", MILP_BACKENDS + NATIVE_BACKENDS)
+@pytest.mark.parametrize("backend", [pytest.param(b, marks=pytest.mark.slow) if b in ("scip", "cvxpy") else b
+                                     for b in MILP_BACKENDS + NATIVE_BACKENDS])   # quick: HiGHS, CP-SAT, the natives
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=() if c in CORNERS[:1] else pytest.mark.slow)
                                   for c in CASES if c.kind == "fixed-wing"])
 def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):

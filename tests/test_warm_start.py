@@ -24,7 +24,7 @@ def test_greedy_walk_is_feasible_and_not_better_than_the_optimum(problem):
     assert walk_objective(problem, walk) <= solve(problem, "bnb").objective + 1e-12
 
 
-@pytest.mark.parametrize("formulation", ["paper-corrected", "flow"])
+@pytest.mark.parametrize("formulation", [pytest.param("paper-corrected", marks=pytest.mark.slow), "flow"])
 @pytest.mark.parametrize("backend", MILP_BACKENDS)
 def test_mip_start_is_accepted_and_the_optimum_unchanged(problem, backend, formulation):
     opt = solve(problem, "bnb").objective
