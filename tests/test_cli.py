@@ -33,11 +33,19 @@ def test_root_lp_reports_the_lp_over_walks_equal_to_the_flow_lp(capsys):
                        "--root-lp", "--json")
     assert code == 0
     d = json.loads(out)
-    walk_lp = d["walk_lp"]
-    assert walk_lp["converged"] and walk_lp["bound"] == pytest.approx(d["extra"]["root_lp_bound"], rel=1e-7)
+    (walk_lp,) = d["walk_lp"]
+    assert walk_lp["formulations"] == ["flow"] and walk_lp["converged"]
+    assert walk_lp["bound"] == pytest.approx(d["extra"]["root_lp_bound"], rel=1e-7)
     assert walk_lp["bound"] >= d["objective"] - 1e-12 and walk_lp["subgradient_bound"] >= walk_lp["bound"] - 1e-12
     code, out, _ = run(capsys, "solve", "--instance", "scattered", "-K", "4", "--root-lp")
     assert code == 0 and "LP over walks" in out and "converged" in out
+    # the printed (14) flies back as well: its own LP over walks, a bound on its own optimum
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "-K", "4", "--solver", "bnb", "--formulation",
+                       "paper", "--root-lp", "--json")
+    d = json.loads(out)
+    (walk_lp,) = d["walk_lp"]
+    assert walk_lp["formulations"] == ["paper"] and len(walk_lp["turns"]) == 4
+    assert walk_lp["bound"] >= d["objective"] - 1e-12
 
 
 def test_solve_prints_size_status_and_walk(capsys):

@@ -587,11 +587,16 @@ def cmd_solve(args) -> int:
     with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
         results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
                                         progress=not args.json and sys.stderr.isatty(), without=without)
-    walk_lp = None
+    walk_lps = []                 # (formulations, result): one LP over walks per turn rule the formulations fly
     if want_root:
+        from .models.registry import formulation_turns
         from .solvers.walk_lp import walk_lp_bound
 
-        walk_lp = walk_lp_bound(problem, time_limit=args.time_limit)
+        by_turns: dict = {}
+        for form in forms:
+            by_turns.setdefault(formulation_turns(form), []).append(form)
+        walk_lps = [(fs, turns, walk_lp_bound(problem, turns, time_limit=args.time_limit))
+                    for turns, fs in by_turns.items()]
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
@@ -599,10 +604,11 @@ def cmd_solve(args) -> int:
                "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
         if len(results) == 1:
             out = {**out, **results[0].to_dict()}
-        if walk_lp is not None:
-            out["walk_lp"] = {"bound": walk_lp.bound, "lp_value": walk_lp.lp_value, "converged": walk_lp.converged,
-                              "iterations": walk_lp.iterations, "columns": walk_lp.columns,
-                              "seconds": walk_lp.seconds, "subgradient_bound": walk_lp.subgradient_bound}
+        if walk_lps:
+            out["walk_lp"] = [{"formulations": fs, "turns": list(turns), "bound": r.bound, "lp_value": r.lp_value,
+                               "converged": r.converged, "iterations": r.iterations, "columns": r.columns,
+                               "seconds": r.seconds, "subgradient_bound": r.subgradient_bound}
+                              for fs, turns, r in walk_lps]
         best = next((r for r in results if r.walk is not None), None)
         if sc.geo is not None and best is not None:
             from dataclasses import asdict
@@ -622,10 +628,11 @@ def cmd_solve(args) -> int:
             print(f"model {form}: {spec.size().format()}")
         print()
         print(results_table(results))
-        if walk_lp is not None:
-            state = "converged" if walk_lp.converged else f"stopped, the master at {walk_lp.lp_value:.6g}"
-            print(f"\nLP over walks (the Lagrangian dual of bnb's bound, by column generation): {walk_lp.bound:.6g} "
-                  f"({state}; {walk_lp.iterations} iterations, {walk_lp.columns} walks, {walk_lp.seconds:.2f} s)")
+        for fs, _, r in walk_lps:
+            state = "converged" if r.converged else f"stopped, the master at {r.lp_value:.6g}"
+            which = f" of {', '.join(fs)}" if len(walk_lps) > 1 else ""
+            print(f"\nLP over walks{which} (the Lagrangian dual of bnb's bound, by column generation): {r.bound:.6g} "
+                  f"({state}; {r.iterations} iterations, {r.columns} walks, {r.seconds:.2f} s)")
         best = next((r for r in results if r.walk is not None), None)
         if best is not None:
             print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")
