@@ -60,6 +60,11 @@ def test_column_generation_solves_the_master_over_all_walks(case, problems, orac
     assert best - 1e-12 * scale <= r.bound <= r.subgradient_bound + 1e-12 * scale
     assert r.value == pytest.approx(StateBound(p).path_value(r.walk), rel=1e-12)
     assert r.value <= best + 1e-12 * scale
+    # the mixture is the master's optimum: weights summing to 1, crediting each element its runs, capped at 1
+    bm = StateBound(p)
+    assert sum(a for a, _ in r.mixture) == pytest.approx(1.0, abs=1e-7)
+    credit = sum(a * bm.runs(walk) for a, walk in r.mixture)
+    assert float(bm.w @ np.minimum(credit, 1.0)) == pytest.approx(r.lp_value, rel=1e-6, abs=1e-9 * scale)
 
 
 def test_a_stopped_column_generation_still_gives_a_bound():

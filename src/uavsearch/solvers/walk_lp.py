@@ -52,6 +52,9 @@ class WalkLPResult:
     walk: list[tuple[int, int]]
     subgradient_bound: float
     prices: np.ndarray = field(repr=False)
+    #: the master's optimum as a mixture of walks, ``(weight, walk)`` with weight > 0, heaviest first: what the
+    #: relaxation credits (each walk's runs, weighted, capped at 1 per element) and no single walk achieves
+    mixture: list[tuple[float, list[tuple[int, int]]]] = field(repr=False, default_factory=list)
     trace: list[tuple[float, float, float]] = field(repr=False, default_factory=list)  # (seconds, lp, bound)
 
 
@@ -97,7 +100,7 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
     h.changeColsCost(E, rows, -w / scale)                      # HiGHS minimises: -sum w y
     h.addRows(E, np.full(E, -inf), np.zeros(E), E, rows, rows, np.ones(E))
     h.addRow(1.0, 1.0, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
-    columns, known = 0, set()
+    columns, known, walks_in = 0, set(), []
 
     def add(walk) -> bool:
         nonlocal columns
@@ -105,6 +108,7 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
         if key in known:
             return False
         known.add(key)
+        walks_in.append(list(walk))
         a = bm.runs(walk)
         idx = np.flatnonzero(a)
         h.addCol(0.0, 0.0, inf, idx.size + 1, np.append(idx, E).astype(np.int32), np.append(-a[idx], 1.0))
@@ -116,15 +120,17 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
                             np.zeros(E))
     add(bb.best_path)
     best_bound, best_pi = float(bb.root_bound), np.minimum(bb.lam, w)
-    lp, converged, it, trace = -np.inf, False, 0, []
+    lp, converged, it, trace, x = -np.inf, False, 0, [], np.zeros(0)
     while it < max_iterations:
         it += 1
         h.run()
         if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
             raise RuntimeError(f"the restricted master LP ended {h.modelStatusToString(h.getModelStatus())}")
         lp = -float(h.getInfo().objective_function_value) * scale
+        sol = h.getSolution()
+        x = np.asarray(sol.col_value[E:E + len(walks_in)])     # the mixture of this master
         # the duals of the <= rows of a minimisation are <= 0: pi = -dual
-        pi = np.maximum(-np.asarray(h.getSolution().row_dual[:E]), 0.0) * scale
+        pi = np.maximum(-np.asarray(sol.row_dual[:E]), 0.0) * scale
         new = []
         for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
             b, walks = price(prices)
@@ -143,9 +149,10 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
             added |= add(walk)
         if not added:                              # the master has every walk the prices ask for: it is stuck
             break
+    mixture = sorted(((float(x[j]), walks_in[j]) for j in np.flatnonzero(x > 1e-9)), key=lambda m: -m[0])
     return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=columns,
                         seconds=time.perf_counter() - t0, value=bb.best_value, walk=list(bb.best_path),
-                        subgradient_bound=float(bb.root_bound), prices=best_pi, trace=trace)
+                        subgradient_bound=float(bb.root_bound), prices=best_pi, mixture=mixture, trace=trace)
 
 
 __all__ = ["WalkLPResult", "walk_lp_bound"]
