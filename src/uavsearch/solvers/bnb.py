@@ -10,8 +10,9 @@
   the root lowers the price of elements the best DP walk counts twice, and the
   descendants use ``min(lam, u)``.
 * Children explored best bound first; incremental coverage counts.
-* Incumbent: greedy one-step lookahead, then the DP's own argmax walk
-  (evaluated exactly) at every node, which is often optimal at once.
+* Incumbent: greedy one-step lookahead and a beam search (:mod:`.beam`), then
+  the DP's argmax walk (evaluated exactly) at the nodes of the first waypoints,
+  which is often optimal at once.
 * Time limit: the incumbent comes back with status ``feasible`` and the bound
   proved so far (the largest bound of any subtree not yet explored), never
   ``optimal``.
@@ -31,6 +32,7 @@ from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from ..problem.bounds import NEG, StateBound, StepSize
+from .beam import BEAM_WIDTH, beam_walk
 from .parallel_bnb import DepthFirstSearch, SearchTimeout
 from .result import SolveOptions, SolveResult
 
@@ -200,7 +202,7 @@ class BranchAndBound(DepthFirstSearch):
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
-                 kept_rewards: bool = True, cone: bool = True) -> None:
+                 kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -208,6 +210,7 @@ class BranchAndBound(DepthFirstSearch):
         self.rel_gap = rel_gap
         self.dp_incumbent = dp_incumbent
         self.dp_incumbent_depth = dp_incumbent_depth
+        self.beam_width = beam_width              # the first incumbent's beam search (:mod:`.beam`); 0: off
         self.w = self.bm.w
         # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
         self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
@@ -425,6 +428,9 @@ class BranchAndBound(DepthFirstSearch):
         g = self.greedy([(k0, v, h) for _, k0, v, h in plain[:GREEDY_STARTS]])
         if g:
             self._offer(g)
+        b = beam_walk(self, V, r, self.beam_width)     # None without numba
+        if b:
+            self._offer(b)
         self._tighten_root_prices(roots_fn)
         lam, const = self._priced()
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
