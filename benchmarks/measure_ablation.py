@@ -30,6 +30,7 @@ VARIANTS = {   # name -> BranchAndBound keywords (None: the whole solve, see bel
     "+ reachable cone (the default)": dict(),
     "default without root prices": dict(lagrangian_iterations=0),
     "default without the DP-walk incumbents": dict(dp_incumbent=False),
+    "default without the beam incumbent": dict(beam_width=0),
     "whole solve, without node fixing": None,
     "whole solve (node fixing), 1 process": None,
     "whole solve (node fixing), 2 processes": None,

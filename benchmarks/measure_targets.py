@@ -6,7 +6,8 @@ Groups (all by default): ``k14`` (dense K = 14, seeds 0-19, one and two processe
 seeds 0-9), ``k24`` (dense K = 24, seeds 0-4, two processes, 480 s), ``scattered24`` (seeds 0-4), ``area``
 (the dense prior on a 500 x 500 grid, K = 14), ``anytime30`` (dense K = 30, 10 s, seeds 0-4), ``anytimeK``
 (the same at K = 22-28: where a 10 s run still certifies a small gap), ``long30`` (dense K = 30, seeds 0-4,
-one process, 300 s: the best walks known, to tell the relaxation's gap from the incumbent's), ``search``
+one process, 300 s: the best walks known, to tell the relaxation's gap from the incumbent's), ``beam-anytime``
+and ``beam24`` (K = 22 and 30 at 10 s, K = 24 proved: without and with the beam incumbent, interleaved), ``search``
 (compiled against Python search, dense K = 14/16, seeds 0-2), ``team10`` (two fixed wings, K = 10, seeds 0-9,
 two processes), ``team12`` (K = 12, seeds 0-2, 120 s).  A line already in OUT is not run again, so an
 interrupted run resumes where it stopped.
@@ -56,6 +57,24 @@ def single(kind, K, seed, threads, limit):
     record(key, what="bnb", kind=kind, K=K, seed=seed, threads=threads, limit=limit, status=r.status.value,
            objective=r.objective, bound=r.bound, gap=r.gap, root_bound=r.extra["root_bound"], nodes=r.nodes,
            solve_seconds=r.solve_seconds, build_seconds=r.build_seconds, seconds=dt, nodes_kept=r.extra["nodes_kept"])
+
+
+def beam_ab(kind, K, seed, threads, limit, width):
+    """The whole solve (node fixing, root work, search) with the beam incumbent of ``width`` (0: off)."""
+    from uavsearch.models.registry import formulation_turns
+
+    key = f"ab/{kind}/K{K}/s{seed}/t{threads}/lim{limit:g}/beam{width}"
+    if key in done:
+        return
+    turns = formulation_turns("paper-corrected")
+    t = time.perf_counter()
+    p, _ = _fix_nodes(build_problem(instance(kind, seed), K), turns)
+    bb = BranchAndBound(p, turns, time_limit=limit, beam_width=width)
+    finished, bound = bb.solve(threads)
+    dt = time.perf_counter() - t
+    record(key, what="beam-ab", kind=kind, K=K, seed=seed, threads=threads, limit=limit, beam_width=width,
+           finished=finished, objective=bb.best_value, bound=bound, gap=bound / bb.best_value - 1,
+           root_bound=bb.root_bound, nodes=bb.nodes, seconds=dt)
 
 
 def search_variant(K, seed, compiled):
@@ -118,6 +137,13 @@ for g in groups:
     elif g == "long30":
         for s in range(5):
             single("dense", 30, s, 1, 300)
+    elif g in ("beam-anytime", "beam24"):              # with and without the beam, interleaved
+        from uavsearch.solvers.beam import BEAM_WIDTH
+
+        for K in ((22, 30) if g == "beam-anytime" else (24,)):
+            for s in range(5):
+                for width in (0, BEAM_WIDTH):
+                    beam_ab("dense", K, s, 2, 10 if g == "beam-anytime" else 480, width)
     elif g == "search":
         for K in (14, 16):
             for s in range(3):
