@@ -79,6 +79,11 @@ def test_a_stopped_column_generation_still_gives_a_bound():
     assert r.lp_value < r.bound and r.bound >= opt - 1e-12
     full = walk_lp_bound(p)
     assert full.converged and opt - 1e-12 <= full.bound <= r.bound
+    # the trace: one (seconds, master, best bound) per iteration; the best bound never rises, the master never falls
+    assert len(full.trace) == full.iterations and full.columns >= len(full.mixture) >= 1
+    bounds, masters = [b for _, _, b in full.trace], [m for _, m, _ in full.trace]
+    assert all(b2 <= b1 for b1, b2 in zip(bounds, bounds[1:]))
+    assert all(m2 >= m1 - 1e-12 for m1, m2 in zip(masters, masters[1:]))
 
 
 # quick: the maps of small mass (where a root LP once came out under the optimum); the rest run with the slow set

@@ -371,12 +371,87 @@ def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dis
     _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
 
 
+def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, roots_v, roots_h, width, out):
+    """The beam search of :mod:`uavsearch.solvers.beam`: the best walk's value; its nodes at steps ``k0..K`` are
+    written to ``out[k0..K]``."""
+    E = w.shape[0]
+    ncand = width * H
+    cov = np.zeros((width, E), dtype=np.bool_)
+    ncov = np.zeros((width, E), dtype=np.bool_)
+    val, nval = np.zeros(width), np.zeros(width)
+    node, nnode = np.zeros(width, dtype=np.int64), np.zeros(width, dtype=np.int64)
+    head, nhead = np.zeros(width, dtype=np.int64), np.zeros(width, dtype=np.int64)
+    path, npath = np.zeros((width, K + 1), dtype=np.int64), np.zeros((width, K + 1), dtype=np.int64)
+    size = min(width, roots_v.shape[0])
+    for i in range(size):
+        v = roots_v[i]
+        node[i], head[i], path[i, k0] = v, roots_h[i], v
+        if k0 > 0:                                   # a free start's first waypoint sees; step 0 does not
+            p = (k0 - 1) * n + v
+            for j in range(seen_ptr[p], seen_ptr[p + 1]):
+                e = seen_idx[j]
+                if not cov[i, e]:
+                    cov[i, e] = True
+                    val[i] += w[e]
+    score = np.empty(ncand)
+    parent = np.empty(ncand, dtype=np.int64)
+    move = np.empty(ncand, dtype=np.int64)
+    gain = np.empty(ncand)
+    for k in range(k0, K):
+        nc = 0
+        for i in range(size):
+            v, h = node[i], head[i]
+            for slot in range(H):
+                v2 = nbr[v, slot]
+                if v2 < 0 or (fixed and not allowed[h, slot]):
+                    continue
+                h2 = slot if fixed else 0
+                if alive_pen[k, v2, h2] < 0.0 or V[k + 1, v2, h2] == -np.inf:
+                    continue
+                g = 0.0
+                p = k * n + v2
+                for j in range(seen_ptr[p], seen_ptr[p + 1]):
+                    if not cov[i, seen_idx[j]]:
+                        g += w[seen_idx[j]]
+                score[nc] = val[i] + g + V[k + 1, v2, h2]
+                parent[nc], move[nc], gain[nc] = i, slot, g
+                nc += 1
+        if nc == 0:
+            return -np.inf
+        order = np.argsort(-score[:nc], kind="mergesort")          # stable: ties keep the roots' order
+        m = min(width, nc)
+        for t in range(m):
+            c = order[t]
+            i, slot = parent[c], move[c]
+            v2 = nbr[node[i], slot]
+            ncov[t, :] = cov[i, :]
+            p = k * n + v2
+            for j in range(seen_ptr[p], seen_ptr[p + 1]):
+                ncov[t, seen_idx[j]] = True
+            nval[t] = val[i] + gain[c]
+            nnode[t], nhead[t] = v2, (slot if fixed else 0)
+            npath[t, :] = path[i, :]
+            npath[t, k + 1] = v2
+        cov, ncov = ncov, cov
+        val, nval = nval, val
+        node, nnode = nnode, node
+        head, nhead = nhead, head
+        path, npath = npath, path
+        size = m
+    best = 0
+    for i in range(1, size):
+        if val[i] > val[best]:
+            best = i
+    out[:] = path[best, :]
+    return val[best]
+
+
 _compiled: dict = {}
 _HELPERS = ("_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
-    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp` or ``dp``); numba is imported
+    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp`, :func:`beam` or ``dp``); numba is imported
     and the kernels compiled, or loaded from numba's cache, on first use."""
     if not _compiled:
         from numba import njit
@@ -384,7 +459,7 @@ def compiled(name: str = "dfs"):
         g = globals()
         for helper in _HELPERS:
             g[helper] = njit(cache=True)(g[helper])
-        for kernel in ("dfs", "update_rewards", "cone_dp"):
+        for kernel in ("dfs", "update_rewards", "cone_dp", "beam"):
             _compiled[kernel] = njit(cache=True)(g[kernel])
         _compiled["dp"] = g["_dp"]
     return _compiled[name]

@@ -100,10 +100,9 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
     h.changeColsCost(E, rows, -w / scale)                      # HiGHS minimises: -sum w y
     h.addRows(E, np.full(E, -inf), np.zeros(E), E, rows, rows, np.ones(E))
     h.addRow(1.0, 1.0, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
-    columns, known, walks_in = 0, set(), []
+    known, walks_in = set(), []                 # the master's columns, in order
 
     def add(walk) -> bool:
-        nonlocal columns
         key = tuple(walk)
         if key in known:
             return False
@@ -112,7 +111,6 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
         a = bm.runs(walk)
         idx = np.flatnonzero(a)
         h.addCol(0.0, 0.0, inf, idx.size + 1, np.append(idx, E).astype(np.int32), np.append(-a[idx], 1.0))
-        columns += 1
         return True
 
     if not bb.best_path:                           # no walk at all: the problem is infeasible
@@ -150,7 +148,7 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
         if not added:                              # the master has every walk the prices ask for: it is stuck
             break
     mixture = sorted(((float(x[j]), walks_in[j]) for j in np.flatnonzero(x > 1e-9)), key=lambda m: -m[0])
-    return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=columns,
+    return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=len(walks_in),
                         seconds=time.perf_counter() - t0, value=bb.best_value, walk=list(bb.best_path),
                         subgradient_bound=float(bb.root_bound), prices=best_pi, mixture=mixture, trace=trace)
 
