@@ -183,3 +183,16 @@ def test_a_dead_worker_is_retried_and_then_stored_as_an_error(tmp_path, monkeypa
 
 def _die_on_first(spec):
     os._exit(3)          # a worker that dies (out of memory, a solver crash) without a Python exception
+
+
+def test_warm_up_loads_the_native_kernels_before_any_timed_run():
+    """The sweep warms each backend once per worker; for bnb that loads the compiled search."""
+    import subprocess
+    import sys
+
+    code = ("from uavsearch.solvers.bnb import BranchAndBoundBackend\n"
+            "from uavsearch.solvers import _bnb_kernel\n"
+            "assert not _bnb_kernel._compiled\n"
+            "BranchAndBoundBackend.warm_up()\n"
+            "assert {'dfs', 'beam'} <= set(_bnb_kernel._compiled)\n")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=300)

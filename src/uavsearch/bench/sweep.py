@@ -73,22 +73,7 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     return plan
 
 
-_NATIVE_WARM = False
-
-
-def _warm_native() -> None:
-    """Load bnb's compiled kernels (numba's on-disk cache) once per worker process, outside every run's timing,
-    as the MILP backends' imports are: a fresh process pays about 0.35 s for it on its first solve, and in the
-    sweep that fell on whichever run came first (dense K = 6 showed a max of 0.63 s against 0.08 s)."""
-    global _NATIVE_WARM
-    if _NATIVE_WARM:
-        return
-    from ..problem import build_problem
-    from ..scenario import scattered_instance
-    from ..solvers import solve
-
-    solve(build_problem(scattered_instance(0), 3), "bnb")
-    _NATIVE_WARM = True
+_WARM: set[str] = set()          # the backends this process has warmed up (Backend.warm_up)
 
 
 def run_one(spec: RunSpec) -> dict:
@@ -97,9 +82,14 @@ def run_one(spec: RunSpec) -> dict:
     from ..scenario import Platform, generate
     from ..solvers import SolveOptions, solve
 
-    if spec.backend == "bnb":
+    if spec.backend not in _WARM:
+        # once per worker and backend, outside the timings: a fresh process paid bnb's 0.35 s kernel load on
+        # whichever run came first (dense K = 6 showed a max of 0.63 s against 0.08 s)
+        _WARM.add(spec.backend)
         try:
-            _warm_native()
+            from ..solvers.registry import get_backend_class
+
+            get_backend_class(spec.backend).warm_up()
         except Exception:  # noqa: BLE001 - the run itself will report what is wrong
             pass
     t0 = time.perf_counter()

@@ -49,6 +49,12 @@ class Backend(ABC):
         except Exception as exc:  # noqa: BLE001
             raise SolverNotAvailable(cls.name, cls.package, str(exc)) from None
 
+    @classmethod
+    def warm_up(cls) -> None:
+        """Pay this process's one-off costs of a first solve (imports; compiled kernels) now, so that a benchmark
+        does not charge them to whichever run comes first (the sweep calls it once per worker and backend)."""
+        cls.require()
+
 
 class SpecBackend(Backend):
     @abstractmethod

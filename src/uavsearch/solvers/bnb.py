@@ -583,6 +583,14 @@ class BranchAndBoundBackend(NativeBackend):
     supports = frozenset({"time_limit", "rel_gap", "threads"})
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
+    @classmethod
+    def warm_up(cls) -> None:
+        """Load the compiled kernels (numba's on-disk cache, about 0.35 s in a fresh process) by one tiny solve."""
+        from ..problem import build_problem
+        from ..scenario import scattered_instance
+
+        cls().solve_problem(build_problem(scattered_instance(0), 3), SolveOptions())
+
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
         from ..models.registry import formulation_turns
 
