@@ -121,7 +121,7 @@ BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
 @pytest.mark.parametrize("K", grid([10, 14, 18], [4]))
 def test_native_bound_variants(benchmark, problem_cache, bound, K):
     """The native search with the plain overlap-ignoring bound, the pairwise bound, and Lagrangian prices."""
-    from uavsearch.solvers.bnb import BranchAndBound
+    from uavsearch.native.search import BranchAndBound
 
     problem = _problem(problem_cache, grid("dense", "scattered"), 0, K)
     BranchAndBound(problem, **BOUNDS[bound]).solve()  # compile once
@@ -139,10 +139,10 @@ def test_native_bound_variants(benchmark, problem_cache, bound, K):
 @pytest.mark.parametrize("K", grid([14, 20, 24, 30], [4]))
 def test_root_bound_lp_over_walks(benchmark, problem_cache, K):
     """The LP over walks by column generation (the best bound prices give), beside bnb's subgradient root bound."""
-    from uavsearch.solvers.bnb import _fix_nodes
-    from uavsearch.solvers.walk_lp import walk_lp_bound
+    from uavsearch.native.search import fix_nodes
+    from uavsearch.native.walk_lp import walk_lp_bound
 
-    problem, _ = _fix_nodes(_problem(problem_cache, grid("dense", "scattered"), 0, K), FIXED_WING_TURNS)
+    problem, _ = fix_nodes(_problem(problem_cache, grid("dense", "scattered"), 0, K), FIXED_WING_TURNS)
     result = benchmark.pedantic(walk_lp_bound, args=(problem,), rounds=1, iterations=1)
     benchmark.extra_info.update({"K": K, "bound": result.bound, "subgradient_bound": result.subgradient_bound,
                                  "converged": result.converged, "iterations": result.iterations,
@@ -221,7 +221,7 @@ def test_team_bnb_ablation(benchmark, variant):
     """What each idea of the team branch and bound buys (dense-0, two fixed wings, K = 6; smoke: K = 3)."""
     from uavsearch.problem.team import build_team
     from uavsearch.solvers.team import sequential
-    from uavsearch.solvers.team_bnb import TeamBranchAndBound
+    from uavsearch.native.team import TeamBranchAndBound
 
     kw = {"default": {}, "root-order": {"symmetry": "roots"}, "no-symmetry": {"symmetry": False},
           "no-prices": {"priced": False},

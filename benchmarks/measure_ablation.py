@@ -15,7 +15,7 @@ from uavsearch.models.registry import formulation_turns
 from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
 from uavsearch.solvers import SolveOptions, solve
-from uavsearch.solvers.bnb import BranchAndBound, _fix_nodes
+from uavsearch.native.search import BranchAndBound, fix_nodes
 
 out_path = sys.argv[1]
 Ks = [int(x) for x in (sys.argv[2] if len(sys.argv) > 2 else "16,18").split(",")]
@@ -41,7 +41,7 @@ records = []
 for K in Ks:
     for s in seeds:
         full = build_problem(dense_instance(s), K)
-        fixed, _ = _fix_nodes(full, turns)
+        fixed, _ = fix_nodes(full, turns)
         for name, kw in VARIANTS.items():
             t = time.perf_counter()
             if kw is None:

@@ -3,7 +3,7 @@
     python benchmarks/measure_dual.py OUT.jsonl [K ...]
 
 For each K (default 14 20 24 30) and seeds 0-4: the node-fixed problem bnb solves, its root bound after 100
-subgradient steps, and the dual's value by column generation (:func:`uavsearch.solvers.walk_lp.walk_lp_bound`).
+subgradient steps, and the dual's value by column generation (:func:`uavsearch.native.walk_lp.walk_lp_bound`).
 ``summarize_dual.py`` sets them beside the optima (or best walks) of a ``measure_targets.py`` run.  Resumable:
 one JSON line per run; a line already in OUT is not run again.
 """
@@ -14,8 +14,8 @@ import sys
 from uavsearch.models.registry import formulation_turns
 from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
-from uavsearch.solvers.bnb import _fix_nodes
-from uavsearch.solvers.walk_lp import walk_lp_bound
+from uavsearch.native.search import fix_nodes
+from uavsearch.native.walk_lp import walk_lp_bound
 
 out_path = sys.argv[1]
 Ks = [int(k) for k in sys.argv[2:]] or [14, 20, 24, 30]
@@ -29,7 +29,7 @@ for K in Ks:
         key = f"dual/dense/K{K}/s{seed}"
         if key in done:
             continue
-        p, _ = _fix_nodes(build_problem(dense_instance(seed), K), turns)
+        p, _ = fix_nodes(build_problem(dense_instance(seed), K), turns)
         r = walk_lp_bound(p, turns)
         line = dict(key=key, K=K, seed=seed, nodes_kept=p.n, dual=r.bound, lp_value=r.lp_value,
                     converged=r.converged, subgradient_bound=r.subgradient_bound, iterations=r.iterations,

@@ -22,7 +22,7 @@ from uavsearch.problem import build_problem
 from uavsearch.problem.team import build_team
 from uavsearch.scenario import Platform, dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, solve
-from uavsearch.solvers.bnb import BranchAndBound, _fix_nodes
+from uavsearch.native.search import BranchAndBound, fix_nodes
 from uavsearch.solvers.team import solve_team
 
 out_path = sys.argv[1]
@@ -68,7 +68,7 @@ def beam_ab(kind, K, seed, threads, limit, width):
         return
     turns = formulation_turns("paper-corrected")
     t = time.perf_counter()
-    p, _ = _fix_nodes(build_problem(instance(kind, seed), K), turns)
+    p, _ = fix_nodes(build_problem(instance(kind, seed), K), turns)
     bb = BranchAndBound(p, turns, time_limit=limit, beam_width=width)
     finished, bound = bb.solve(threads)
     dt = time.perf_counter() - t
@@ -84,7 +84,7 @@ def search_variant(K, seed, compiled):
     from uavsearch.models.registry import formulation_turns
 
     turns = formulation_turns("paper-corrected")
-    p, _ = _fix_nodes(build_problem(dense_instance(seed), K), turns)
+    p, _ = fix_nodes(build_problem(dense_instance(seed), K), turns)
     s = BranchAndBound(p, turns, compiled=compiled)
     t = time.perf_counter()
     finished, bound = s.solve(1)
@@ -138,7 +138,7 @@ for g in groups:
         for s in range(5):
             single("dense", 30, s, 1, 300)
     elif g in ("beam-anytime", "beam24"):              # with and without the beam, interleaved
-        from uavsearch.solvers.beam import BEAM_WIDTH
+        from uavsearch.native.beam import BEAM_WIDTH
 
         for K in ((22, 30) if g == "beam-anytime" else (24,)):
             for s in range(5):

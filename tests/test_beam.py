@@ -5,9 +5,9 @@ import pytest
 
 from cases import CASES
 from uavsearch.problem import FIXED_WING_TURNS, check_walk, make_walk, walk_objective
-from uavsearch.problem import _dp_kernels
-from uavsearch.solvers.beam import beam_walk
-from uavsearch.solvers.bnb import BranchAndBound
+from uavsearch.native import dp_kernels as _dp_kernels
+from uavsearch.native.beam import beam_walk
+from uavsearch.native.search import BranchAndBound
 
 pytestmark = pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="the beam search is compiled (numba)")
 
@@ -32,9 +32,9 @@ def test_a_wider_beam_finds_at_least_the_greedy_walk_on_long_horizons():
     """Dense-0 at K = 20 after node fixing: the beam's walk beats the greedy one (the reason it exists)."""
     from uavsearch.problem import build_problem
     from uavsearch.scenario import dense_instance
-    from uavsearch.solvers.bnb import _fix_nodes
+    from uavsearch.native.search import fix_nodes
 
-    p, _ = _fix_nodes(build_problem(dense_instance(0), 20), FIXED_WING_TURNS)
+    p, _ = fix_nodes(build_problem(dense_instance(0), 20), FIXED_WING_TURNS)
     bb = BranchAndBound(p)
     V, r = bb.bm.value_to_go(bb.w, 1)
     greedy = bb.path_value(bb.greedy())

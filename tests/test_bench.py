@@ -191,7 +191,7 @@ def test_warm_up_loads_the_native_kernels_before_any_timed_run():
     import sys
 
     code = ("from uavsearch.solvers.bnb import BranchAndBoundBackend\n"
-            "from uavsearch.solvers import _bnb_kernel\n"
+            "from uavsearch.native import kernels as _bnb_kernel\n"
             "assert not _bnb_kernel._compiled\n"
             "BranchAndBoundBackend.warm_up()\n"
             "assert {'dfs', 'beam'} <= set(_bnb_kernel._compiled)\n")

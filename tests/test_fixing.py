@@ -9,10 +9,10 @@ from cases import CASES
 from uavsearch.errors import InputError
 from uavsearch.models import build_spec
 from uavsearch.problem import NO_HEADING, build_problem, walk_objective
-from uavsearch.problem.bounds import ThroughBounds
+from uavsearch.native.bounds import ThroughBounds
 from uavsearch.scenario import dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, Status, solve
-from uavsearch.solvers.bnb import greedy_walk
+from uavsearch.native.search import greedy_walk
 
 SMALL = [c for c in CASES if c.K <= 5][:6]
 
@@ -148,7 +148,7 @@ def test_cpsat_relaxes_the_fractional_cutoff_soundly():
 
 @pytest.mark.parametrize("case", [c for c in CASES if "scaled" not in c.id][::3], ids=lambda c: c.id)
 def test_bnb_with_node_fixing_equals_enumeration(case, problems, oracle, monkeypatch):
-    import uavsearch.solvers.bnb as bnb
+    import uavsearch.native.search as bnb
     from uavsearch.problem import FIXED_WING_TURNS
 
     monkeypatch.setattr(bnb, "FIX_NODES_ABOVE", 0)          # fix on every size, not only large graphs
@@ -162,7 +162,7 @@ def test_bnb_with_node_fixing_equals_enumeration(case, problems, oracle, monkeyp
 
 @pytest.mark.parametrize("seed", range(3))
 def test_bnb_node_fixing_keeps_the_optimum_on_the_exact_graph(seed, monkeypatch):
-    import uavsearch.solvers.bnb as bnb
+    import uavsearch.native.search as bnb
 
     problem = build_problem(dense_instance(seed), 10)               # the grown (exact) graph: ~600 nodes
     fixed = solve(problem, "bnb")

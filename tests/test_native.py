@@ -5,9 +5,9 @@ import pytest
 
 from cases import CASES
 from uavsearch.problem import FIXED_WING_TURNS
-from uavsearch.problem import _dp_kernels
-from uavsearch.solvers.bnb import BranchAndBound
-from uavsearch.problem.bounds import StateBound
+from uavsearch.native import dp_kernels as _dp_kernels
+from uavsearch.native.search import BranchAndBound
+from uavsearch.native.bounds import StateBound
 
 PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "free-s7", "state-s8"))]
 

@@ -9,7 +9,7 @@ from uavsearch.cli import main
 from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
 from uavsearch.solvers import SolveOptions, solve
-from uavsearch.solvers.parallel_bnb import can_fork
+from uavsearch.native.parallel import can_fork
 
 pytestmark = pytest.mark.skipif(not can_fork(), reason="the parallel search forks")
 

@@ -10,7 +10,7 @@ from uavsearch.problem.team import build_team
 from uavsearch.scenario import Platform, dense_instance
 from uavsearch.solvers.result import SolveOptions
 from uavsearch.solvers.team import solve_team
-from uavsearch.solvers.team_bnb import TeamBranchAndBound
+from uavsearch.native.team import TeamBranchAndBound
 
 
 def _variants(case):
@@ -103,7 +103,7 @@ def test_every_search_variant_equals_enumeration(variant):
 
 
 def test_two_workers_plan_a_team_as_one_does():
-    from uavsearch.solvers.parallel_bnb import can_fork
+    from uavsearch.native.parallel import can_fork
 
     if not can_fork():
         pytest.skip("the parallel search forks")
@@ -133,7 +133,7 @@ def _compiled_params():
 def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, starts, K):
     """The last aircraft's search compiled (the default) visits the same nodes as the Python one, separation
     (forbidden waypoints) included, and both equal enumeration."""
-    from uavsearch.problem import _dp_kernels
+    from uavsearch.native import dp_kernels as _dp_kernels
 
     if not _dp_kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
@@ -154,7 +154,7 @@ def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, sta
 
 def test_compiled_last_aircraft_search_on_the_dense_map():
     """Two fixed wings at K = 6 on the paper's dense map: the same nodes compiled or not, and separation kept."""
-    from uavsearch.problem import _dp_kernels
+    from uavsearch.native import dp_kernels as _dp_kernels
 
     if not _dp_kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")

@@ -7,9 +7,9 @@ import pytest
 from cases import CASES
 from uavsearch._highs import new_highs
 from uavsearch.problem import FIXED_WING_TURNS
-from uavsearch.problem.bounds import StateBound
+from uavsearch.native.bounds import StateBound
 from uavsearch.solvers.enumeration import _enumerate
-from uavsearch.solvers.walk_lp import walk_lp_bound
+from uavsearch.native.walk_lp import walk_lp_bound
 
 PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "free-s7", "state-s8", "scaled1e-06-s22"))]
 

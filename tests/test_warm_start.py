@@ -6,7 +6,7 @@ from cases import CASES
 from conftest import MILP_BACKENDS
 from uavsearch.models import build_spec
 from uavsearch.solvers import SolveOptions, Status, get_backend, solve
-from uavsearch.solvers.bnb import greedy_walk
+from uavsearch.native.search import greedy_walk
 
 CASE = next(c for c in CASES if c.id == "fixed-wing-dense-l4-free-s1")
 

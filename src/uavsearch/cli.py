@@ -562,7 +562,7 @@ def _team_options(args):
 
 def cmd_solve(args) -> int:
     from .solvers import SolveOptions
-    from .solvers.bnb import greedy_walk
+    from .native.search import greedy_walk
     from .solvers.compare import compare, disagreements
     from .solvers.table import results_table
 
@@ -590,7 +590,7 @@ def cmd_solve(args) -> int:
     walk_lps = []                 # (formulations, result): one LP over walks per turn rule the formulations fly
     if want_root:
         from .models.registry import formulation_turns
-        from .solvers.walk_lp import walk_lp_bound
+        from .native.walk_lp import walk_lp_bound
 
         by_turns: dict = {}
         for form in forms:

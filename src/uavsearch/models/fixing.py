@@ -1,7 +1,7 @@
 """Bound-based state fixing: a problem-specific presolve that needs an incumbent.
 
 For every (state, step) pair the longest-path bound run forward and backward
-(:class:`~uavsearch.problem.bounds.ThroughBounds`) bounds the coverage of any
+(:class:`~uavsearch.native.bounds.ThroughBounds`) bounds the coverage of any
 walk through it.  Given an incumbent of value ``z*``, a pair whose bound is
 below ``z*`` lies on no walk better than the incumbent, so its variable is
 removed; the objective cutoff row
@@ -31,7 +31,7 @@ import scipy.sparse as sp
 
 from ..errors import InputError
 from ..problem.kinematics import FIXED_WING_TURNS
-from ..problem.bounds import ThroughBounds
+from ..native.bounds import ThroughBounds
 from ..problem.walk import Walk, walk_objective
 from .algebra import Rows, equation
 from .spec import BILPSpec, inf_array

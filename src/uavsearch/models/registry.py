@@ -7,6 +7,8 @@ or refuse ``None``) and count the fixing in their build time.
 
 from __future__ import annotations
 
+from ..defaults import DEFAULT_FORMULATION
+
 from dataclasses import dataclass
 from collections.abc import Callable
 
@@ -64,7 +66,6 @@ _ALL = (
 )
 #: name -> :class:`Formulation` (iterates as ``(builder, description)``)
 FORMULATIONS: dict[str, Formulation] = {f.name: f for f in _ALL}
-DEFAULT_FORMULATION = "paper-corrected"
 
 
 def get_formulation(name: str) -> Formulation:

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..models import formulation_turns
 from ..problem import FreeStart, Relocation, StartState, build_problem, walk_objective
 from ..solvers import SolveOptions, Status, solve
-from ..solvers.bnb import greedy_walk
+from ..native.search import greedy_walk
 from .state import MissionState
 
 

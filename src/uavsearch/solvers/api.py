@@ -131,7 +131,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     if walk is None and status == Status.NO_SOLUTION:
         # Anytime: a limit without an incumbent still returns a walk (the warm start, else greedy),
         # marked as a fallback: it is not the solver's.
-        from .bnb import greedy_walk
+        from ..native.search import greedy_walk
 
         fallback = options.warm_start if options.warm_start is not None else greedy_walk(problem)
         if fallback is not None:

@@ -6,6 +6,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 
+from ..defaults import PROOF_GAP
 from ..errors import InputError
 
 
@@ -38,8 +39,6 @@ class Primal(str, Enum):
     NONE = "none"
 
 
-#: A relative gap at most this is a proof of optimality (what "optimal" means in every table).
-PROOF_GAP = 1e-6
 
 
 def termination_of(status: Status) -> Termination:

@@ -11,7 +11,7 @@
   team plan, the incumbent a joint solve can start from and the baseline whose gap the benchmark
   reports.  It is no proof: its status is ``feasible``.
 
-* ``solve_team(team, "bnb")``: the native joint branch and bound of :mod:`uavsearch.solvers.team_bnb`
+* ``solve_team(team, "bnb")``: the native joint branch and bound of :mod:`uavsearch.native.team`
   (exact; the sequential plan is its first incumbent).
 """
 
@@ -119,8 +119,8 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
     from ..models.registry import formulation_turns
     from ..problem.walk import make_walk
     from .api import enforce_supports
-    from .bnb import BranchAndBoundBackend
-    from .team_bnb import TeamBranchAndBound
+    from .bnb import BranchAndBoundBackend, native_outcome
+    from ..native.team import TeamBranchAndBound
 
     enforce_supports(BranchAndBoundBackend(), options)
     t0 = time.perf_counter()
@@ -141,7 +141,7 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
              "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed,
              "workers": options.threads, **({"worker_nodes": search.worker_nodes}
                                             if search.worker_nodes else {})}
-    status, termination, bound = search.outcome(finished, walks is not None, bound)
+    status, termination, bound = native_outcome(search, finished, walks is not None, bound)
     message = _SEARCH_MESSAGES[termination]
     objective = None
     if walks is not None:

@@ -21,8 +21,7 @@ import multiprocessing as mp
 import os
 import time
 
-from ..problem.bounds import NEG
-from .result import PROOF_GAP, Status, Termination
+from .bounds import NEG
 
 
 class SearchTimeout(Exception):
@@ -61,21 +60,6 @@ class DepthFirstSearch:
         """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
         return run_search(self, workers)
 
-    def outcome(self, finished: bool, found: bool, bound: float) -> tuple[Status, Termination, float]:
-        """Status, termination and the bound to report, by how the search ended (a time limit is never optimal)."""
-        best, gap = self.best_value, self.rel_gap
-        if finished and not found:
-            return Status.INFEASIBLE, Termination.INFEASIBLE, bound
-        if finished and gap <= PROOF_GAP:
-            return Status.OPTIMAL, Termination.OPTIMAL, max(best, min(bound, best * (1 + gap) + self.eps))
-        if finished:
-            # every subtree was pruned against best * (1 + rel_gap): that, not the incumbent, is the bound
-            return Status.FEASIBLE, Termination.GAP_LIMIT, max(bound, best * (1 + gap) + self.eps)
-        if found and gap > 0:
-            # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
-            bound = max(bound, best * (1 + gap) + self.eps)
-        return (Status.FEASIBLE if found else Status.NO_SOLUTION), Termination.TIME_LIMIT, bound
-
 
 def can_fork() -> bool:
     """Forking workers is possible: a POSIX ``fork`` start method, and not inside a daemonic process (a sweep's
@@ -85,7 +69,7 @@ def can_fork() -> bool:
 
 def run_search(search, workers: int = 1):
     """Run a :class:`~uavsearch.solvers.bnb.BranchAndBound` (or a
-    :class:`~uavsearch.solvers.team_bnb.TeamBranchAndBound`) on ``workers`` processes.
+    :class:`~uavsearch.native.team.TeamBranchAndBound`) on ``workers`` processes.
 
     The search offers ``prepare()`` (the root work, returning the roots best first), ``search_roots(roots)``,
     ``_threshold()``, ``pending`` and ``shared``/``shared_lock``.  Returns ``(finished, bound)``; with one

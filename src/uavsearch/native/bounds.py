@@ -19,9 +19,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .kinematics import FIXED_WING_TURNS
-from .kinematics import NO_HEADING, latest_start, next_headings
-from . import _dp_kernels
+from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, latest_start, next_headings
+from . import dp_kernels
 
 NEG = -np.inf
 
@@ -31,7 +30,7 @@ class StateBound:
 
     def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
                  compiled: bool | None = None) -> None:
-        self.compiled = _dp_kernels.HAVE_NUMBA if compiled is None else (compiled and _dp_kernels.HAVE_NUMBA)
+        self.compiled = dp_kernels.HAVE_NUMBA if compiled is None else (compiled and dp_kernels.HAVE_NUMBA)
         self.K, self.n = problem.K, problem.n
         self.fixed = problem.fixed_wing
         self.turns = tuple(next_headings(0, turns))      # the turn rule's offsets h' - h (mod 6)
@@ -111,10 +110,10 @@ class StateBound:
         if self.compiled:
             ov_arr = ov if ov is not None else np.zeros((max(K - 1, 1), n, self.H))
             if self.fixed:
-                V = _dp_kernels.kernel("dp_fixed_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                V = dp_kernels.kernel("dp_fixed_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
                                                         self.turns_arr, k_lo, K)
             else:
-                V = _dp_kernels.kernel("dp_rotary_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
+                V = dp_kernels.kernel("dp_rotary_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
                                                          k_lo, K)
             return V, r
         V = {K: self.alive_pen[K - 1].copy()}
@@ -223,7 +222,7 @@ class StateBound:
         return c.indices[c.indptr[v]:c.indptr[v + 1]]
 
     def kernel_arrays(self) -> dict:
-        """The operators as flat int64/float64 arrays for the compiled search (:mod:`uavsearch.solvers._bnb_kernel`).
+        """The operators as flat int64/float64 arrays for the compiled search (:mod:`uavsearch.native.kernels`).
 
         ``seen_ptr/seen_idx``: the elements seen from ``(k, v)`` at position ``(k-1) n + v``; ``rew_*``: the
         reward operator's CSR (row ``(k-1) n + v``); ``ov_*``: the overlap operator's CSR (row

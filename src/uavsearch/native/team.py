@@ -6,7 +6,7 @@ on; a node is a prefix of the team plan.  Its bound is::
     value so far + (the current aircraft's longest path from its state, on the mass still uncovered)
                  + sum over the aircraft still to plan of their longest paths from their roots
 
-each path the pairwise-overlap DP of :class:`~uavsearch.problem.bounds.StateBound`.  Summing them
+each path the pairwise-overlap DP of :class:`~uavsearch.native.bounds.StateBound`.  Summing them
 counts mass two aircraft could both reach twice; **Lagrangian prices** remove that overlap.  With
 ``z_e <= sum_m c^m_e`` dualised by prices ``0 <= lam_e <= u_e`` (``u`` the uncovered weights)::
 
@@ -48,10 +48,10 @@ import time
 
 import numpy as np
 
-from ..problem.bounds import NEG, StepSize
 from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
-from .bnb import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
-from .parallel_bnb import DepthFirstSearch, SearchTimeout as _Timeout
+from .bounds import NEG, StepSize
+from .parallel import DepthFirstSearch, SearchTimeout
+from .search import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
 
 
 def interchangeable(a, b) -> bool:
@@ -425,7 +425,7 @@ class TeamBranchAndBound(DepthFirstSearch):
                 if b <= self._threshold():
                     break
                 if self._expired():
-                    raise _Timeout
+                    raise SearchTimeout
                 if i is not None:
                     self.root_pos[j] = i
                 gain = self._add(j, k0, v) if k0 > 0 else 0.0

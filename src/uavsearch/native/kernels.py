@@ -3,7 +3,7 @@
 The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBound` (its ``_expand_list``,
 ``_node`` and ``_children``), node for node, without Python per node:
 
-* a node's bound is the pairwise-overlap longest path of :class:`~uavsearch.problem.bounds.StateBound`
+* a node's bound is the pairwise-overlap longest path of :class:`~uavsearch.native.bounds.StateBound`
   on the uncovered weights ``u`` (``value + r[k, v'] + V[k+1](v', h')`` for each child), capped by its
   parent's bound, and at steps ``k < price_depth`` also the priced one
   ``value + sum(u - min(lam, u)) + r_lam[k, v'] + V_lam[k+1](v', h')``;
@@ -251,7 +251,7 @@ def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use
 
 
 def _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
-    """The backward pass of :mod:`uavsearch.problem._dp_kernels` on flat ``r`` and ``ov`` (zeros without the
+    """The backward pass of :mod:`uavsearch.native.dp_kernels` on flat ``r`` and ``ov`` (zeros without the
     pairwise overlap), steps ``K .. k + 1``, only on the cone (``V`` elsewhere is left as it was and never read)."""
     if fixed:
         _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end)
@@ -372,7 +372,7 @@ def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dis
 
 
 def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, roots_v, roots_h, width, out):
-    """The beam search of :mod:`uavsearch.solvers.beam`: the best walk's value; its nodes at steps ``k0..K`` are
+    """The beam search of :mod:`uavsearch.native.beam`: the best walk's value; its nodes at steps ``k0..K`` are
     written to ``out[k0..K]``."""
     E = w.shape[0]
     ncand = width * H

@@ -70,7 +70,7 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
     """
     import highspy
 
-    from .bnb import BranchAndBound
+    from .search import BranchAndBound
 
     t0 = time.perf_counter()
     bb = BranchAndBound(problem, turns)

@@ -1,4 +1,4 @@
-"""Compiled backward passes of the longest-path bound (numba); the numpy version in problem.bounds is the fallback.
+"""Compiled backward passes of the longest-path bound (numba); the numpy version in native.bounds is the fallback.
 
 ``V[k, v, h]`` is the best gain of steps ``k+1..K`` from state ``(v, h)`` at step ``k``
 (``h`` = 0..5 heading in, 6 = no heading yet; a rotary wing has one slot).

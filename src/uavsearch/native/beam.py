@@ -11,7 +11,7 @@ is decided by what the walks have really covered.  Each walk's covered set is a 
 gain of a move is exact.  The best walk at step K is offered to bnb as an incumbent: a heuristic, it
 changes which walk bnb starts from and what it prunes, never what it proves.
 
-The loop itself is :func:`uavsearch.solvers._bnb_kernel.beam`.  Measured (dense, free start, after node
+The loop itself is :func:`uavsearch.native.kernels.beam`.  Measured (dense, free start, after node
 fixing; docs/solvers.md): at K = 30 a width of 1000 takes about 0.2 s and finds walks as good as 10 s of the
 depth-first search; at K = 14 it costs 0.01 s.
 """
@@ -29,7 +29,7 @@ def beam_walk(bb, V, r, width: int = BEAM_WIDTH) -> list[tuple[int, int]] | None
     """The beam's best walk as ``(step, node)`` pairs for a :class:`~uavsearch.solvers.bnb.BranchAndBound`
     ``bb``, from its root states at the earliest start step; ``V, r`` is the compiled DP's plain bound on the
     whole map (``bb.bm.value_to_go(w, ...)``).  ``None`` without numba or without a walk."""
-    from ._bnb_kernel import compiled
+    from .kernels import compiled
 
     bm = bb.bm
     if width <= 0 or not bm.compiled:             # compiled: V is the compiled DP's (K + 1, n, Hs) array

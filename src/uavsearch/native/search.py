@@ -1,0 +1,564 @@
+"""Native exact solver: depth-first branch and bound over the walk tree.
+
+* Bound: :class:`~uavsearch.native.bounds.StateBound`, a longest path over the
+  time-expanded state graph with the overlap of consecutive footprints removed,
+  recomputed at every node for the elements still uncovered, and tightened by
+  Lagrangian prices: for any prices ``0 <= lam <= u`` the optimum is at most
+  ``sum_e max(0, u_e - lam_e)`` plus the longest path priced with ``lam``
+  (a covered element is counted at least once among the "first sightings" the
+  pairwise DP counts).  ``lam = u`` is the plain bound; a subgradient method at
+  the root lowers the price of elements the best DP walk counts twice, and the
+  descendants use ``min(lam, u)``.
+* Children explored best bound first; incremental coverage counts.
+* Incumbent: greedy one-step lookahead and a beam search (:mod:`.beam`), then
+  the DP's argmax walk (evaluated exactly) at the nodes of the first waypoints,
+  which is often optimal at once.
+* Time limit: the incumbent comes back with status ``feasible`` and the bound
+  proved so far (the largest bound of any subtree not yet explored), never
+  ``optimal``.
+
+It works on the problem, not on a BILP spec, and covers fixed and rotary wing,
+free start, relocation (through ``R``) and start states.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING
+from ..problem.walk import make_walk
+from .beam import BEAM_WIDTH, beam_walk
+from .bounds import NEG, StateBound, StepSize
+from .parallel import DepthFirstSearch, SearchTimeout
+
+
+#: Greedy incumbents are run from this many best-bounded starts.
+GREEDY_STARTS = 16
+
+
+#: The step rule of node prices (:class:`StepSize`): a few steps at each node, so theta shrinks after every
+#: step in vain.
+NODE_PRICE_STEPS = {"theta": 1.0, "patience": 1, "shrink": 0.7}
+
+
+
+class CompiledSearch:
+    """The depth-first search of :class:`BranchAndBound` in one compiled loop (:mod:`._bnb_kernel`).
+
+    It searches a list of roots ``(bound, k, v, h)`` of one aircraft from given coverage counts and returns
+    when they are all searched; between chunks of nodes it checks ``search``'s time limit (raising
+    :class:`SearchTimeout` with the pending bound appended to ``search.pending``) and its incumbent (the
+    shared one of a parallel search), and hands better walks to ``offer(value, walk)``.
+    """
+
+    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True) -> None:
+        from .kernels import compiled
+
+        # keep: rewards and overlaps updated element by element (else multiplied out at every node);
+        # cone: the DP on the nodes the walk can still reach (else on all of them); both only for the ablation
+        self.keep, self.use_cone = keep, cone
+
+        self.kernel = compiled("dfs")
+        self.bm = bm
+        self.a = bm.kernel_arrays()
+        K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
+        self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
+        self.r, self.rl = np.empty(K * n), np.empty(K * n)
+        # overlaps stay zero without the pairwise bound
+        self.ov, self.ovl = np.zeros(max(K - 1, 1) * n * H), np.zeros(max(K - 1, 1) * n * H)
+        self.u, self.lamu = np.empty(E), np.empty(E)
+        self.mark = np.zeros(E, dtype=np.bool_)
+        self.cone = np.zeros(n, dtype=np.int64)
+        self.dist = np.full(n, -1, dtype=np.int64)
+        self.layer_end = np.zeros(K + 2, dtype=np.int64)
+        self.lev_b = np.empty((K + 2, H))
+        self.lev_v = np.empty((K + 2, H), dtype=np.int64)
+        self.lev_h = np.empty((K + 2, H), dtype=np.int64)
+        self.lev_n = np.zeros(K + 2, dtype=np.int64)
+        self.lev_i = np.zeros(K + 2, dtype=np.int64)
+        self.node = [np.zeros(K + 2, dtype=np.int64) for _ in range(3)]
+        self.node_val = np.zeros(K + 2)
+        self.best_k = np.zeros(K + 1, dtype=np.int64)
+        self.best_v = np.zeros(K + 1, dtype=np.int64)
+        self.no_forbid = np.zeros((1, 1), dtype=np.bool_)
+        self.budget = 64
+
+    def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
+            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None) -> None:
+        bm, a = self.bm, self.a
+        if not roots:
+            return
+        roots_b = np.array([c[0] for c in roots], dtype=np.float64)
+        roots_k, roots_v, roots_h = (np.array([c[i] for c in roots], dtype=np.int64) for i in (1, 2, 3))
+        if not bm.fixed:
+            roots_h[:] = 0
+        self.lev_i[0] = 0
+        self.node_val[0] = value0
+        stats = np.zeros(5, dtype=np.int64)
+        best = np.zeros(1)
+        use_prices = lam is not None
+        lam = lam if use_prices else self.u
+        use_forbid = forbid is not None
+        forbid = forbid if use_forbid else self.no_forbid
+        nk, nv, nh = self.node
+        # the uncovered weights (kept up to date by the kernel, by assignment: exact)
+        np.copyto(self.u, np.where(counts == 0, w, 0.0))
+        if not self.use_cone:
+            self.cone[:] = np.arange(bm.n)
+            self.layer_end[:] = bm.n
+        while True:
+            if search._expired():
+                pending = [float(roots_b[self.lev_i[0]])] if self.lev_i[0] < len(roots_b) else []
+                for d in range(1, int(stats[1]) + 1):
+                    if self.lev_i[d] < self.lev_n[d]:
+                        pending.append(float(self.lev_b[d, self.lev_i[d]:self.lev_n[d]].max()))
+                search.pending.append(pending)
+                raise SearchTimeout
+            # their rewards and overlaps, which the kernel updates by sums: recomputed before every chunk, so
+            # rounding cannot pile up over a long search
+            self.r[:] = bm.reward_op @ self.u
+            if bm.pairwise:
+                self.ov[:] = bm.overlap_op @ self.u
+            shared = search.shared.value if search.shared is not None else NEG
+            best[0] = max(search.best_value, shared)
+            stats[4] = 0
+            before = int(stats[0])
+            t = time.perf_counter()
+            self.kernel(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
+                        a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"],
+                        a["ov_ptr"], a["ov_idx"], a["ov_val"], bm.pairwise,
+                        a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"],
+                        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
+                        counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
+                        self.cone, self.dist, self.layer_end,
+                        roots_b, roots_k, roots_v, roots_h,
+                        self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i, nk, nv, nh, self.node_val,
+                        best, self.best_k, self.best_v, stats, search.rel_gap, search.eps, self.budget)
+            dt = time.perf_counter() - t
+            search.nodes += int(stats[0]) - before
+            if stats[4]:
+                m = int(stats[3])
+                offer(float(best[0]), list(zip(self.best_k[:m].tolist(), self.best_v[:m].tolist())))
+            if stats[2]:
+                return
+            # chunks of about 5 ms: the clock and the shared incumbent are looked at that often
+            self.budget = int(min(max(self.budget * 0.005 / max(dt, 1e-6), 16), 1 << 16))
+
+
+class KeptRewards:
+    """One aircraft's rewards and overlaps of the uncovered weights, kept up to date as elements are covered and
+    uncovered (compiled), for the longest-path bound without a matrix product per node: the same values as
+    ``StateBound.value_to_go(u, ...)`` on the current ``u``.  A team's aircraft other than the last use it."""
+
+    def __init__(self, bm: StateBound, w: np.ndarray) -> None:
+        from .kernels import compiled
+
+        self.update_kernel, self.dp_kernel, self.full_kernel = compiled("update_rewards"), compiled("cone_dp"), \
+            compiled("dp")
+        self.bm, self.a, self.w = bm, bm.kernel_arrays(), np.ascontiguousarray(w, dtype=np.float64)
+        K, n, H = bm.K, bm.n, bm.H
+        self.r = np.zeros(K * n)
+        self.r2 = self.r.reshape(K, n)
+        self.ov = np.zeros(max(K - 1, 1) * n * H)
+        self.V = np.empty((K + 1, n, bm.Hs))
+        self.cone = np.zeros(n, dtype=np.int64)
+        self.dist = np.full(n, -1, dtype=np.int64)
+        self.layer_end = np.zeros(K + 2, dtype=np.int64)
+        self.all_nodes, self.all_layers = np.arange(n, dtype=np.int64), np.full(K + 2, n, dtype=np.int64)
+        self.r[:] = bm.reward_op @ self.w            # nothing covered yet
+        if bm.pairwise:
+            self.ov[:] = bm.overlap_op @ self.w
+
+    def update(self, ids: np.ndarray, sign: int) -> None:
+        """Elements ``ids`` (this aircraft's numbering) became covered (``sign = 1``) or uncovered (``-1``)."""
+        a = self.a
+        self.update_kernel(ids, self.w, float(sign), self.r, self.ov, self.bm.pairwise, a["rew_t_ptr"],
+                           a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
+
+    def value_to_go(self, k: int, v: int):
+        """``(V, r)`` for a walk in ``v`` at step ``k``: ``V`` is valid on the nodes it can still reach."""
+        bm, a = self.bm, self.a
+        self.dp_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
+                       bm.K, k, v, self.cone, self.dist, self.layer_end)
+        return self.V, self.r2
+
+    def all_to_go(self):
+        """``(V, r)`` at every state from step 1 on (``V[1..K]``): the bound of every root."""
+        bm, a = self.bm, self.a
+        self.full_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
+                         bm.K, 0, self.all_nodes, self.all_layers)
+        return self.V, self.r2
+
+
+class BranchAndBound(DepthFirstSearch):
+    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
+                 time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
+                 lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
+                 node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
+                 kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH) -> None:
+        self.p = problem
+        self.bm = StateBound(problem, turns, pairwise)
+        self.K = problem.K
+        self.time_limit = time_limit
+        self.rel_gap = rel_gap
+        self.dp_incumbent = dp_incumbent
+        self.dp_incumbent_depth = dp_incumbent_depth
+        self.beam_width = beam_width              # the first incumbent's beam search (:mod:`.beam`); 0: off
+        self.w = self.bm.w
+        # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
+        self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
+        self.counts = np.zeros(self.bm.E, dtype=np.int32)
+        self.best_value = NEG
+        self.best_path: list[tuple[int, int]] = []
+        self.nodes = 0
+        self.t0 = time.perf_counter()           # reset by solve(); greedy() may run alone
+        self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
+        self.lam = self.w.copy()                 # Lagrangian prices (lam = w: the plain pairwise bound)
+        if lagrangian_iterations is None:
+            # Prices pay off when many root starts and shallow nodes must be pruned (free start:
+            # dense-0 K=14, 3053 -> 2522 nodes); from a start state they cost more than they save
+            # (272 vs 276 nodes, +65 ms), so they are off there.  100 steps of StepSize's rule, not 40: dense
+            # K = 18-20 after node fixing, 4.0-4.6 % root gap against 5.6-6.4 %, 7-25 % faster (K = 14: +15 ms)
+            lagrangian_iterations = 100 if problem.start_nodes is None else 0
+        self.lagrangian_iterations = lagrangian_iterations
+        self.use_prices = lagrangian_iterations > 0
+        self.price_depth = price_depth
+        # node prices: subgradient steps at the first waypoints, warm-started from the parent's prices
+        self.node_price_depth = node_price_depth
+        self.node_price_iterations = node_price_iterations
+        # the compiled search (the same nodes as the Python one, without Python per node) unless node prices,
+        # which only the Python search has, are asked for
+        if compiled is None:
+            compiled = self.bm.compiled and node_price_depth < 0
+        elif compiled and not (self.bm.compiled and node_price_depth < 0):
+            raise ValueError("the compiled search needs numba and no node prices")
+        self.compiled = compiled
+        self._kernel = None
+        self._kernel_options = {"keep": kept_rewards, "cone": cone}
+
+    # -- coverage bookkeeping -------------------------------------------------------------------------------
+    def _add(self, k: int, v: int) -> float:
+        idx = self.bm.seen(k, v)
+        gain = float(self.w[idx[self.counts[idx] == 0]].sum())
+        self.counts[idx] += 1
+        return gain
+
+    def _remove(self, k: int, v: int) -> None:
+        self.counts[self.bm.seen(k, v)] -= 1
+
+    def _uncovered(self) -> np.ndarray:
+        return np.where(self.counts == 0, self.w, 0.0)
+
+    def _priced(self) -> tuple[np.ndarray, float]:
+        """Node prices ``min(lam, u)`` and the constant ``sum max(0, u - lam)`` of the Lagrangian bound."""
+        u = self._uncovered()
+        lam = np.minimum(self.lam, u)
+        return lam, float((u - lam).sum())
+
+    def _tighten_root_prices(self, roots_fn) -> None:
+        """Subgradient steps on ``lam`` at the root (Polyak step against the incumbent)."""
+        best_bound, best_lam = np.inf, self.lam.copy()
+        steps = StepSize()
+        for _ in range(self.lagrangian_iterations):
+            lam, const = self._priced()
+            V, r, ov = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1, overlaps=True)
+            roots = roots_fn(V, r, const, best_only=True)
+            if not roots:
+                return
+            b, k0, v, h = roots[0]
+            improved = b < best_bound - 10 * self.eps
+            if improved:
+                best_bound, best_lam = b, self.lam.copy()
+            steps.record(improved)
+            # the DP's own maximiser: its pairwise count is the subgradient of the priced bound
+            path = self.bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else [])
+            if path is None:
+                return
+            self._offer(path)
+            g = self.bm.runs(path) - (self.lam < self.w * (1 - 1e-12))
+            norm = float(g @ g)
+            if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
+                break
+            self.lam = np.clip(self.lam - steps.length(b, self.best_value, norm) * g, 0.0, self.w)
+        self.lam = best_lam
+
+    def path_value(self, path: list[tuple[int, int]]) -> float:
+        return self.bm.path_value(path)
+
+    def _offer(self, path: list[tuple[int, int]], value: float | None = None) -> None:
+        value = self.path_value(path) if value is None else value
+        if value > self.best_value + 1e-2 * self.eps:
+            self.best_value, self.best_path = value, list(path)
+            self._publish(value)
+
+    # -- incumbents -----------------------------------------------------------------------------------------
+    def _dp_path(self, V, r, prefix, k, v, h):
+        """The incumbent heuristic of the search: from state (k, v, h) to K, each move the best of ``r + V`` of
+        one DP solve, the move's overlap not subtracted (so not always the DP's maximiser, which
+        ``StateBound.argmax_walk`` is); the compiled search's ``_dp_incumbent`` follows the same rule."""
+        path = list(prefix)
+        while k < self.K:
+            best, arg = NEG, None
+            for v2, h2 in self.bm.moves(v, h):
+                val = V[k + 1][v2, h2 if self.bm.fixed else 0]
+                if val == NEG:
+                    continue
+                val += r[k, v2]
+                if val > best:
+                    best, arg = val, (v2, h2)
+            if arg is None:
+                return None
+            k, (v, h) = k + 1, arg
+            path.append((k, v))
+        return path
+
+    def greedy(self, starts=None) -> list[tuple[int, int]] | None:
+        """One-step lookahead from each start: the best marginal gain at each step (kinematics kept)."""
+        alive = self.bm.alive
+        best_path, best_val = None, NEG
+        for k0, v, h in (self._starts() if starts is None else starts):
+            path = [(k0, v)] if k0 > 0 else []
+            added = [(k0, v)] if k0 > 0 else []
+            val = self._add(k0, v) if k0 > 0 else 0.0
+            k, ok = k0, True
+            while k < self.K:
+                options = [(v2, h2) for v2, h2 in self.bm.moves(v, h) if alive[k, v2, h2 if self.bm.fixed else 0]]
+                if not options:
+                    ok = False
+                    break
+                gains = [float(self.w[idx[self.counts[idx] == 0]].sum()) for idx in
+                         (self.bm.seen(k + 1, v2) for v2, _ in options)]
+                j = int(np.argmax(gains))
+                v, h = options[j]
+                k += 1
+                val += self._add(k, v)
+                path.append((k, v))
+                added.append((k, v))
+            for kk, vv in added:
+                self._remove(kk, vv)
+            if ok and val > best_val:
+                best_val, best_path = val, path
+            if self._expired():
+                break
+        return best_path
+
+    def _undominated_starts(self) -> list[tuple[int, int, int]]:
+        """The root states of :meth:`_starts` less the dominated free starts.
+
+        A free start at ``k0 >= 2`` is dominated when every first move could have been preceded: prepending a
+        waypoint at ``k0 - 1`` keeps the walk feasible and covers a superset, so the search may skip such
+        starts without losing the optimum.  (A rotary wing can always hover one step earlier where it may be.)
+        """
+        starts = list(self._starts())
+        if self.p.start_nodes is not None:
+            return starts
+        nbr = self.p.structure.neighbours
+        turn = self.bm.allowed[:6, :6].astype(np.int64)
+        dominated = {}
+        for k0 in {k for k, _, _ in starts if k >= 2}:
+            reach = np.asarray(self.p.reach[k0 - 2], dtype=bool)
+            if not self.bm.fixed:
+                dominated[k0] = reach
+                continue
+            # a predecessor u with heading h0 into v (u = v's neighbour opposite h0), then the turn h0 -> h1
+            pred = nbr[:, (np.arange(6) + 3) % 6]
+            ok = (pred >= 0) & reach[np.maximum(pred, 0)]
+            preceded = (ok.astype(np.int64) @ turn) > 0           # [v, h1]: the first move h1 has a predecessor
+            dominated[k0] = np.all(preceded | (nbr[:, :6] < 0), axis=1)
+        return [s for s in starts if not (s[0] >= 2 and dominated[s[0]][s[1]])]
+
+    def _start_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The undominated root states as arrays ``(k0, v, h)`` (``h`` is 0 for a rotary wing)."""
+        starts = self._undominated_starts()
+        return tuple(np.array([s[i] for s in starts], dtype=np.int64) for i in range(3))
+
+    def _ranked_roots(self, starts, V, r, const: float = 0.0, limit: int | None = None, finite: bool = True):
+        """``(bound + const, k0, v, h)`` of the root states ``starts`` (:meth:`_start_arrays`) from one DP, best
+        first, ties as a descending tuple sort; ``finite``: only the roots a walk can leave; ``limit``: the
+        first so many."""
+        sk, sv, sh = starts
+        b = self.bm.root_values(V, r, sk, sv, sh)
+        keep = np.flatnonzero(b > NEG) if finite else np.arange(b.size)
+        order = keep[np.lexsort((-sh[keep], -sv[keep], -sk[keep], -b[keep]))][:limit]
+        return [(float(b[i]) + const, int(sk[i]), int(sv[i]), int(sh[i])) for i in order]
+
+    def _starts(self):
+        """(k0, v, h) root states: the start state at step 0, or every free start."""
+        if self.p.start_nodes is not None:
+            v0 = self.p.start_nodes[1]
+            yield 0, v0, (self.p.structure.start[1] if self.bm.fixed else 0)
+            return
+        h = NO_HEADING if self.bm.fixed else 0
+        for k0 in range(1, self.p.structure.latest_start + 1):
+            for v in np.flatnonzero(self.bm.alive[k0 - 1, :, h]):
+                yield k0, int(v), h
+
+    # -- search ---------------------------------------------------------------------------------------------
+    def search_roots(self, roots: list) -> None:
+        """Search these roots (all of them, or one a parallel worker took)."""
+        if not self.compiled:
+            self._expand_list(roots, [], 0.0)
+            return
+        if self._kernel is None:
+            self._kernel = CompiledSearch(self.bm, **self._kernel_options)
+
+        self._kernel.run(self, roots, self.counts, self.w, 0.0, lambda value, walk: self._offer(walk, value),
+                         lam=self.lam if self.use_prices else None, price_depth=self.price_depth,
+                         dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1)
+
+    def prepare(self) -> list:
+        """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
+        self.t0 = time.perf_counter()
+        starts = self._start_arrays()
+
+        def roots_fn(V, r, const, best_only=False):
+            return self._ranked_roots(starts, V, r, const, 1 if best_only else None)
+
+        lam, const = self._priced()
+        V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+        plain = roots_fn(V, r, const)
+        self.plain_root_bound = plain[0][0] if plain else NEG
+        g = self.greedy([(k0, v, h) for _, k0, v, h in plain[:GREEDY_STARTS]])
+        if g:
+            self._offer(g)
+        b = beam_walk(self, V, r, self.beam_width)     # None without numba
+        if b:
+            self._offer(b)
+        self._tighten_root_prices(roots_fn)
+        lam, const = self._priced()
+        V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
+        roots = roots_fn(V, r, const)
+        self.root_bound = roots[0][0] if roots else NEG
+        return roots
+
+    def _expand_list(self, children, path, value):
+        level = [c[0] for c in children]
+        self.pending.append(level)
+        try:
+            for i, (b, k, v, h) in enumerate(children):
+                if b <= self._threshold():
+                    break
+                if self._expired():
+                    raise SearchTimeout
+                gain = self._add(k, v) if k > 0 else 0.0
+                path.append((k, v))
+                self._node(path, value + gain, k, v, h, b)
+                path.pop()
+                if k > 0:
+                    self._remove(k, v)
+                level[i] = NEG
+            level.clear()
+        finally:
+            if not level:
+                self.pending.pop()
+
+    def _node(self, path, value, k, v, h, cap=np.inf):
+        """A node (its bound ``cap``, from its parent: no child's bound needs to exceed it)."""
+        self.nodes += 1
+        walk = [p for p in path if p[0] > 0]
+        if k == self.K:
+            self._offer(walk, value)
+            return
+        u = self._uncovered()
+        V, r = self.bm.value_to_go(u, k + 1)          # plain pairwise bound (lam = u)
+        if self.dp_incumbent and len(walk) <= self.dp_incumbent_depth:
+            dp = self._dp_path(V, r, walk, k, v, h)
+            if dp is not None:
+                self._offer(dp)
+        saved_lam = None
+        if len(walk) <= self.node_price_depth and self.node_price_iterations > 0:
+            b, lam, pre = self._node_prices(value, k, v, h, u)
+            if b <= self._threshold():
+                return
+            saved_lam, self.lam = self.lam, lam
+            Vl, rl, const = pre
+            priced = True
+        else:
+            priced = self.use_prices and k < self.price_depth
+            if priced:
+                lam, const = self._priced()
+                Vl, rl = self.bm.value_to_go(lam, k + 1)
+        try:
+            self._children(path, value, k, v, h, V, r, Vl if priced else None, rl if priced else None,
+                           const if priced else 0.0, cap)
+        finally:
+            if saved_lam is not None:
+                self.lam = saved_lam
+
+    def _node_prices(self, value, k, v, h, u):
+        """Subgradient steps on the prices for this node's subtree, from the inherited ones: for any
+        ``0 <= lam <= u`` the subtree is worth at most ``value + sum(u - lam)`` plus the longest path priced with
+        ``lam``.  Returns the smallest such bound, its prices and ``(V, r, constant)`` for the children."""
+        hs = h if self.bm.fixed else 0
+        lam = np.minimum(self.lam, u)
+        live = u > 0
+        best_b, best_lam, best_pre = np.inf, lam, None
+        steps = StepSize(**NODE_PRICE_STEPS)
+        for _ in range(self.node_price_iterations):
+            V, r, ov = self.bm.value_to_go(lam, k + 1, overlaps=True)
+            own = V[k][v, hs]
+            if own == NEG:
+                return NEG, lam, None
+            const = float((u - lam).sum())
+            b = value + const + own
+            # the DP's own maximiser from the node: its pairwise count is the subgradient
+            rest = self.bm.argmax_walk(V, r, ov, k, v, h)
+            improved = b < best_b - 10 * self.eps
+            if improved:
+                best_b, best_lam, best_pre = b, lam, (V, r, const)
+            steps.record(improved)
+            if rest is None or b <= self._threshold() or self.best_value == NEG:
+                break
+            g = self.bm.runs(rest) - (lam < u * (1 - 1e-12))
+            g[~live] = 0.0
+            norm = float(g @ g)
+            if norm == 0:
+                break
+            lam = np.clip(lam - steps.length(b, self.best_value, norm) * g, 0.0, u)
+        return best_b, best_lam, best_pre
+
+    def _children(self, path, value, k, v, h, V, r, Vl, rl, const, cap=np.inf):
+        priced = Vl is not None
+        children = []
+        for v2, h2 in self.bm.moves(v, h):
+            hs = h2 if self.bm.fixed else 0
+            cont = V[k + 1][v2, hs]
+            if cont > NEG:
+                b = min(cap, value + r[k, v2] + cont)
+                if priced:
+                    b = min(b, value + const + rl[k, v2] + Vl[k + 1][v2, hs])
+                children.append((b, k + 1, v2, h2))
+        children.sort(reverse=True)
+        self._expand_list(children, path, value)
+
+
+def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
+    """A feasible walk by one-step lookahead from the best-bounded starts (a MIP start; the APF-free baseline)."""
+    solver = BranchAndBound(problem, turns, lagrangian_iterations=0)
+    V, r = solver.bm.value_to_go(solver._uncovered(), 0 if problem.start_nodes is not None else 1)
+    best = solver._ranked_roots(solver._start_arrays(), V, r, limit=GREEDY_STARTS, finite=False)
+    path = solver.greedy([(k0, v, h) for _, k0, v, h in best])
+    if not path:
+        return None
+    return make_walk(problem, [k for k, _ in path], [v for _, v in path])
+
+
+#: Node fixing pays only on large graphs (the through-state bounds cost about 1 ms per 10 nodes and step).
+FIX_NODES_ABOVE = 100
+
+
+def fix_nodes(problem, turns):
+    """Bound-based node fixing before the search: drop every model node that lies on no walk whose bound
+    reaches the incumbent of :class:`ThroughBounds` (exact: the optimum's nodes all survive)."""
+    if problem.n < FIX_NODES_ABOVE:
+        return problem, {}
+    from .bounds import ThroughBounds
+
+    t0 = time.perf_counter()
+    tb = ThroughBounds(problem, turns, iterations=0)
+    keep = tb.keep(tb.walk_value).any(axis=(0, 2))
+    if keep.sum() > 0.8 * problem.n:
+        return problem, {"fixing_seconds": time.perf_counter() - t0}
+    return problem.restricted(keep), {"fixing_seconds": time.perf_counter() - t0}
