@@ -17,4 +17,13 @@ SECONDS_PER_STEP = 20.0
 #: Heading slots of a fixed-wing state: headings 0..5 into a node, and slot 6 = no heading yet (a free start).
 HEADING_SLOTS = 7
 
-__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "PROOF_GAP", "SECONDS_PER_STEP"]
+#: The longest time limit accepted (a week): beyond it a limit is a typo, and timers overflow.
+MAX_TIME_LIMIT = 7 * 24 * 3600.0
+
+#: The platform's speed (lattice spacing, target cells per step) and the sensor's range are bounded: a lattice far
+#: finer than the grid, or a footprint larger than any map, is a typo, and their sizes overflow.
+MIN_SPEED, MAX_SPEED = 0.05, 1e6
+MAX_SENSOR_W = 1e6
+
+__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_SPEED",
+           "PROOF_GAP", "SECONDS_PER_STEP"]

@@ -31,6 +31,7 @@ from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
 from .bounds import NEG, StateBound, StepSize
+from .elementary import DSSR_ITERATIONS, WORDS as ELEMENTARY_WORDS
 from .parallel import DepthFirstSearch, SearchTimeout
 
 
@@ -197,7 +198,9 @@ class BranchAndBound(DepthFirstSearch):
                  time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
-                 kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH) -> None:
+                 kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
+                 elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
+                 elementary_iterations: int = DSSR_ITERATIONS) -> None:
         self.p = problem
         self.bm = StateBound(problem, turns, pairwise)
         self.K = problem.K
@@ -206,6 +209,9 @@ class BranchAndBound(DepthFirstSearch):
         self.dp_incumbent = dp_incumbent
         self.dp_incumbent_depth = dp_incumbent_depth
         self.beam_width = beam_width              # the first incumbent's beam search (:mod:`.beam`); 0: off
+        # the element-memory DP (:mod:`.elementary`) on the root states: labels per state (0: off), words of memory
+        self.elementary = (int(elementary_labels), int(elementary_words), int(elementary_iterations))
+        self.elementary_result = None
         self.w = self.bm.w
         # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
         self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
@@ -430,8 +436,30 @@ class BranchAndBound(DepthFirstSearch):
         lam, const = self._priced()
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
         roots = roots_fn(V, r, const)
+        if self.elementary[0] > 0 and roots:
+            roots = self._elementary_roots(starts, roots)
         self.root_bound = roots[0][0] if roots else NEG
         return roots
+
+    def _elementary_roots(self, starts, roots):
+        """Each root's bound capped by the element-memory DP's (DSSR from an empty memory, unpriced: it pays each
+        remembered element once instead of pricing it), re-sorted best first.  Skipped (the roots as they were)
+        when its labels would not fit in memory."""
+        from .elementary import ElementaryBound
+
+        labels, words, iterations = self.elementary
+        try:
+            eb = ElementaryBound(self.bm, labels=labels, words=words)
+        except MemoryError:
+            return roots
+        left = None if self.time_limit is None else max(self.time_limit - (time.perf_counter() - self.t0), 0.0) / 2
+        res = eb.dssr(self.w, self.w, starts, iterations=iterations, time_limit=left,
+                      target=self.best_value if self.best_value > NEG else None)
+        self.elementary_result = res
+        cap = {(int(k), int(v), int(h)): float(b) for k, v, h, b in zip(*starts, res.root_values)}
+        capped = [(min(b, cap.get((k, v, h if self.bm.fixed else 0), b)), k, v, h) for b, k, v, h in roots]
+        capped.sort(key=lambda c: (-c[0], -c[1], -c[2], -c[3]))
+        return capped
 
     def _expand_list(self, children, path, value):
         level = [c[0] for c in children]

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+from .. import validate
+from ..defaults import MAX_SPEED, MIN_SPEED
 from ..errors import InputError
 
 PlatformKind = Literal["fixed-wing", "rotary-wing"]
@@ -29,15 +31,16 @@ class Platform:
     relocation_speed: float = math.inf
 
     def __post_init__(self) -> None:
-        if self.kind not in PLATFORM_KINDS:
-            raise InputError("platform.kind", self.kind, f"must be one of {', '.join(PLATFORM_KINDS)}")
-        if not (isinstance(self.speed, (int, float)) and math.isfinite(self.speed) and self.speed > 0):
-            raise InputError("platform.speed", self.speed, "must be a finite number > 0")
-        if not (isinstance(self.relocation_speed, (int, float)) and self.relocation_speed > self.speed):
+        set_ = object.__setattr__
+        validate.choice("platform.kind", self.kind, PLATFORM_KINDS)
+        set_(self, "speed", validate.number("platform.speed", self.speed, MIN_SPEED, MAX_SPEED))
+        reloc = validate.number("platform.relocation_speed", self.relocation_speed, finite=False)
+        if not reloc > self.speed:
             raise InputError(
                 "platform.relocation_speed", self.relocation_speed,
                 f"must exceed the search speed {self.speed} (Sect. 3.2: s_reloc > s); use inf for the paper's M",
             )
+        set_(self, "relocation_speed", reloc)
 
     @property
     def is_fixed_wing(self) -> bool:

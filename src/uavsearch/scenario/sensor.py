@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from .. import validate
+from ..defaults import MAX_SENSOR_W
 
 #: Distances within this of the FOV radius count as inside (guards the
 #: boundary against round-off; L and the enumeration oracle both use it).
@@ -43,18 +44,14 @@ class Sensor:
     eta: float = 0.5
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.W, (int, float)) and math.isfinite(self.W) and self.W > 0):
-            raise InputError("sensor.W", self.W, "must be a finite number > 0")
-        if not (isinstance(self.eta, (int, float)) and 0 < self.eta < 1):
-            raise InputError("sensor.eta", self.eta, "must lie strictly between 0 and 1")
+        object.__setattr__(self, "W", validate.number("sensor.W", self.W, 0, MAX_SENSOR_W, lo_open=True))
+        object.__setattr__(self, "eta", validate.number("sensor.eta", self.eta, 0, 1, lo_open=True, hi_open=True))
 
     @classmethod
     def from_fov_radius(cls, radius: float, eta: float = 0.5) -> Sensor:
         """The sensor whose FOV at threshold ``eta`` has the given radius."""
-        if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
-            raise InputError("sensor.fov_radius", radius, "must be a finite number > 0")
-        if not (isinstance(eta, (int, float)) and 0 < eta < 1):
-            raise InputError("sensor.eta", eta, "must lie strictly between 0 and 1")
+        radius = validate.number("sensor.fov_radius", radius, 0, MAX_SENSOR_W, lo_open=True)
+        eta = validate.number("sensor.eta", eta, 0, 1, lo_open=True, hi_open=True)
         return cls(W=float(radius) * -math.log1p(-eta), eta=float(eta))
 
     @classmethod

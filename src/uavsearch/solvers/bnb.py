@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 
+from .. import validate
 from ..native.bounds import NEG
 from ..native.search import BranchAndBound, fix_nodes
 from ..problem.walk import make_walk
@@ -39,7 +40,16 @@ class BranchAndBoundBackend(NativeBackend):
         from .. import __version__
 
         return f"uavsearch {__version__}"
-    supports = frozenset({"time_limit", "rel_gap", "threads"})
+    supports = frozenset({"time_limit", "rel_gap", "threads", "solver_options"})
+    #: ``--solver-option KEY=VALUE`` of the native search: name -> check (uavsearch.validate), the same for
+    #: the Python API and the command line
+    OPTIONS = {
+        "elementary_labels": lambda f, v: validate.from_text(validate.integer, v, f, 0, 4096),
+        "elementary_words": lambda f, v: validate.from_text(validate.integer, v, f, 1, 16),
+        "elementary_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 1, 1000),
+        "beam_width": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
+        "lagrangian_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
+    }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
     @classmethod
@@ -56,7 +66,9 @@ class BranchAndBoundBackend(NativeBackend):
         t0 = time.perf_counter()
         turns = formulation_turns(formulation or "paper-corrected")
         full, problem, fixing = problem, *fix_nodes(problem, turns)
-        solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap)
+        extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
+        solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap,
+                                **extra_options)
         t1 = time.perf_counter()
         finished, bound = solver.solve(options.threads)
         t2 = time.perf_counter()
@@ -70,8 +82,17 @@ class BranchAndBoundBackend(NativeBackend):
             build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
-            extra={"root_bound": float(solver.root_bound), "plain_root_bound": float(solver.plain_root_bound),
+            extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver), "plain_root_bound": float(solver.plain_root_bound),
                    "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
                    "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
                                                    if solver.worker_nodes else {})},
         )
+
+
+def _elementary_extra(solver) -> dict:
+    """What the element-memory DP did at the root, for the result's ``extra`` (empty when it was off)."""
+    res = solver.elementary_result
+    if res is None:
+        return {}
+    return {"elementary": {"bound": res.bound, "memory": int(res.memory.size), "iterations": res.iterations,
+                           "labels": res.labels, "merges": res.merges, "seconds": res.seconds}}

@@ -6,7 +6,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 
-from ..defaults import PROOF_GAP
+from .. import validate
+from ..defaults import MAX_TIME_LIMIT, PROOF_GAP  # noqa: F401 (PROOF_GAP: re-exported)
 from ..errors import InputError
 
 
@@ -71,17 +72,14 @@ class SolveOptions:
     solver_options: dict = field(default_factory=dict)   # passed to the solver as they are (KEY=VALUE)
 
     def __post_init__(self) -> None:
-        tl = self.time_limit
-        if tl is not None and not (isinstance(tl, (int, float)) and math.isfinite(tl) and tl > 0):
-            raise InputError("time_limit", tl, "must be a number of seconds > 0")
-        if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
-            raise InputError("threads", self.threads, "must be an integer >= 1")
-        if not (isinstance(self.rel_gap, (int, float)) and 0 <= self.rel_gap < 1):
-            raise InputError("rel_gap", self.rel_gap, "must lie in [0, 1)")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2 ** 31:
-            raise InputError("seed", self.seed, "must be an integer in [0, 2^31)")
-        if self.threads > 256:
-            raise InputError("threads", self.threads, "must be at most 256")
+        # validation at the boundary (uavsearch.validate): NumPy scalars accepted, bools refused, plain types kept
+        set_ = object.__setattr__
+        set_(self, "time_limit", validate.number("time_limit", self.time_limit, 0, MAX_TIME_LIMIT, lo_open=True,
+                                                 allow_none=True))
+        set_(self, "threads", validate.integer("threads", self.threads, 1, 256))
+        set_(self, "rel_gap", validate.number("rel_gap", self.rel_gap, 0, 1, hi_open=True))
+        set_(self, "seed", validate.integer("seed", self.seed, 0, 2 ** 31 - 1))
+        set_(self, "verbose", validate.boolean("verbose", self.verbose))
         if not isinstance(self.solver_options, dict):
             raise InputError("solver_options", self.solver_options, "must be a dict of option -> value")
 

@@ -1,0 +1,445 @@
+"""The element-memory DP: a longest-path bound that pays each remembered element once.
+
+The pairwise DP of :class:`~uavsearch.native.bounds.StateBound` pays an element once per *run* of sightings
+(a run: consecutive steps that see it), so a walk that comes back to mass it saw long ago is paid for it
+again.  This DP splits the elements into a *memory set* ``C`` (at most ``64 * words`` elements) and the rest,
+and pays the elements of ``C`` at most once along a walk.
+
+A label at state ``(k, v, h)`` stands for a suffix of a walk (steps ``k+1 .. K``) and carries::
+
+    value(label)  = sum_{e not in C} x_e runs'_e  +  sum_{e in C} u_e [the suffix sees e]
+    memory(label) = the elements of C the suffix sees                                   (a bitset)
+
+where ``runs'_e`` counts the runs of the pairwise DP.  Extending a label at ``(k+1, v', h')`` backward by the
+move ``(k, v) -> (k+1, v')`` adds::
+
+    r_x(k+1, v') - ov_x(k, v -> v')  +  sum_{e in C, seen(k+1, v'), e not in memory} u_e ,
+    memory |= C ∩ seen(k+1, v')
+
+with ``r_x, ov_x`` the rewards and overlaps of the prices ``x`` of the elements outside ``C``.
+
+**Bound.**  For every walk ``W`` and prices ``0 <= x <= u`` outside ``C``::
+
+    cov_u(W) <= sum_{e not in C} (u_e - x_e)  +  value(W)
+
+since an element outside ``C`` is counted at least once among its runs, and one in ``C`` exactly once.  So
+``const + max over root labels`` bounds the optimum, for every memory set: ``C`` empty is the pairwise
+DP's bound, ``C`` = every element with unbounded labels is the optimum itself.
+
+**Dominance.**  At one state, label ``a`` dominates ``b`` when ``value_a - u(M_a minus M_b) >= value_b``: any
+prefix earns on ``a`` at most the mass of ``M_a minus M_b`` less than on ``b`` (the common case ``M_a ⊆ M_b``,
+``value_a >= value_b`` is the ng-route rule).
+
+**Capacity.**  At most ``labels`` labels per state.  A label that finds its state full is merged with the
+label that shares most remembered mass: ``(max of the values, intersection of the memories)`` dominates
+both, so a full state loosens the bound and never invalidates it.
+
+**DSSR** (decremental state-space relaxation, Righini and Salani 2008; Boland, Dethridge and Dumitrescu
+2006): ``C`` starts empty and grows by the elements the DP's maximiser counts more than once, the heaviest
+first, until the maximiser counts nothing twice or ``C`` is full.
+
+The kernel is one Python function compiled by numba (:func:`kernels`); without numba the same function runs
+as plain Python (slow, for tests on tiny instances).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..problem.kinematics import NO_HEADING
+from .dp_kernels import HAVE_NUMBA
+
+NEG = -np.inf
+
+#: Labels kept per state, and 64-bit words of memory (``64 * words`` elements at most in ``C``).
+LABELS = 16
+WORDS = 2
+#: Elements added to ``C`` per DSSR iteration, and iterations at most.
+GROW = 16
+DSSR_ITERATIONS = 12
+#: Label storage is refused above this many bytes (the DP is a bound: the caller falls back to the pairwise one).
+LABEL_BYTES = 1 << 30
+
+_DEBRUIJN = 0x03F79D71B4CB0A89
+_DEBRUIJN_TABLE = np.zeros(64, dtype=np.int64)
+for _i in range(64):
+    _DEBRUIJN_TABLE[(((1 << _i) * _DEBRUIJN) & 0xFFFFFFFFFFFFFFFF) >> 58] = _i
+
+
+# -- the kernel (compiled by numba on first use) ------------------------------------------------------------
+
+def _wsum(a, b, cw, table, mode):
+    """Weighted popcount: ``mode = 0``: the mass of ``a & ~b``; ``1``: of ``a & b`` (rows of uint64 words)."""
+    s = 0.0
+    for word in range(a.shape[0]):
+        x = a[word] & ~b[word] if mode == 0 else a[word] & b[word]
+        while x != 0:
+            low = x & (~x + np.uint64(1))
+            s += cw[word * 64 + table[(low * np.uint64(_DEBRUIJN)) >> np.uint64(58)]]
+            x = x ^ low
+    return s
+
+
+def _insert(val, mem, slot, idx, lab_val, lab_mem, lab_slot, lab_idx, cnt, cw, table, stats):
+    """Insert a candidate label into one state's labels (``cnt`` of them); returns the new count."""
+    L = lab_val.shape[0]
+    for s in range(cnt):
+        if lab_val[s] >= val and lab_val[s] - _wsum(lab_mem[s], mem, cw, table, 0) >= val:
+            return cnt                                    # dominated
+    s = 0
+    while s < cnt:
+        if val >= lab_val[s] and val - _wsum(mem, lab_mem[s], cw, table, 0) >= lab_val[s]:
+            cnt -= 1                                      # dominated by the candidate: the last label moves here
+            lab_val[s] = lab_val[cnt]
+            lab_mem[s, :] = lab_mem[cnt, :]
+            lab_slot[s] = lab_slot[cnt]
+            lab_idx[s] = lab_idx[cnt]
+        else:
+            s += 1
+    if cnt < L:
+        lab_val[cnt] = val
+        lab_mem[cnt, :] = mem
+        lab_slot[cnt] = slot
+        lab_idx[cnt] = idx
+        stats[0] += 1
+        return cnt + 1
+    # full: merge with the label sharing most remembered mass (max value, intersection of memories)
+    best, best_s = -1.0, 0
+    for s in range(cnt):
+        shared = _wsum(lab_mem[s], mem, cw, table, 1)
+        if shared > best:
+            best, best_s = shared, s
+    for word in range(mem.shape[0]):
+        lab_mem[best_s, word] = lab_mem[best_s, word] & mem[word]
+    if val > lab_val[best_s]:
+        lab_val[best_s] = val
+        lab_slot[best_s] = slot
+        lab_idx[best_s] = idx
+    stats[1] += 1
+    return cnt
+
+
+def memory_dp(K, n, H, fixed, nbr, turn_next, alive_pen, r, ov, cptr, cbit, cw, cmask, rel, k_lo, table,
+              lab_val, lab_mem, lab_cnt, lab_slot, lab_idx, cand_val, cand_mem, cand_n, stats):
+    """The backward label DP, steps ``K .. k_lo``: labels of every state into ``lab_*`` (see the module)."""
+    L = lab_val.shape[3]
+    Hs = lab_val.shape[2]
+    nw = lab_mem.shape[4]
+    lab_cnt[:, :, :] = 0
+    for v in range(n):
+        for hs in range(Hs):
+            if alive_pen[K - 1, v, hs] == 0.0:
+                lab_val[K, v, hs, 0] = 0.0
+                lab_mem[K, v, hs, 0, :] = 0
+                lab_slot[K, v, hs, 0] = -1
+                lab_idx[K, v, hs, 0] = -1
+                lab_cnt[K, v, hs] = 1
+    nt = turn_next.shape[1]
+    for k in range(K - 1, k_lo - 1, -1):
+        for v in range(n):
+            # the candidates through each move out of v, once (every heading-in that allows the move shares them)
+            for slot in range(H):
+                cand_n[slot] = 0
+                j = nbr[v, slot]
+                if j < 0:
+                    continue
+                hs2 = slot if fixed else 0
+                c = lab_cnt[k + 1, j, hs2]
+                if c == 0:
+                    continue
+                pos = k * n + j                           # step k + 1 at node j
+                base = r[pos]
+                if k >= 1:
+                    base -= ov[((k - 1) * n + v) * H + slot]
+                here = (k - 1) * n + v                    # step k at node v (k >= 1)
+                for l in range(c):
+                    g = base + lab_val[k + 1, j, hs2, l]
+                    for q in range(cptr[pos], cptr[pos + 1]):
+                        b = cbit[q]
+                        w6, bit = b >> 6, np.uint64(1) << np.uint64(b & 63)
+                        if lab_mem[k + 1, j, hs2, l, w6] & bit == 0 and (k == 0 or cmask[here, w6] & bit == 0):
+                            g += cw[b]                    # a run's first step, not remembered from a later run
+                    cand_val[slot, l] = g
+                    for word in range(nw):
+                        if k == 0:
+                            cand_mem[slot, l, word] = 0
+                            continue
+                        # remembered: what this step paid (a run's first step); forgotten: what no walk before
+                        # step k + 1 can see again (rel), exactly
+                        paid = cmask[pos, word] & ~cmask[here, word]
+                        cand_mem[slot, l, word] = (lab_mem[k + 1, j, hs2, l, word] | paid) & rel[here, word]
+                cand_n[slot] = c
+            for hs in range(Hs):
+                if k >= 1 and alive_pen[k - 1, v, hs] != 0.0:
+                    continue
+                cnt = 0
+                if fixed and hs < 6:
+                    for ti in range(nt):
+                        slot = turn_next[hs, ti]
+                        for l in range(cand_n[slot]):
+                            cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
+                                          lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
+                                          stats)
+                else:
+                    for slot in range(H):
+                        for l in range(cand_n[slot]):
+                            cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
+                                          lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
+                                          stats)
+                lab_cnt[k, v, hs] = cnt
+                if cnt > stats[2]:
+                    stats[2] = cnt
+    return L
+
+
+def root_labels(n, rk, rv, rh, r, cptr, cbit, cw, lab_val, lab_mem, lab_cnt, out_val, out_idx):
+    """The bound of each root state ``(rk, rv, rh)`` (without the constant): its best label plus, at a free
+    start (``rk >= 1``), what its own first waypoint earns; ``-inf`` where no label is."""
+    for i in range(rk.shape[0]):
+        k, v, hs = rk[i], rv[i], rh[i]
+        best, arg = -np.inf, -1
+        pos = (k - 1) * n + v
+        for l in range(lab_cnt[k, v, hs]):
+            g = lab_val[k, v, hs, l]
+            if k >= 1:
+                g += r[pos]
+                for q in range(cptr[pos], cptr[pos + 1]):
+                    b = cbit[q]
+                    if (lab_mem[k, v, hs, l, b >> 6] >> np.uint64(b & 63)) & np.uint64(1) == 0:
+                        g += cw[b]
+            if g > best:
+                best, arg = g, l
+        out_val[i] = best
+        out_idx[i] = arg
+
+
+_compiled: dict = {}
+
+
+def kernels():
+    """``(memory_dp, root_labels)``, compiled by numba on first use (plain Python without numba)."""
+    if not _compiled:
+        if HAVE_NUMBA:
+            from numba import njit
+
+            g = globals()
+            for helper in ("_wsum", "_insert"):
+                g[helper] = njit(cache=True)(g[helper])
+            _compiled["dp"] = njit(cache=True)(memory_dp)
+            _compiled["roots"] = njit(cache=True)(root_labels)
+        else:
+            _compiled["dp"], _compiled["roots"] = memory_dp, root_labels
+    return _compiled["dp"], _compiled["roots"]
+
+
+# -- the driver ------------------------------------------------------------------------------------------------
+
+@dataclass
+class ElementaryResult:
+    """What :meth:`ElementaryBound.dssr` found: the bound of every root, the memory set and the trace."""
+    bound: float                       # const + max over roots: a bound on the optimum over these roots
+    root_values: np.ndarray            # per root (same order as the roots asked for), constant included
+    memory: np.ndarray                 # element ids of C
+    walk: list | None                  # the maximiser of the last DP (its (step, node) waypoints)
+    walk_value: float                  # its exact coverage of u
+    iterations: int
+    labels: int                        # labels created in the last DP
+    merges: int                        # labels merged because a state was full, in the last DP
+    max_labels: int                    # the most labels any state held, in the last DP
+    seconds: float
+    history: list = field(default_factory=list)   # (|C|, bound, seconds) per iteration
+
+
+class ElementaryBound:
+    """The element-memory DP on a :class:`~uavsearch.native.bounds.StateBound`'s operators.
+
+    ``evaluate(u, x, memory)`` runs one DP; :meth:`dssr` grows the memory set; :meth:`state_values` gives the
+    per-state suffix bound ``V[k, v, h]`` (the best label), which a search may use as a cap at any node."""
+
+    def __init__(self, bm, labels: int = LABELS, words: int = WORDS) -> None:
+        if labels < 1 or words < 1:
+            raise ValueError("labels and words must be >= 1")
+        self.bm, self.L, self.nw = bm, int(labels), int(words)
+        K, n, Hs = bm.K, bm.n, bm.Hs
+        need = (K + 1) * n * Hs * self.L * (8 * self.nw + 24)
+        if need > LABEL_BYTES:
+            raise MemoryError(f"the element-memory DP would need {need / 2**30:.1f} GiB of labels")
+        self.a = bm.kernel_arrays()
+        self.lab_val = np.zeros((K + 1, n, Hs, self.L))
+        self.lab_mem = np.zeros((K + 1, n, Hs, self.L, self.nw), dtype=np.uint64)
+        self.lab_cnt = np.zeros((K + 1, n, Hs), dtype=np.int64)
+        self.lab_slot = np.zeros((K + 1, n, Hs, self.L), dtype=np.int64)
+        self.lab_idx = np.zeros((K + 1, n, Hs, self.L), dtype=np.int64)
+        self.cand_val = np.zeros((bm.H, self.L))
+        self.cand_mem = np.zeros((bm.H, self.L, self.nw), dtype=np.uint64)
+        self.cand_n = np.zeros(bm.H, dtype=np.int64)
+        self.stats = np.zeros(3, dtype=np.int64)
+        # seen(k, v) of every position (k - 1) n + v, as CSR over elements
+        self.seen_ptr, self.seen_idx = self.a["seen_ptr"], self.a["seen_idx"]
+        self.memory = np.zeros(0, dtype=np.int64)
+        self.const = 0.0
+        self.r = np.zeros(K * n)
+
+    @property
+    def capacity(self) -> int:
+        return 64 * self.nw
+
+    def _memory_arrays(self, memory, price):
+        bm = self.bm
+        bit = np.full(bm.E, -1, dtype=np.int64)
+        bit[memory] = np.arange(memory.size)
+        b = bit[self.seen_idx]
+        keep = b >= 0
+        pos = np.repeat(np.arange(bm.K * bm.n), np.diff(self.seen_ptr))
+        cptr = np.zeros(bm.K * bm.n + 1, dtype=np.int64)
+        np.add.at(cptr, pos[keep] + 1, 1)
+        cptr = np.cumsum(cptr)
+        cbit = b[keep]                                    # in position order (seen_idx is grouped by position)
+        cmask = np.zeros((bm.K * bm.n, self.nw), dtype=np.uint64)
+        if cbit.size:
+            np.bitwise_or.at(cmask, (pos[keep], cbit >> 6), np.left_shift(np.uint64(1), (cbit & 63).astype(np.uint64)))
+        cw = np.zeros(self.capacity)
+        cw[:memory.size] = price[memory]
+        # rel[(k-1) n + v]: the memory elements some walk prefix ending in v at step k sees (forward closure over
+        # the moves): a label's memory outside it can never be seen again, so it is dropped without loss
+        rel = cmask.reshape(bm.K, bm.n, self.nw).copy()
+        nbr = bm.nbr
+        valid = nbr >= 0
+        for k in range(1, bm.K):
+            prev = rel[k - 1]
+            acc = rel[k]
+            for slot in range(nbr.shape[1]):
+                ok = valid[:, slot]
+                acc[ok] |= prev[nbr[ok, slot]]
+            if not bm.fixed:
+                acc |= prev                                  # hover (already a slot for a rotary wing; harmless)
+        return cptr, cbit, cw, cmask, rel.reshape(bm.K * bm.n, self.nw)
+
+    def evaluate(self, u: np.ndarray, x: np.ndarray, memory: np.ndarray, k_lo: int) -> float:
+        """One DP for the uncovered weights ``u``, prices ``0 <= x <= u`` outside ``memory`` (element ids, at
+        most :attr:`capacity`); returns the constant ``sum_{e not in C} (u_e - x_e)`` of the bound."""
+        bm = self.bm
+        memory = np.asarray(memory, dtype=np.int64)
+        if memory.size > self.capacity:
+            raise ValueError(f"memory set of {memory.size} elements > capacity {self.capacity}")
+        xm = np.clip(np.asarray(x, dtype=np.float64), 0.0, u)
+        self.const = float((u - xm).sum())
+        xo = xm.copy()
+        xo[memory] = 0.0                                     # the memory elements are paid by the labels
+        self.r = bm.reward_op @ xo
+        ov = bm.overlap_op @ xo if bm.pairwise else np.zeros(max(bm.K - 1, 1) * bm.n * bm.H)
+        self.cptr, self.cbit, self.cw, cmask, rel = self._memory_arrays(memory, xm)
+        self.memory = memory
+        dp, _ = kernels()
+        a = self.a
+        self.stats[:] = 0
+        dp(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["turn_next"], a["alive_pen"], self.r, ov, self.cptr, self.cbit,
+           self.cw, cmask, rel, int(k_lo), _DEBRUIJN_TABLE, self.lab_val, self.lab_mem, self.lab_cnt, self.lab_slot,
+           self.lab_idx, self.cand_val, self.cand_mem, self.cand_n, self.stats)
+        return self.const
+
+    def roots(self, rk, rv, rh) -> tuple[np.ndarray, np.ndarray]:
+        """``(bound, label)`` of each root state after :meth:`evaluate` (the constant included)."""
+        _, roots = kernels()
+        rk, rv, rh = (np.asarray(a, dtype=np.int64) for a in (rk, rv, rh))
+        val, idx = np.empty(rk.size), np.empty(rk.size, dtype=np.int64)
+        roots(self.bm.n, rk, rv, rh, self.r, self.cptr, self.cbit, self.cw, self.lab_val, self.lab_mem,
+              self.lab_cnt, val, idx)
+        return val + self.const, idx
+
+    def state_values(self) -> np.ndarray:
+        """``V[k, v, h]``: the best label of every state after :meth:`evaluate` (``-inf`` where none), the
+        constant included: a bound on what steps ``k+1 .. K`` add from the state."""
+        L = self.L
+        mask = np.arange(L)[None, None, None, :] < self.lab_cnt[..., None]
+        V = np.where(mask, self.lab_val, NEG).max(axis=3)
+        return V + self.const
+
+    def walk(self, k: int, v: int, h: int, label: int) -> list[tuple[int, int]]:
+        """The walk behind a label: ``(step, node)`` from ``(k, v)`` (a free start's own waypoint included) to K."""
+        bm = self.bm
+        hs = h if bm.fixed else 0
+        path = [(k, v)] if k > 0 else []
+        while k < bm.K:
+            slot = int(self.lab_slot[k, v, hs, label])
+            nxt = int(self.lab_idx[k, v, hs, label])
+            v = int(bm.nbr[v, slot])
+            hs = slot if bm.fixed else 0
+            k, label = k + 1, nxt
+            path.append((k, v))
+        return path
+
+    def dssr(self, u: np.ndarray, x: np.ndarray, starts, iterations: int = DSSR_ITERATIONS, grow: int = GROW,
+             memory=None, time_limit: float | None = None, target: float | None = None,
+             full_price: bool = False) -> ElementaryResult:
+        """Grow the memory set from ``memory`` (default: empty) by the elements the maximiser counts more than
+        once; ``starts = (rk, rv, rh)`` are the root states (free starts at ``rk >= 1``, or the step-0 start
+        state).  Stops when the maximiser counts nothing twice, ``C`` is full, ``iterations`` DPs ran, the time
+        is up, or the bound reaches ``target`` (nothing to prove above it)."""
+        bm = self.bm
+        t0 = time.perf_counter()
+        rk, rv, rh = (np.asarray(a, dtype=np.int64) for a in starts)
+        k_lo = int(rk.min()) if rk.size else 0
+        memory = np.zeros(0, dtype=np.int64) if memory is None else np.asarray(memory, dtype=np.int64)
+        history, walk, walk_value, it = [], None, NEG, 0
+        best_vals, best = None, np.inf
+        for it in range(1, max(iterations, 1) + 1):  # noqa: B007 (reported)
+            xe = x
+            if full_price and memory.size:
+                xe = np.array(x, dtype=np.float64)
+                xe[memory] = u[memory]                       # remembered elements at their whole weight
+            self.evaluate(u, xe, memory, k_lo)
+            vals, labels = self.roots(rk, rv, rh)
+            i = int(np.argmax(vals)) if vals.size else -1
+            b = float(vals[i]) if i >= 0 else NEG
+            if best_vals is None:
+                best_vals = vals
+            else:
+                best_vals = np.minimum(best_vals, vals)        # every memory set gives a bound: keep the least
+            best = min(best, float(best_vals.max(initial=NEG)))
+            history.append((int(memory.size), b, time.perf_counter() - t0))
+            if i < 0 or not np.isfinite(b):
+                break
+            walk = self.walk(int(rk[i]), int(rv[i]), int(rh[i]), int(labels[i]))
+            walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum()) if walk else 0.0
+            if target is not None and best <= target:
+                break
+            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                break
+            room = self.capacity - memory.size
+            if room <= 0:
+                break
+            runs = bm.runs(walk)
+            xm = np.minimum(x, u)
+            score = np.where(runs >= 2, xm * (runs - 1), 0.0)
+            score[memory] = 0.0
+            cand = np.flatnonzero(score > 0)
+            if cand.size == 0:
+                break                                          # the maximiser counts nothing twice
+            cand = cand[np.argsort(-score[cand], kind="stable")][:min(grow, room)]
+            memory = np.concatenate([memory, cand])
+        return ElementaryResult(bound=best, root_values=best_vals if best_vals is not None else np.empty(0),
+                                memory=memory, walk=walk, walk_value=walk_value, iterations=it,
+                                labels=int(self.stats[0]), merges=int(self.stats[1]), max_labels=int(self.stats[2]),
+                                seconds=time.perf_counter() - t0, history=history)
+
+
+def root_states(problem, bm):
+    """The root states ``(rk, rv, rh)`` of a problem: its step-0 start state, or every free start (step 1 to
+    the latest start, alive, no heading yet)."""
+    if problem.start_nodes is not None:
+        h = problem.structure.start[1] if bm.fixed else 0
+        return np.array([0]), np.array([problem.start_nodes[1]]), np.array([h])
+    h = NO_HEADING if bm.fixed else 0
+    rk, rv = [], []
+    for k0 in range(1, problem.structure.latest_start + 1):
+        vs = np.flatnonzero(bm.alive[k0 - 1, :, h])
+        rk.extend([k0] * vs.size)
+        rv.extend(vs.tolist())
+    return np.array(rk, dtype=np.int64), np.array(rv, dtype=np.int64), np.full(len(rk), h, dtype=np.int64)
+
+
+__all__ = ["DSSR_ITERATIONS", "ElementaryBound", "ElementaryResult", "GROW", "LABELS", "WORDS", "root_states"]

@@ -1,0 +1,119 @@
+"""Validation at the boundary, once: every user-supplied value passes one of these checks.
+
+Constructors (``SolveOptions``, ``Platform``, ``Sensor``, ...), file readers and the CLI's argparse converters
+call the same functions, so a guard added here protects every path (single aircraft, team, simulate, sweep).
+Each check:
+
+* accepts Python and NumPy numbers alike (``np.float32(5)`` is a number of seconds);
+* refuses ``bool`` where a number is meant (``True`` is not 1 second), strings, complex and NaN;
+* returns the value converted to a plain ``int``/``float``, so nothing downstream sees a NumPy scalar;
+* raises :class:`~uavsearch.errors.InputError` naming the field and the value (the CLI prints it on one line
+  and exits 2).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
+
+from .errors import InputError
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and not _is_bool_like(value)
+
+
+def _is_bool_like(value: Any) -> bool:
+    return type(value).__name__ in ("bool_", "bool") and type(value).__module__ == "numpy"
+
+
+def number(field: str, value: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+           hi_open: bool = False, finite: bool = True, allow_none: bool = False) -> float | None:
+    """A real number in ``[lo, hi]`` (``lo_open``/``hi_open``: strict); ``finite``: refuse +-inf."""
+    if value is None and allow_none:
+        return None
+    if not _is_number(value):
+        raise InputError(field, value, "must be a number" + _range(lo, hi, lo_open, hi_open))
+    x = float(value)
+    if math.isnan(x) or (finite and math.isinf(x)):
+        raise InputError(field, value, "must be a finite number" + _range(lo, hi, lo_open, hi_open))
+    if lo is not None and (x < lo or (lo_open and x == lo)) or hi is not None and (x > hi or (hi_open and x == hi)):
+        raise InputError(field, value, "must be a number" + _range(lo, hi, lo_open, hi_open))
+    return x
+
+
+def integer(field: str, value: Any, lo: int | None = None, hi: int | None = None, *,
+            allow_none: bool = False) -> int | None:
+    """An integer in ``[lo, hi]`` (a float with an integral value, ``3.0``, is refused: say ``3``)."""
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or _is_bool_like(value):
+        raise InputError(field, value, "must be an integer" + _range(lo, hi))
+    x = int(value)
+    if (lo is not None and x < lo) or (hi is not None and x > hi):
+        raise InputError(field, value, "must be an integer" + _range(lo, hi))
+    return x
+
+
+def boolean(field: str, value: Any) -> bool:
+    """``True`` or ``False`` (NumPy's included); not 0/1, not ``"yes"``."""
+    if isinstance(value, bool) or _is_bool_like(value):
+        return bool(value)
+    raise InputError(field, value, "must be True or False")
+
+
+def choice(field: str, value: Any, choices: Iterable[str]) -> str:
+    """One of ``choices`` (strings)."""
+    options = tuple(choices)
+    if not isinstance(value, str) or value not in options:
+        raise InputError(field, value, f"must be one of {', '.join(options)}")
+    return value
+
+
+def options(field: str, given: Mapping[str, Any], schema: Mapping[str, Callable[[str, Any], Any]]) -> dict:
+    """Check a ``{name: value}`` mapping of solver options against ``schema`` (name -> check taking
+    ``(field, value)``); an unknown name is refused with the names that exist."""
+    if not isinstance(given, Mapping):
+        raise InputError(field, given, "must be a mapping of option -> value")
+    out = {}
+    for key, value in given.items():
+        if key not in schema:
+            raise InputError(f"{field}.{key}", value, f"unknown option; known: {', '.join(sorted(schema)) or 'none'}")
+        out[key] = schema[key](f"{field}.{key}", value)
+    return out
+
+
+def from_text(check: Callable[..., Any], text: str, field: str, *args, **kwargs) -> Any:
+    """Parse ``text`` (from a command line or a ``KEY=VALUE`` option) as an int, float or bool, then ``check`` it."""
+    value: Any = text
+    if isinstance(text, str):
+        t = text.strip()
+        low = t.lower()
+        if check is boolean and low in ("true", "false", "1", "0", "yes", "no"):
+            value = low in ("true", "1", "yes")
+        elif check is integer:
+            try:
+                value = int(t)
+            except ValueError:
+                value = t
+        elif check is number:
+            try:
+                value = float(t)
+            except ValueError:
+                value = t
+    return check(field, value, *args, **kwargs)
+
+
+def _range(lo, hi, lo_open: bool = False, hi_open: bool = False) -> str:
+    if lo is None and hi is None:
+        return ""
+    if hi is None:
+        return f" {'>' if lo_open else '>='} {lo:g}"
+    if lo is None:
+        return f" {'<' if hi_open else '<='} {hi:g}"
+    return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+__all__ = ["boolean", "choice", "from_text", "integer", "number", "options"]

@@ -1,0 +1,105 @@
+"""uavsearch.native.elementary: the element-memory DP is a bound on every case, never above the pairwise DP,
+the optimum itself with every element remembered, and what bnb proves with it at the root is the optimum."""
+
+import numpy as np
+import pytest
+from cases import CASES
+
+from uavsearch.native import elementary
+from uavsearch.native.bounds import StateBound
+from uavsearch.native.elementary import ElementaryBound, root_states
+from uavsearch.problem import FIXED_WING_TURNS, build_problem
+from uavsearch.scenario import dense_instance
+from uavsearch.solvers import SolveOptions, solve
+from uavsearch.errors import InputError
+
+TOL = 1e-12
+
+
+def _bounds(problem, labels, words, memory=None, prices=None, iterations=8):
+    bm = StateBound(problem, FIXED_WING_TURNS)
+    eb = ElementaryBound(bm, labels=labels, words=words)
+    x = bm.w if prices is None else prices
+    res = eb.dssr(bm.w, x, root_states(problem, bm), iterations=iterations, memory=memory)
+    return bm, res
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_memory_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracle):
+    p = problems(case)
+    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+    scale = max(float(p.elements.weights.sum()), 1e-300)
+    bm, pairwise = _bounds(p, 8, 1, iterations=1)            # an empty memory: the pairwise DP itself
+    for labels, words in ((2, 1), (8, 1), (32, 2)):          # small capacities merge labels: looser, still a bound
+        _, res = _bounds(p, labels, words)
+        assert res.bound >= opt - TOL * scale, (labels, words)
+        assert res.bound <= pairwise.bound + TOL * scale
+        # the walk behind the best label is a real walk, worth at most the bound
+        assert res.walk is None or res.walk_value <= res.bound + TOL * scale
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if "scaled" in c.id or c.id.endswith(("-s1", "-s5", "-s7"))],
+                         ids=lambda c: c.id)
+def test_full_memory_without_merges_is_the_optimum(case, problems, oracle):
+    p = problems(case)
+    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+    bm = StateBound(p, FIXED_WING_TURNS)
+    if bm.E > 64 * 8:
+        pytest.skip("more elements than 8 words of memory")
+    words = -(-bm.E // 64)
+    eb = ElementaryBound(bm, labels=4096, words=words)
+    res = eb.dssr(bm.w, bm.w, root_states(p, bm), iterations=1, memory=np.arange(bm.E))
+    assert res.merges == 0
+    assert res.bound == pytest.approx(opt, rel=1e-9, abs=1e-15)
+
+
+def test_prices_and_memory_together_stay_a_bound(problems, oracle):
+    rng = np.random.default_rng(0)
+    for case in CASES[:12]:
+        p = problems(case)
+        opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+        w = p.elements.weights
+        _, res = _bounds(p, 8, 1, prices=w * rng.uniform(0, 1, w.size))
+        assert res.bound >= opt - TOL * max(w.sum(), 1e-300)
+
+
+def test_the_plain_python_kernel_gives_the_compiled_labels(monkeypatch):
+    """One function, two speeds: numba's compiled DP and the same function run as Python agree."""
+    case = next(c for c in CASES if c.id.startswith("fixed-wing-scattered-l3-free"))
+    p = case.problem()
+    bm = StateBound(p, FIXED_WING_TURNS)
+    st = root_states(p, bm)
+    compiled = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
+    monkeypatch.setattr(elementary, "_compiled", {"dp": elementary.memory_dp.py_func if hasattr(
+        elementary.memory_dp, "py_func") else elementary.memory_dp, "roots": elementary.root_labels})
+    for name in ("_wsum", "_insert"):
+        f = getattr(elementary, name)
+        monkeypatch.setattr(elementary, name, getattr(f, "py_func", f))
+    python = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
+    assert python.bound == pytest.approx(compiled.bound, rel=1e-12)
+    assert np.array_equal(python.memory, compiled.memory)
+
+
+def test_bnb_with_the_memory_dp_at_the_root_proves_the_same_optimum():
+    p = build_problem(dense_instance(0), 8)
+    plain = solve(p, "bnb")
+    with_memory = solve(p, "bnb", options=SolveOptions(solver_options={"elementary_labels": 64}))
+    assert with_memory.status == plain.status
+    assert with_memory.objective == pytest.approx(plain.objective, rel=1e-12)
+    assert with_memory.extra["root_bound"] <= plain.extra["root_bound"] + 1e-12
+    assert with_memory.extra["elementary"]["memory"] > 0
+
+
+@pytest.mark.parametrize("bad", [{"elementary_labels": -1}, {"elementary_labels": True}, {"elementary_labels": "x"},
+                                 {"elementary_words": 0}, {"no_such_option": 1}])
+def test_bnb_solver_options_are_checked(bad):
+    p = build_problem(dense_instance(0), 3)
+    with pytest.raises(InputError, match="solver_option"):
+        solve(p, "bnb", options=SolveOptions(solver_options=bad))
+
+
+def test_label_storage_is_refused_before_allocation():
+    p = build_problem(dense_instance(0), 6)
+    bm = StateBound(p, FIXED_WING_TURNS)
+    with pytest.raises(MemoryError):
+        ElementaryBound(bm, labels=10**7, words=16)
