@@ -25,5 +25,9 @@ MAX_TIME_LIMIT = 7 * 24 * 3600.0
 MIN_SPEED, MAX_SPEED = 0.05, 1e6
 MAX_SENSOR_W = 1e6
 
-__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_SPEED",
+#: A target cell's side in metres or any length unit: below 1e-6 or above 1e6 (a cell wider than a country), the
+#: coordinates of a mission file leave the globe or lose their precision.
+MIN_CELL_SIZE, MAX_CELL_SIZE = 1e-6, 1e6
+
+__all__ = ["MAX_CELL_SIZE", "MIN_CELL_SIZE", "DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_SPEED",
            "PROOF_GAP", "SECONDS_PER_STEP"]

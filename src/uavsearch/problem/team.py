@@ -21,6 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .. import validate
 from ..errors import InputError
 from .elements import Elements
 from .kinematics import WalkStructure
@@ -95,6 +96,8 @@ class TeamProblem:
 def build_team(scenario, platforms, K: int, starts: list[Start] | None = None, tau: float = DEFAULT_TAU,
                dilated: bool = True, separation: bool = True) -> TeamProblem:
     """The team's problem: one member problem per platform (with its start), elements shared."""
+    separation = validate.boolean("team.separation", separation)
+    dilated = validate.boolean("dilated", dilated)
     platforms = list(platforms)
     if not 1 <= len(platforms) <= MAX_TEAM:
         raise InputError("team", len(platforms), f"a team has 1 to {MAX_TEAM} aircraft")

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import validate
+from ..defaults import MAX_CELL_SIZE, MIN_CELL_SIZE
 from ..errors import InputError
 from .drift import Drift
 from .geo import GeoReference
@@ -73,8 +75,10 @@ class Scenario:
     def __post_init__(self) -> None:
         object.__setattr__(self, "prior", validate_prior(self.prior))
         self.prior.setflags(write=False)
-        if not (isinstance(self.cell_size, (int, float)) and math.isfinite(self.cell_size) and self.cell_size > 0):
-            raise InputError("cell_size", self.cell_size, "must be a finite number > 0")
+        object.__setattr__(self, "cell_size", validate.number("cell_size", self.cell_size, MIN_CELL_SIZE, MAX_CELL_SIZE))
+        for name, kind in (("drift", Drift), ("sensor", Sensor), ("platform", Platform)):
+            if not isinstance(getattr(self, name), kind):
+                raise InputError(name, getattr(self, name), f"must be a {kind.__name__}")
         if self.particles is not None:
             at0 = self.particles.histogram(0, self.prior.shape, self.cell_size)
             if not np.allclose(at0, self.prior, rtol=1e-9, atol=1e-15):
