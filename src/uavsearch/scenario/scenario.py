@@ -7,7 +7,6 @@ centre is at ``((ix + 0.5) * cell_size, (iy + 0.5) * cell_size)``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
