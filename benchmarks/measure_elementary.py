@@ -4,7 +4,7 @@
 
 Each line: instance type, K, seed, labels per state (0: the bound off), status, objective, root bound, the
 memory DP's bound, memory size, DSSR iterations, labels, merges, its seconds, nodes, wall seconds.  A line
-already in OUT is not run again (resumable).  Defaults: K = 10,12,14, seeds 0-4, labels 0,32,64,256.
+already in OUT is not run again (resumable).  Defaults: K = 10,12,14, seeds 0-4, labels 0,64,256,512.
 """
 import json
 import os
@@ -18,7 +18,7 @@ from uavsearch.solvers import SolveOptions, solve
 out_path = sys.argv[1]
 Ks = [int(k) for k in (sys.argv[2] if len(sys.argv) > 2 else "10,12,14").split(",")]
 seeds = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "0,1,2,3,4").split(",")]
-labels = [int(s) for s in (sys.argv[4] if len(sys.argv) > 4 else "0,32,64,256").split(",")]
+labels = [int(s) for s in (sys.argv[4] if len(sys.argv) > 4 else "0,64,256,512").split(",")]
 done = set()
 if os.path.exists(out_path):
     with open(out_path) as f:

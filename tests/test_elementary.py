@@ -103,3 +103,27 @@ def test_label_storage_is_refused_before_allocation():
     bm = StateBound(p, FIXED_WING_TURNS)
     with pytest.raises(MemoryError):
         ElementaryBound(bm, labels=10**7, words=16)
+
+
+@pytest.mark.parametrize("case", CASES[::2], ids=lambda c: c.id)
+def test_pruning_by_a_known_walk_keeps_the_bound(case, problems, oracle):
+    """With ``lb`` the value of a known walk (the greedy one, or the optimum itself), labels that cannot beat it are
+    pruned; the bound reported is ``max(DP, lb)``, still at least the optimum, and with full prices at most the
+    unpruned DP's."""
+    from uavsearch.native.search import greedy_walk
+    from uavsearch.problem import walk_objective
+
+    p = problems(case)
+    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+    scale = max(float(p.elements.weights.sum()), 1e-300)
+    bm = StateBound(p, FIXED_WING_TURNS)
+    st = root_states(p, bm)
+    rng = np.random.default_rng(1)
+    prices = bm.w * rng.uniform(0.3, 1.0, bm.E)
+    g = greedy_walk(p, FIXED_WING_TURNS)
+    for lb in {walk_objective(p, g) if g is not None else 0.0, opt}:
+        for full in (False, True):
+            eb = ElementaryBound(bm, labels=16, words=2, problem=p)
+            res = eb.dssr(bm.w, prices, st, iterations=6, lb=lb, full_price=full)
+            assert res.bound >= opt - TOL * scale, (lb, full)
+            assert np.all(res.root_values >= lb - TOL * scale)

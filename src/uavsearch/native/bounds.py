@@ -318,25 +318,10 @@ class ThroughBounds:
                  traced_roots: int = 32, rollouts: int = 4) -> None:
         bm = StateBound(problem, turns, pairwise=True)
         self.bm, self.problem = bm, problem
-        K, n, H = bm.K, bm.n, bm.H
+        K, n = bm.K, bm.n
         self.total = float(bm.w.sum())
         self.start_state = problem.start_nodes is not None
-        # arcs (u, slot) -> (v, h_out): slot is the neighbour column of u (6 = hover for a rotary wing)
-        src_node = np.repeat(np.arange(n), H)
-        slot = np.tile(np.arange(H), n)
-        ok = bm.valid.ravel()
-        src_node, slot, dst_node = src_node[ok], slot[ok], bm.nbr.ravel()[ok]
-        if bm.fixed:
-            allowed = np.zeros((7, 6), dtype=bool)
-            for hin in range(7):
-                allowed[hin, next_headings(hin, bm.turns)] = True
-            hin = np.repeat(np.arange(7), src_node.size)
-            src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
-            keep = allowed[hin, slot]
-            src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
-            self._arcs = (src_node * 7 + hin, src_node, slot, dst_node)
-        else:
-            self._arcs = (src_node, src_node, slot, dst_node)
+        self._arcs = state_arcs(bm)
         self.walk, self.walk_value = None, NEG
         w = bm.w
         V, r, ov = self._dp(w)
@@ -346,6 +331,7 @@ class ThroughBounds:
         for root in self._roots(V, r)[:rollouts]:
             self._offer(self._rollout(root))
         lam = self._prices(w, iterations)
+        self.lam = w.copy() if lam is None else lam        # the root prices (w: no prices)
         B = plain
         if lam is not None:
             V, r, ov = self._dp(lam)
@@ -371,28 +357,7 @@ class ThroughBounds:
 
     def _forward(self, r, ov) -> np.ndarray:
         """``F[k-1, s]``: the best pairwise gain of a walk prefix that ends in state ``s`` at step ``k``."""
-        bm, p = self.bm, self.problem
-        K, n, Hs = bm.K, bm.n, bm.Hs
-        src, src_node, slot, dst_node = self._arcs   # source state, source node, neighbour slot, node
-        dst = dst_node * Hs + (slot if bm.fixed else 0)
-        alive_pen = bm.alive_pen.reshape(K, n * Hs)
-        begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
-        latest = latest_start(K)
-        F = np.full((K, n * Hs), NEG)
-        if self.start_state:
-            s0 = p.start_nodes[1] * Hs + (p.structure.start[1] if bm.fixed else 0)
-            at = src == s0
-            np.maximum.at(F[0], dst[at], r[0, dst_node[at]])
-        else:
-            F[0, begin] = r[0]
-        F[0] += alive_pen[0]
-        for k0 in range(1, K):
-            cand = F[k0 - 1][src] + r[k0, dst_node] - (ov[k0 - 1, src_node, slot] if bm.pairwise else 0.0)
-            np.maximum.at(F[k0], dst, cand)
-            if not self.start_state and k0 + 1 <= latest:
-                F[k0, begin] = np.maximum(F[k0, begin], r[k0])
-            F[k0] += alive_pen[k0]
-        return F
+        return prefix_bounds(self.problem, self.bm, r, ov, self._arcs)
 
     # -- incumbents and prices --------------------------------------------------------------------------------
     def _roots(self, V, r):
@@ -485,3 +450,54 @@ class ThroughBounds:
     def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
         """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
         return self.bound >= incumbent - rel_tol * max(self.total, 1e-300)
+
+
+def state_arcs(bm):
+    """The moves of the state graph as arrays ``(source state, source node, neighbour slot, node)``: every
+    ``(v, h_in) -> (v', slot)`` the turn rule allows (a rotary wing's state is its node)."""
+    n, H = bm.n, bm.H
+    src_node = np.repeat(np.arange(n), H)
+    slot = np.tile(np.arange(H), n)
+    ok = bm.valid.ravel()
+    src_node, slot, dst_node = src_node[ok], slot[ok], bm.nbr.ravel()[ok]
+    if bm.fixed:
+        allowed = np.zeros((7, 6), dtype=bool)
+        for hin in range(7):
+            allowed[hin, next_headings(hin, bm.turns)] = True
+        hin = np.repeat(np.arange(7), src_node.size)
+        src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
+        keep = allowed[hin, slot]
+        src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
+        return (src_node * 7 + hin, src_node, slot, dst_node)
+    return (src_node, src_node, slot, dst_node)
+
+
+def prefix_bounds(problem, bm, r, ov, arcs=None) -> np.ndarray:
+    """``F[k-1, s]``: the best pairwise gain (rewards ``r``, overlaps ``ov`` of some weights) of a walk prefix that
+    ends in state ``s = v * Hs + h`` at step ``k``: a start state at step 0, or a free start up to the latest start;
+    ``-inf`` where no prefix ends.  The forward half of :class:`ThroughBounds`, and the completion bound of the
+    element-memory DP's labels."""
+    arcs = state_arcs(bm) if arcs is None else arcs
+    start_state = problem.start_nodes is not None
+    p = problem
+    K, n, Hs = bm.K, bm.n, bm.Hs
+    src, src_node, slot, dst_node = arcs   # source state, source node, neighbour slot, node
+    dst = dst_node * Hs + (slot if bm.fixed else 0)
+    alive_pen = bm.alive_pen.reshape(K, n * Hs)
+    begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
+    latest = latest_start(K)
+    F = np.full((K, n * Hs), NEG)
+    if start_state:
+        s0 = p.start_nodes[1] * Hs + (p.structure.start[1] if bm.fixed else 0)
+        at = src == s0
+        np.maximum.at(F[0], dst[at], r[0, dst_node[at]])
+    else:
+        F[0, begin] = r[0]
+    F[0] += alive_pen[0]
+    for k0 in range(1, K):
+        cand = F[k0 - 1][src] + r[k0, dst_node] - (ov[k0 - 1, src_node, slot] if bm.pairwise else 0.0)
+        np.maximum.at(F[k0], dst, cand)
+        if not start_state and k0 + 1 <= latest:
+            F[k0, begin] = np.maximum(F[k0, begin], r[k0])
+        F[k0] += alive_pen[k0]
+    return F

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..problem.kinematics import NO_HEADING
+from .bounds import prefix_bounds, state_arcs
 from .dp_kernels import HAVE_NUMBA
 
 NEG = -np.inf
@@ -58,8 +59,8 @@ NEG = -np.inf
 LABELS = 16
 WORDS = 2
 #: Elements added to ``C`` per DSSR iteration, and iterations at most.
-GROW = 16
-DSSR_ITERATIONS = 12
+GROW = 8
+DSSR_ITERATIONS = 24
 #: Label storage is refused above this many bytes (the DP is a bound: the caller falls back to the pairwise one).
 LABEL_BYTES = 1 << 30
 
@@ -123,8 +124,10 @@ def _insert(val, mem, slot, idx, lab_val, lab_mem, lab_slot, lab_idx, cnt, cw, t
 
 
 def memory_dp(K, n, H, fixed, nbr, turn_next, alive_pen, r, ov, cptr, cbit, cw, cmask, rel, k_lo, table,
-              lab_val, lab_mem, lab_cnt, lab_slot, lab_idx, cand_val, cand_mem, cand_n, stats):
-    """The backward label DP, steps ``K .. k_lo``: labels of every state into ``lab_*`` (see the module)."""
+              pre, lb, lab_val, lab_mem, lab_cnt, lab_slot, lab_idx, cand_val, cand_mem, cand_n, stats):
+    """The backward label DP, steps ``K .. k_lo``: labels of every state into ``lab_*`` (see the module).  A
+    label whose value plus ``pre[k, v, h]`` (a bound on any prefix ending in its state) is at most ``lb`` is not
+    kept (``stats[3]`` counts them): the walks it stands for are worth at most ``lb``."""
     L = lab_val.shape[3]
     Hs = lab_val.shape[2]
     nw = lab_mem.shape[4]
@@ -176,16 +179,23 @@ def memory_dp(K, n, H, fixed, nbr, turn_next, alive_pen, r, ov, cptr, cbit, cw, 
                 if k >= 1 and alive_pen[k - 1, v, hs] != 0.0:
                     continue
                 cnt = 0
+                floor = lb - pre[k, v, hs]                  # a label at most this cannot beat lb
                 if fixed and hs < 6:
                     for ti in range(nt):
                         slot = turn_next[hs, ti]
                         for l in range(cand_n[slot]):
+                            if cand_val[slot, l] <= floor:
+                                stats[3] += 1
+                                continue
                             cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
                                           lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
                                           stats)
                 else:
                     for slot in range(H):
                         for l in range(cand_n[slot]):
+                            if cand_val[slot, l] <= floor:
+                                stats[3] += 1
+                                continue
                             cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
                                           lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
                                           stats)
@@ -248,6 +258,7 @@ class ElementaryResult:
     iterations: int
     labels: int                        # labels created in the last DP
     merges: int                        # labels merged because a state was full, in the last DP
+    pruned: int                        # labels not kept because they cannot beat lb, in the last DP
     max_labels: int                    # the most labels any state held, in the last DP
     seconds: float
     history: list = field(default_factory=list)   # (|C|, bound, seconds) per iteration
@@ -259,7 +270,7 @@ class ElementaryBound:
     ``evaluate(u, x, memory)`` runs one DP; :meth:`dssr` grows the memory set; :meth:`state_values` gives the
     per-state suffix bound ``V[k, v, h]`` (the best label), which a search may use as a cap at any node."""
 
-    def __init__(self, bm, labels: int = LABELS, words: int = WORDS) -> None:
+    def __init__(self, bm, labels: int = LABELS, words: int = WORDS, problem=None) -> None:
         if labels < 1 or words < 1:
             raise ValueError("labels and words must be >= 1")
         self.bm, self.L, self.nw = bm, int(labels), int(words)
@@ -276,11 +287,16 @@ class ElementaryBound:
         self.cand_val = np.zeros((bm.H, self.L))
         self.cand_mem = np.zeros((bm.H, self.L, self.nw), dtype=np.uint64)
         self.cand_n = np.zeros(bm.H, dtype=np.int64)
-        self.stats = np.zeros(3, dtype=np.int64)
+        self.stats = np.zeros(4, dtype=np.int64)
         # seen(k, v) of every position (k - 1) n + v, as CSR over elements
         self.seen_ptr, self.seen_idx = self.a["seen_ptr"], self.a["seen_idx"]
         self.memory = np.zeros(0, dtype=np.int64)
         self.const = 0.0
+        self.lb = NEG
+        # the problem (start states, latest start) for the prefix bounds of pruning by a lower bound
+        self.problem = problem
+        self._arcs = state_arcs(bm) if problem is not None else None
+        self._zeros_pre = np.zeros((K + 1, n, Hs))
         self.r = np.zeros(K * n)
 
     @property
@@ -318,7 +334,7 @@ class ElementaryBound:
                 acc |= prev                                  # hover (already a slot for a rotary wing; harmless)
         return cptr, cbit, cw, cmask, rel.reshape(bm.K * bm.n, self.nw)
 
-    def evaluate(self, u: np.ndarray, x: np.ndarray, memory: np.ndarray, k_lo: int) -> float:
+    def evaluate(self, u: np.ndarray, x: np.ndarray, memory: np.ndarray, k_lo: int, lb: float | None = None) -> float:
         """One DP for the uncovered weights ``u``, prices ``0 <= x <= u`` outside ``memory`` (element ids, at
         most :attr:`capacity`); returns the constant ``sum_{e not in C} (u_e - x_e)`` of the bound."""
         bm = self.bm
@@ -333,11 +349,28 @@ class ElementaryBound:
         ov = bm.overlap_op @ xo if bm.pairwise else np.zeros(max(bm.K - 1, 1) * bm.n * bm.H)
         self.cptr, self.cbit, self.cw, cmask, rel = self._memory_arrays(memory, xm)
         self.memory = memory
+        pre = self._zeros_pre
+        self.lb = NEG if lb is None else float(lb)
+        if lb is not None:
+            # a bound on every prefix, in the same currency as the labels: the pairwise DP forward with the prices
+            # outside the memory and the memory elements at their price (a remembered element is paid at most once
+            # per run, so the pairwise count bounds it); the constant is part of the labels' threshold
+            y = xo.copy()
+            y[memory] = xm[memory]
+            r2 = (bm.reward_op @ y).reshape(bm.K, bm.n)
+            ov2 = (bm.overlap_op @ y).reshape(bm.K - 1, bm.n, bm.H) if bm.pairwise else None
+            F = prefix_bounds(self.problem, bm, r2, ov2, self._arcs)
+            pre = np.zeros((bm.K + 1, bm.n, bm.Hs))
+            pre[1:] = F.reshape(bm.K, bm.n, bm.Hs)
+            pre[1:][~np.isfinite(pre[1:])] = NEG
+            lb_labels = float(lb) - self.const
+        else:
+            lb_labels = NEG
         dp, _ = kernels()
         a = self.a
         self.stats[:] = 0
         dp(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["turn_next"], a["alive_pen"], self.r, ov, self.cptr, self.cbit,
-           self.cw, cmask, rel, int(k_lo), _DEBRUIJN_TABLE, self.lab_val, self.lab_mem, self.lab_cnt, self.lab_slot,
+           self.cw, cmask, rel, int(k_lo), _DEBRUIJN_TABLE, pre, lb_labels, self.lab_val, self.lab_mem, self.lab_cnt, self.lab_slot,
            self.lab_idx, self.cand_val, self.cand_mem, self.cand_n, self.stats)
         return self.const
 
@@ -374,11 +407,15 @@ class ElementaryBound:
 
     def dssr(self, u: np.ndarray, x: np.ndarray, starts, iterations: int = DSSR_ITERATIONS, grow: int = GROW,
              memory=None, time_limit: float | None = None, target: float | None = None,
-             full_price: bool = False) -> ElementaryResult:
+             full_price: bool = False, lb: float | None = None) -> ElementaryResult:
         """Grow the memory set from ``memory`` (default: empty) by the elements the maximiser counts more than
         once; ``starts = (rk, rv, rh)`` are the root states (free starts at ``rk >= 1``, or the step-0 start
         state).  Stops when the maximiser counts nothing twice, ``C`` is full, ``iterations`` DPs ran, the time
-        is up, or the bound reaches ``target`` (nothing to prove above it)."""
+        is up, or the bound reaches ``target`` (nothing to prove above it).
+
+        ``lb``: the value of a known walk (needs the ``problem`` at construction).  Labels that cannot beat it are
+        pruned by their completion bound, so the DP keeps far fewer; the bound reported is then
+        ``max(DP bound, lb)`` and each root's value at least ``lb``, which is all a search needs to prune."""
         bm = self.bm
         t0 = time.perf_counter()
         rk, rv, rh = (np.asarray(a, dtype=np.int64) for a in starts)
@@ -391,8 +428,10 @@ class ElementaryBound:
             if full_price and memory.size:
                 xe = np.array(x, dtype=np.float64)
                 xe[memory] = u[memory]                       # remembered elements at their whole weight
-            self.evaluate(u, xe, memory, k_lo)
+            self.evaluate(u, xe, memory, k_lo, lb=lb if self.problem is not None else None)
             vals, labels = self.roots(rk, rv, rh)
+            if self.lb > NEG:
+                vals = np.maximum(vals, self.lb)             # pruned roots: worth at most lb
             i = int(np.argmax(vals)) if vals.size else -1
             b = float(vals[i]) if i >= 0 else NEG
             if best_vals is None:
@@ -403,6 +442,9 @@ class ElementaryBound:
             history.append((int(memory.size), b, time.perf_counter() - t0))
             if i < 0 or not np.isfinite(b):
                 break
+            if labels[i] < 0:
+                walk, walk_value = None, NEG
+                break                                          # every label pruned: lb is proved the optimum
             walk = self.walk(int(rk[i]), int(rv[i]), int(rh[i]), int(labels[i]))
             walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum()) if walk else 0.0
             if target is not None and best <= target:
@@ -412,9 +454,11 @@ class ElementaryBound:
             room = self.capacity - memory.size
             if room <= 0:
                 break
+            # what the maximiser is credited for each element beyond its exact value: (u - x) + x runs against
+            # u [seen]: x (runs - 1) when seen more than once, u - x when not seen at all (the constant's slack)
             runs = bm.runs(walk)
-            xm = np.minimum(x, u)
-            score = np.where(runs >= 2, xm * (runs - 1), 0.0)
+            xm = np.clip(x, 0.0, u)
+            score = np.where(runs >= 2, xm * (runs - 1), np.where(runs == 0, u - xm, 0.0))
             score[memory] = 0.0
             cand = np.flatnonzero(score > 0)
             if cand.size == 0:
@@ -423,7 +467,7 @@ class ElementaryBound:
             memory = np.concatenate([memory, cand])
         return ElementaryResult(bound=best, root_values=best_vals if best_vals is not None else np.empty(0),
                                 memory=memory, walk=walk, walk_value=walk_value, iterations=it,
-                                labels=int(self.stats[0]), merges=int(self.stats[1]), max_labels=int(self.stats[2]),
+                                labels=int(self.stats[0]), merges=int(self.stats[1]), pruned=int(self.stats[3]), max_labels=int(self.stats[2]),
                                 seconds=time.perf_counter() - t0, history=history)
 
 

@@ -442,19 +442,24 @@ class BranchAndBound(DepthFirstSearch):
         return roots
 
     def _elementary_roots(self, starts, roots):
-        """Each root's bound capped by the element-memory DP's (DSSR from an empty memory, unpriced: it pays each
-        remembered element once instead of pricing it), re-sorted best first.  Skipped (the roots as they were)
-        when its labels would not fit in memory."""
+        """Each root's bound capped by the element-memory DP's, re-sorted best first.
+
+        DSSR from an empty memory, priced with the root prices outside the memory and remembered elements at
+        their whole weight; labels that cannot beat the incumbent are pruned by their completion bound, so a root
+        whose walks are all worth at most the incumbent comes back at the incumbent's value (and is pruned).
+        Skipped (the roots as they were) when its labels would not fit in memory."""
         from .elementary import ElementaryBound
 
         labels, words, iterations = self.elementary
         try:
-            eb = ElementaryBound(self.bm, labels=labels, words=words)
+            eb = ElementaryBound(self.bm, labels=labels, words=words, problem=self.p)
         except MemoryError:
             return roots
         left = None if self.time_limit is None else max(self.time_limit - (time.perf_counter() - self.t0), 0.0) / 2
-        res = eb.dssr(self.w, self.w, starts, iterations=iterations, time_limit=left,
-                      target=self.best_value if self.best_value > NEG else None)
+        lb = self.best_value if self.best_value > NEG else None
+        prices = self.lam if self.use_prices else self.w
+        res = eb.dssr(self.w, prices, starts, iterations=iterations, time_limit=left, target=lb, full_price=True,
+                      lb=lb)
         self.elementary_result = res
         cap = {(int(k), int(v), int(h)): float(b) for k, v, h, b in zip(*starts, res.root_values)}
         capped = [(min(b, cap.get((k, v, h if self.bm.fixed else 0), b)), k, v, h) for b, k, v, h in roots]

@@ -197,19 +197,69 @@ def format_of(path: str | os.PathLike, fmt: str | None = None) -> str:
                                           "or give --format")
 
 
+def check_waypoints(wps: list[GeoWaypoint], scenario=None, field: str = "export") -> None:
+    """Refuse a mission an autopilot must not fly: a waypoint that is not finite or not on the globe, times that
+    are not finite or do not increase, or (with the ``scenario``) consecutive waypoints whose distance on the
+    ellipsoid disagrees with the map's by more than 5 % (a projection stretched or wrapped past its validity)."""
+    import math
+
+    for w in wps:
+        if not (math.isfinite(w.lat) and math.isfinite(w.lon) and -90 <= w.lat <= 90 and -180 <= w.lon <= 180):
+            raise InputError(field, f"waypoint {w.seq}", f"is not on the globe (lat {w.lat!r}, lon {w.lon!r}): "
+                             "check geo.origin and geo.cell_size_m")
+        if not (math.isfinite(w.alt_m) and math.isfinite(w.time_s)):
+            raise InputError(field, f"waypoint {w.seq}", f"has altitude {w.alt_m!r} m, time {w.time_s!r} s")
+    for a, b in zip(wps, wps[1:]):
+        if not b.time_s > a.time_s:
+            raise InputError(field, f"waypoint {b.seq}", f"time {b.time_s!r} s does not follow {a.time_s!r} s")
+    geo = getattr(scenario, "geo", None)
+    if geo is None:
+        return
+    for a, b in zip(wps, wps[1:]):
+        model = math.hypot(b.x - a.x, b.y - a.y) * geo.metres_per_unit
+        if model <= 0:
+            continue
+        ground = geo.distance_m((a.x, a.y), (b.x, b.y))
+        if not (math.isfinite(ground) and abs(ground - model) <= 0.05 * model):
+            raise InputError("geo.cell_size_m", geo.metres_per_unit,
+                             f"the map is too large for its projection: waypoints {a.seq}-{b.seq} are {model:.4g} m "
+                             f"apart on the map and {ground:.4g} m on the ground")
+
+
 def write_mission(path: str | os.PathLike, wps: list[GeoWaypoint], scenario, fmt: str | None = None) -> Path:
-    """Write ``wps`` as a mission file, whole or not at all; the format from ``fmt`` or the suffix."""
+    """Write ``wps`` as a mission file, whole or not at all; the format from ``fmt`` or the suffix.  The
+    waypoints are checked first (:func:`check_waypoints`)."""
     if not wps:
         raise InputError("export", str(path), "there are no waypoints to write")
+    check_waypoints(wps, scenario)
     return write_text_atomic(path, WRITERS[format_of(path, fmt)](wps, scenario), field="export")
 
 
 def write_team_missions(path: str | os.PathLike, missions, fmt: str | None = None) -> list[Path]:
     """One mission file per aircraft, since an autopilot loads one: ``NAME-a1.ext``, ``NAME-a2.ext``, ... beside
-    ``path`` = ``NAME.ext``; ``missions`` is ``[(waypoints, scenario), ...]`` in team order."""
+    ``path`` = ``NAME.ext``; ``missions`` is ``[(waypoints, scenario), ...]`` in team order.
+
+    All or none: every file's waypoints, format and place are checked before the first is written, and if a
+    write fails the files this call already wrote are removed (no half mission)."""
+    from ..atomic import check_output_path
+
     base = Path(path)
-    return [write_mission(base.with_name(f"{base.stem}-a{j}{base.suffix}"), wps, sc, fmt)
-            for j, (wps, sc) in enumerate(missions, 1)]
+    targets = [base.with_name(f"{base.stem}-a{j}{base.suffix}") for j in range(1, len(missions) + 1)]
+    for target, (wps, sc) in zip(targets, missions):
+        if not wps:
+            raise InputError("export", str(target), "there are no waypoints to write")
+        format_of(target, fmt)
+        check_waypoints(wps, sc)
+        check_output_path(target, field="export")
+    written: list[Path] = []
+    try:
+        for target, (wps, sc) in zip(targets, missions):
+            written.append(write_mission(target, wps, sc, fmt))
+    except BaseException:
+        for done in written:
+            done.unlink(missing_ok=True)
+        raise
+    return written
 
 
 # -- readers (round-trip tests, and for loading a plan back) ------------------------------------------------

@@ -34,6 +34,9 @@ from typing import Any
 from ..errors import InputError
 
 KNOT = 1852.0 / 3600.0      # m/s
+#: bounds of the geo fields (metres per model unit, seconds per step)
+MAX_METRES_PER_UNIT = 1e5
+MAX_STEP_SECONDS = 86400.0
 
 
 def _finite(value: Any, name: str, lo: float | None = None, hi: float | None = None, positive: bool = False) -> float:
@@ -82,8 +85,10 @@ class GeoReference:
                 raise InputError("geo.crs", self.crs, "is not a coordinate reference system pyproj knows") from None
             if not crs.is_projected:
                 raise InputError("geo.crs", self.crs, "must be a projected CRS in metres (e.g. a UTM zone)")
-        _finite(self.metres_per_unit, "geo.cell_size_m", positive=True)
-        _finite(self.step_seconds, "geo.step_seconds", positive=True)
+        # bounded: a model unit above 100 km or a step above a day is a typo, and the local projection of a map
+        # that large wraps round the globe (a 1e7 m cell put waypoint 1 at 29.3N 131.3E)
+        _finite(self.metres_per_unit, "geo.cell_size_m", 1e-6, MAX_METRES_PER_UNIT, positive=True)
+        _finite(self.step_seconds, "geo.step_seconds", 1e-3, MAX_STEP_SECONDS, positive=True)
         _finite(self.altitude_m, "geo.altitude_m", 0.0, 20000.0)
         if self.home is not None:
             _finite(self.home[0], "geo.home.lat", -90.0, 90.0)

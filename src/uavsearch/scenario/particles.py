@@ -146,7 +146,17 @@ def read_particles(path: str | os.PathLike, geo=None) -> ParticleCloud:
 
 
 def _read_csv(p: Path, geo) -> ParticleCloud:
-    with p.open(newline="", encoding="utf-8") as fh:
+    try:
+        return _parse_csv(p, geo)
+    except UnicodeDecodeError as exc:
+        raise InputError("particles", str(p), f"is not UTF-8 text (byte {exc.start}); save it as UTF-8") from None
+    except csv.Error as exc:
+        raise InputError("particles", str(p), f"is not a readable CSV file ({exc})") from None
+
+
+def _parse_csv(p: Path, geo) -> ParticleCloud:
+    # utf-8-sig: a UTF-8 file with a byte-order mark (as Excel writes) reads as plain UTF-8
+    with p.open(newline="", encoding="utf-8-sig") as fh:
         reader = csv.DictReader(fh)
         cols = set(reader.fieldnames or ())
         if "particle" not in cols or not ({"time", "time_s"} & cols):
@@ -157,12 +167,14 @@ def _read_csv(p: Path, geo) -> ParticleCloud:
         if geographic and geo is None:
             raise InputError("particles", str(p), "has lat, lon: the instance needs a geo section (origin, cell_size_m)")
         rows = []
+        wrote_weight = False                   # some row writes a weight (an all-NaN column is not "no weights")
         for i, r in enumerate(reader, 2):
             try:
                 pid = r["particle"].strip()
                 t = _step(r["time"] if "time" in cols else r["time_s"], "time" not in cols, geo, i)
                 a, b = (float(r["lon"]), float(r["lat"])) if geographic else (float(r["x"]), float(r["y"]))
                 w = float(r["weight"]) if "weight" in cols and r["weight"] not in ("", None) else math.nan
+                wrote_weight = wrote_weight or ("weight" in cols and bool((r["weight"] or "").strip()))
             except InputError:
                 raise
             except (TypeError, ValueError, KeyError):
@@ -178,13 +190,21 @@ def _read_csv(p: Path, geo) -> ParticleCloud:
     A = np.full((T, len(ids)), np.nan)
     B = np.full((T, len(ids)), np.nan)
     W = np.full(len(ids), np.nan)
-    for pid, t, a, b, w in rows:
+    seen = np.zeros((T, len(ids)), dtype=bool)
+    for line, (pid, t, a, b, w) in enumerate(rows, 2):
         j = index[pid]
+        if seen[t, j]:
+            raise InputError("particles", f"{p.name} line {line}", f"repeats particle {pid!r} at step {t}")
+        seen[t, j] = True
+        if math.isinf(a) or math.isinf(b):
+            raise InputError("particles", f"{p.name} line {line}", "has an infinite position (NaN marks inactive)")
         A[t, j], B[t, j] = a, b
         if not math.isnan(w):
             if not math.isnan(W[j]) and W[j] != w:
                 raise InputError("particles.weight", pid, "a particle's weight must be the same on every row")
             W[j] = w
+    if np.isnan(W).all() and wrote_weight:
+        raise InputError("particles.weight", "all NaN", "the weight column has no number; leave it out for equal weights")
     W = _weights(W)
     if geographic:
         ok = np.isfinite(A)
@@ -196,6 +216,8 @@ def _read_csv(p: Path, geo) -> ParticleCloud:
 
 def _step(value: str, seconds: bool, geo, line: int) -> int:
     v = float(value)
+    if not math.isfinite(v):
+        raise InputError("particles.time", value, "must be a finite whole number of steps >= 0")
     if seconds:
         if geo is None:
             raise InputError("particles", f"line {line}", "time_s needs the instance's geo.step_seconds")

@@ -103,7 +103,12 @@ class Scenario:
     @classmethod
     def from_particles(cls, cloud: ParticleCloud, shape: tuple[int, int], cell_size: float = 1.0, **kw) -> Scenario:
         """A scenario whose target moves as ``cloud`` (its map at step 0 is the prior)."""
-        return cls(prior=cloud.histogram(0, shape, cell_size), cell_size=cell_size, particles=cloud, **kw)
+        prior = cloud.histogram(0, shape, cell_size)
+        if not prior.sum() > 0:
+            raise InputError("particles", f"{cloud.size} particles",
+                             f"none is inside the {shape[1]} x {shape[0]} cell area with positive weight at step 0: "
+                             "check the grid, the origin and the units")
+        return cls(prior=prior, cell_size=cell_size, particles=cloud, **kw)
 
     def replace(self, **changes: Any) -> Scenario:
         values = {f: getattr(self, f) for f in ("prior", "cell_size", "drift", "sensor", "platform", "name", "meta", "geo",

@@ -1,0 +1,81 @@
+"""Hostile input, the quick slice: particle files, mission files an autopilot would fly, team exports.
+
+Each bad input is refused with exit 2 and one line naming the field and the value (or an ``InputError`` from the
+Python API), never a traceback, a silently wrong plan or half a mission."""
+
+import codecs
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavsearch.cli import main
+from uavsearch.errors import InputError
+from uavsearch.planning.missionfile import GeoWaypoint, check_waypoints, write_team_missions
+from uavsearch.scenario import Scenario
+from uavsearch.scenario.particles import ParticleCloud, read_particles
+
+GOOD = "particle,time,x,y\n0,0,3.5,4.5\n0,1,4.5,4.5\n1,0,5.5,6.5\n1,1,6.5,6.5\n"
+
+
+def _write(tmp_path, text, name="cloud.csv", encoding="utf-8"):
+    p = tmp_path / name
+    p.write_bytes(text.encode(encoding) if encoding else text)
+    return p
+
+
+def test_a_utf8_file_with_a_byte_order_mark_reads_like_plain_utf8(tmp_path):
+    plain = read_particles(_write(tmp_path, GOOD, "a.csv"))
+    bom = read_particles(_write(tmp_path, codecs.BOM_UTF8 + GOOD.encode(), "b.csv", encoding=None))
+    assert np.array_equal(plain.x, bom.x, equal_nan=True) and np.array_equal(plain.weight, bom.weight)
+
+
+@pytest.mark.parametrize("text, encoding, says", [
+    (GOOD + "0,1,4.5,5.5\n", "utf-8", "repeats particle '0' at step 1"),
+    ("particle,time,x,y\n0,inf,1,1\n", "utf-8", "particles.time"),
+    ("particle,time,x,y\n0,0,inf,1\n", "utf-8", "infinite position"),
+    ("particle,time,x,y,weight\n0,0,1,1,nan\n1,0,2,2,nan\n", "utf-8", "particles.weight"),
+    ("particle,time,x,y\nÄ,0,1,1\n", "latin-1", "is not UTF-8"),
+    ("particle,time,x,y\n0,0,1,1\n", "utf-16", "is not UTF-8"),
+])
+def test_bad_particle_files_are_refused_naming_the_field(tmp_path, text, encoding, says):
+    with pytest.raises(InputError, match=says):
+        read_particles(_write(tmp_path, text, encoding=encoding))
+
+
+def test_a_cloud_with_no_particle_inside_the_area_is_refused():
+    cloud = ParticleCloud(np.full((2, 3), 500.0), np.full((2, 3), 500.0), np.full(3, 1 / 3))
+    with pytest.raises(InputError, match="none is inside"):
+        Scenario.from_particles(cloud, (10, 10), 1.0)
+
+
+def _wp(seq, lat, lon, t):
+    return GeoWaypoint(seq, seq, lat, lon, 100.0, t, None, float(seq), 0.0)
+
+
+@pytest.mark.parametrize("wps, says", [
+    ([_wp(1, 54.0, 7.0, 0.0), _wp(2, 91.0, 7.0, 20.0)], "not on the globe"),
+    ([_wp(1, 54.0, 7.0, 0.0), _wp(2, 54.0, float("inf"), 20.0)], "not on the globe"),
+    ([_wp(1, 54.0, 7.0, 0.0), _wp(2, 54.0, 7.1, float("inf"))], "time"),
+    ([_wp(1, 54.0, 7.0, 20.0), _wp(2, 54.0, 7.1, 20.0)], "does not follow"),
+])
+def test_waypoints_an_autopilot_must_not_fly_are_refused(wps, says):
+    with pytest.raises(InputError, match=says):
+        check_waypoints(wps)
+
+
+def test_a_map_too_large_for_its_projection_gives_no_mission_file(tmp_path, capsys):
+    out = tmp_path / "m.plan"
+    code = main(["solve", "--instance", "scattered", "-K", "3", "--origin", "54,7", "--cell-size-m", "1e7",
+                 "--export", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "geo.cell_size_m" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_a_team_export_is_all_or_none(tmp_path):
+    good = [_wp(1, 54.0, 7.0, 0.0), _wp(2, 54.0, 7.01, 20.0)]
+    bad = [_wp(1, 54.0, 7.0, 0.0), _wp(2, 95.0, 7.01, 20.0)]
+    with pytest.raises(InputError):
+        write_team_missions(tmp_path / "team.geojson", [(good, None), (bad, None)])
+    assert list(Path(tmp_path).iterdir()) == []
