@@ -5,38 +5,42 @@ The pairwise DP of :class:`~uavsearch.native.bounds.StateBound` pays an element 
 again.  This DP splits the elements into a *memory set* ``C`` (at most ``64 * words`` elements) and the rest,
 and pays the elements of ``C`` at most once along a walk.
 
-A label at state ``(k, v, h)`` stands for a suffix of a walk (steps ``k+1 .. K``) and carries::
+With prices ``0 <= x <= u`` (``u``: the uncovered weights), a label at state ``(k, v, h)`` stands for a suffix of a
+walk (steps ``k+1 .. K``) and carries::
 
-    value(label)  = sum_{e not in C} x_e runs'_e  +  sum_{e in C} u_e [the suffix sees e]
-    memory(label) = the elements of C the suffix sees                                   (a bitset)
+    value(label)  = sum_{e not in C} x_e runs_e  +  sum_{e in C} x_e [a run of e starts and e is not remembered]
+    memory(label) = the elements of C the suffix has paid                                    (a bitset)
 
-where ``runs'_e`` counts the runs of the pairwise DP.  Extending a label at ``(k+1, v', h')`` backward by the
-move ``(k, v) -> (k+1, v')`` adds::
+Extending a label at ``(k+1, v', h')`` backward by the move ``(k, v) -> (k+1, v')`` adds::
 
-    r_x(k+1, v') - ov_x(k, v -> v')  +  sum_{e in C, seen(k+1, v'), e not in memory} u_e ,
-    memory |= C ∩ seen(k+1, v')
+    r_x(k+1, v') - ov_x(k, v -> v')  +  sum_{e in C, seen(k+1, v'), not seen(k, v), not remembered} x_e ,
+    memory |= those elements
 
-with ``r_x, ov_x`` the rewards and overlaps of the prices ``x`` of the elements outside ``C``.
+with ``r_x, ov_x`` the rewards and overlaps of the prices outside ``C``.  **Bound**: for every walk ``W``::
 
-**Bound.**  For every walk ``W`` and prices ``0 <= x <= u`` outside ``C``::
+    cov_u(W) <= sum_e (u_e - x_e)  +  value(W)
 
-    cov_u(W) <= sum_{e not in C} (u_e - x_e)  +  value(W)
+since every element the walk sees is paid at least once (the first step of its last run is paid, and an element is
+remembered only where it was paid).  ``x = u`` on ``C`` (``full_price``) drops their share of the constant.
+``C`` empty is the priced pairwise DP; ``C`` = every element with unbounded labels is the optimum itself.
 
-since an element outside ``C`` is counted at least once among its runs, and one in ``C`` exactly once.  So
-``const + max over root labels`` bounds the optimum, for every memory set: ``C`` empty is the pairwise
-DP's bound, ``C`` = every element with unbounded labels is the optimum itself.
-
-**Dominance.**  At one state, label ``a`` dominates ``b`` when ``value_a - u(M_a minus M_b) >= value_b``: any
-prefix earns on ``a`` at most the mass of ``M_a minus M_b`` less than on ``b`` (the common case ``M_a ⊆ M_b``,
-``value_a >= value_b`` is the ng-route rule).
+**Dominance.**  At one state, label ``a`` dominates ``b`` when ``value_a - x(M_a minus M_b) >= value_b``: any
+prefix earns on ``a`` at most ``x(M_a minus M_b)`` less than on ``b`` (the common case ``M_a ⊆ M_b``,
+``value_a >= value_b`` is the ng-route rule).  Memory bits that no walk prefix into the state can see again
+are cleared first (exact).
 
 **Capacity.**  At most ``labels`` labels per state.  A label that finds its state full is merged with the
 label that shares most remembered mass: ``(max of the values, intersection of the memories)`` dominates
 both, so a full state loosens the bound and never invalidates it.
 
+**Pruning by a known walk** (``lb``).  A label whose value plus a bound on every prefix into its state
+(:func:`~uavsearch.native.bounds.prefix_bounds` with the same prices) is at most ``lb`` is dropped; the bound
+is then ``max(DP, lb)``, which is all a search that holds a walk worth ``lb`` needs.
+
 **DSSR** (decremental state-space relaxation, Righini and Salani 2008; Boland, Dethridge and Dumitrescu
-2006): ``C`` starts empty and grows by the elements the DP's maximiser counts more than once, the heaviest
-first, until the maximiser counts nothing twice or ``C`` is full.
+2006): ``C`` starts empty and grows by the elements on which the DP's maximiser is credited beyond their value
+(seen in two runs, or unseen and paid in the constant), the heaviest first; every iteration's bound is valid,
+and each root keeps the least.
 
 The kernel is one Python function compiled by numba (:func:`kernels`); without numba the same function runs
 as plain Python (slow, for tests on tiny instances).
