@@ -123,3 +123,24 @@ def test_console_script_runs_the_readme_command():
                            "-K", "3", "--solver", "highs"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "optimal" in proc.stdout
+
+
+def test_help_reads_right_every_option_has_help_and_each_default_is_printed_once():
+    import argparse
+
+    from uavsearch.cli import build_parser
+
+    parser = build_parser()
+    top = parser.format_help()
+    assert "``" not in top and "Exit status" in top
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, sp in sub.choices.items():
+        assert name in top
+        for action in sp._actions:
+            if action.option_strings:
+                assert action.help, (name, action.option_strings)
+        for line in sp.format_help().splitlines():
+            assert line.count("default") <= 1, (name, line)
+            assert "(default: None)" not in line and "(default: )" not in line
+    solve_help = sub.choices["solve"].format_help()
+    assert "flow-fixed" in solve_help and "paper-fixed" in solve_help

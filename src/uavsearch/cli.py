@@ -1,6 +1,7 @@
-"""Command line: ``uavsearch solve``, ``export``, ``instance``, ``solvers``, ``formulations``.
+"""uavsearch: plan the search path of an aircraft looking for a drifting target, and compare MILP solvers on it.
 
-Exit status: 0 success; 1 a solver failed or backends disagree; 2 bad input.
+Exit status: 0 success; 1 a solver failed or backends disagree; 2 bad input (one line naming the field);
+130 interrupted.  `uavsearch COMMAND --help` tells more.
 """
 
 from __future__ import annotations
@@ -85,13 +86,14 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--solver", default="bnb",
                    help="bnb (native exact, default) | highs | scip | cpsat | cvxpy | enumerate | all")
     g.add_argument("--formulation", default=None,
-                   help="paper-corrected (default) | paper | paper-reduced | flow | flow-occupancy | all")
+                   help="one of `uavsearch formulations` (paper-corrected, paper, paper-reduced, paper-fixed, flow, "
+                        "flow-occupancy, flow-fixed), or all (default: paper-corrected)")
     g.add_argument("--root-lp", action="store_true",
                    help="also solve each model's LP relaxation (root bound), and the LP over walks (the strongest "
                         "bound any prices on the elements give: the Lagrangian dual of bnb's bound)")
     g.add_argument("--warm-start", action="store_true", help="give each MILP backend a greedy walk as MIP start")
     g.add_argument("--time-limit", type=float, default=None, help="seconds per solve (> 0)")
-    g.add_argument("--threads", type=int, default=1)
+    g.add_argument("--threads", type=int, default=1, help="threads (MILP backends) or processes (bnb) per solve")
     g.add_argument("--gap", type=float, default=1e-6, help="relative optimality gap")
     g.add_argument("--verbose", action="store_true", help="show the solver's log (the solver prints it, on standard output)")
     g.add_argument("--solver-seed", type=int, default=0, help="the solver's own random seed (--seed is the instance's)")
@@ -99,14 +101,27 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
                    help="an option passed to the solver as it is (repeatable), e.g. mip_heuristic_effort=0.1")
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Each default printed once: appended only where the help does not already speak of it, and never for
+    flags, empty defaults or None."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.default in (None, False, [], "", argparse.SUPPRESS) or action.nargs == 0
+                or "default" in text.lower() or not action.option_strings):
+            return text
+        return text + " (default: %(default)s)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = _Parser(prog="uavsearch", description=__doc__.splitlines()[0],
-                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser = _Parser(prog="uavsearch", description=__doc__.split("\n\nExit status")[0],
+                     epilog="Exit status" + __doc__.split("\n\nExit status")[1], formatter_class=_HelpFormatter)
     parser.add_argument("--version", action="version", version=f"uavsearch {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    _defaults = {"formatter_class": argparse.ArgumentDefaultsHelpFormatter}
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser, title="commands",
+                                metavar="COMMAND")
+    _defaults = {"formatter_class": _HelpFormatter}
     s = sub.add_parser("solve", **_defaults, help="solve one planning stage and print the walk")
     _add_instance_args(s)
     _add_solver_args(s)
@@ -128,52 +143,52 @@ def build_parser() -> argparse.ArgumentParser:
     _add_export_args(pl, required=True)
     e = sub.add_parser("export", **_defaults, help="write the BILP of an instance as MPS or LP")
     _add_instance_args(e)
-    e.add_argument("--formulation", default=None)
+    e.add_argument("--formulation", default=None, help="the formulation to write (default: paper-corrected)")
     e.add_argument("--format", choices=["mps", "lp"], default=None, help="default: the output file's suffix")
-    e.add_argument("-o", "--output", required=True)
+    e.add_argument("-o", "--output", required=True, help="the file to write: .mps, .mps.gz or .lp")
     i = sub.add_parser("instance", **_defaults, help="generate an instance and save it as JSON")
-    i.add_argument("--instance", default="dense", choices=["dense", "scattered"])
-    i.add_argument("--seed", type=int, default=0)
-    i.add_argument("--platform", choices=["fixed-wing", "rotary-wing"])
-    i.add_argument("-o", "--output", required=True)
+    i.add_argument("--instance", default="dense", choices=["dense", "scattered"], help="the paper's generator")
+    i.add_argument("--seed", type=int, default=0, help="generator seed")
+    i.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], help="the platform (default: fixed-wing)")
+    i.add_argument("-o", "--output", required=True, help="the instance JSON file to write")
     w = sub.add_parser("sweep", **_defaults, help="run the paper's Table 1 design into a results database (resumable)")
     w.add_argument("--db", required=True, help="SQLite results database (created if missing)")
-    w.add_argument("--instances", default="dense,scattered")
+    w.add_argument("--instances", default="dense,scattered", help="instance types, comma-separated")
     w.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
     w.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
-    w.add_argument("--formulations", default="paper-corrected,flow")
-    w.add_argument("--solvers", default="highs,bnb")
+    w.add_argument("--formulations", default="paper-corrected,flow", help="formulations, comma-separated")
+    w.add_argument("--solvers", default="highs,bnb", help="backends, comma-separated")
     w.add_argument("--time-limit", type=float, default=None, help="seconds per run (default: the paper's K x 20 s)")
-    w.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], default="fixed-wing")
+    w.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], default="fixed-wing", help="the platform")
     w.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     w.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address, e.g. tcp://host:8786")
-    w.add_argument("--no-progress", action="store_true")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.add_argument("--dry-run", action="store_true",
                    help="print the planned runs and the worst-case time (every run at its limit); run nothing")
     w.add_argument("--budget", type=float, default=None,
                    help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
     sh = sub.add_parser("show", **_defaults, help="print the model as algebra: an overview, or rows of one family")
     _add_instance_args(sh)
-    sh.add_argument("--formulation", default="paper-corrected")
+    sh.add_argument("--formulation", default="paper-corrected", help="the formulation to show")
     sh.add_argument("--family", default=None, help="print rows of this constraint family (default: the overview)")
     sh.add_argument("--rows", type=int, default=5, help="how many rows of the family")
     sh.add_argument("--first", type=int, default=0, help="the first row to print")
     lb = sub.add_parser("library", **_defaults, help="write the Table 1 instances as .mps.gz files with a MIPLIB-style .solu file")
     lb.add_argument("-o", "--output", required=True, help="folder to write (created if missing)")
-    lb.add_argument("--formulation", action="append", default=None,
-                    help="formulation to write (repeatable; default: paper-corrected and flow)")
-    lb.add_argument("--instances", default="dense,scattered")
+    lb.add_argument("--formulation", "--formulations", dest="formulation", action="append", default=None,
+                    help="formulations to write, comma-separated (repeatable too; default: paper-corrected,flow)")
+    lb.add_argument("--instances", default="dense,scattered", help="instance types, comma-separated")
     lb.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
     lb.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     lb.add_argument("--time-limit", type=float, default=60.0,
                     help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
     lb.add_argument("--solu-only", action="store_true", help="write only uavsearch.solu and index.csv, no model files")
-    lb.add_argument("--no-progress", action="store_true")
+    lb.add_argument("--no-progress", action="store_true", help="no progress bar")
     rp = sub.add_parser("report", **_defaults, help="tables and plots from a results database and/or pytest-benchmark JSON")
     rp.add_argument("--db", default=None, help="SQLite results database (read only)")
     rp.add_argument("--csv", default=None, help="a CSV export of a results database (as --export-csv writes)")
     rp.add_argument("--export-csv", default=None, help="also write the runs as CSV (small; commit it beside the report)")
-    rp.add_argument("--bench-json", default=None)
+    rp.add_argument("--bench-json", default=None, help="a pytest-benchmark JSON file (--benchmark-json) to report")
     rp.add_argument("-o", "--output", dest="out", default="results/benchmarks.md",
                     help="the report's markdown file (its plots go to img/ beside it)")
     rp.add_argument("--generated-by", default=None, help="the command to name in the report's header")
@@ -183,14 +198,15 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--planner", default="bilp", help="bilp | apf | greedy | parallel | square")
     m.add_argument("--solver", default="bnb", help="the BILP planner's backend")
     m.add_argument("--steps", type=int, default=60, help="mission length in time steps")
-    m.add_argument("--mode", choices=["expected", "sampled"], default="expected")
+    m.add_argument("--mode", choices=["expected", "sampled"], default="expected",
+                   help="expected: update on the expected observation; sampled: draw the target and its detections")
     m.add_argument("--seconds-per-step", type=float, default=20.0, help="stage budget per step of flight")
     m.add_argument("--sensor-range", type=float, default=None, help="feedback sensor range (default FOV radius)")
     m.add_argument("--compare", default="", help="also fly these planners, e.g. apf,greedy,sweep,square")
     m.add_argument("--plot", default=None, help="PNG of map snapshots with path and FOV footprints")
     m.add_argument("--gif", default=None, help="animated GIF of the mission")
     m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
-    m.add_argument("--json", action="store_true")
+    m.add_argument("--json", action="store_true", help="print the whole mission as one JSON object")
     m.add_argument("--trials", type=int, default=None,
                    help="with --mode sampled: draw this many seeded targets and report the time to detection")
     m.add_argument("--trials-plot", default=None, metavar="PNG", help="POS over time and time to detection, per planner")
@@ -201,16 +217,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="results JSON (resumable: runs with the same options are reused)")
     x.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per K and instance type")
     x.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
-    x.add_argument("--instances", default="dense,scattered")
-    x.add_argument("--steps", type=int, default=60)
-    x.add_argument("--solver", default="bnb")
+    x.add_argument("--instances", default="dense,scattered", help="instance types, comma-separated")
+    x.add_argument("--steps", type=int, default=60, help="mission length in time steps")
+    x.add_argument("--solver", default="bnb", help="the BILP planner's backend")
     x.add_argument("--figure", default=None, help="PNG like Figs. 10-11")
     x.add_argument("--aircraft", type=int, default=None,
                    help="fly the design with a team of N copies of the platform: joint, sequential, independent, "
                         "split parallel tracks and one aircraft (planning/team_experiment.py)")
     x.add_argument("--seconds-per-step", type=float, default=20.0,
                    help="stage budget per step of flight (the paper's 20 s; a K-step stage gets K times this)")
-    x.add_argument("--no-progress", action="store_true")
+    x.add_argument("--no-progress", action="store_true", help="no progress bar")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
     return parser
@@ -628,6 +644,11 @@ def cmd_solve(args) -> int:
             print(f"model {form}: {spec.size().format()}")
         print()
         print(results_table(results))
+        for r in results:
+            loaded = (r.extra or {}).get("kernel_seconds")
+            if loaded and loaded > 1.0:
+                print(f"\n{r.solver}: loading its compiled kernels took {loaded:.1f} s in this process (numba compiles "
+                      "them on the first run after an install and caches them), not counted in solve s")
         for fs, _, r in walk_lps:
             state = "converged" if r.converged else f"stopped, the master at {r.lp_value:.6g}"
             which = f" of {', '.join(fs)}" if len(walk_lps) > 1 else ""
@@ -1073,7 +1094,7 @@ def cmd_library(args) -> int:
     from .bench.library import write_library
     from .models import FORMULATIONS
 
-    forms = args.formulation or ["paper-corrected", "flow"]
+    forms = [f.strip() for item in (args.formulation or ["paper-corrected,flow"]) for f in item.split(",") if f.strip()]
     for f in forms:
         if f not in FORMULATIONS:
             raise InputError("formulation", f, f"unknown; choose among {', '.join(FORMULATIONS)}")

@@ -52,17 +52,35 @@ class BranchAndBoundBackend(NativeBackend):
     }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
+    #: seconds this process spent loading (or, on the first run ever, compiling) the kernels; None: not yet
+    kernel_seconds: float | None = None
+
     @classmethod
-    def warm_up(cls) -> None:
-        """Load the compiled kernels (numba's on-disk cache, about 0.35 s in a fresh process) by one tiny solve."""
+    def warm_up(cls) -> float:
+        """Load the compiled kernels (numba's on-disk cache, about 0.35 s in a fresh process; the first run after
+        an install compiles them) by one tiny solve, once per process; returns the seconds it took (0 later).
+        On a terminal it says so first, since a compile takes tens of seconds with nothing else printed."""
+        if cls.kernel_seconds is not None:
+            return 0.0
+        import sys
+
         from ..problem import build_problem
         from ..scenario import scattered_instance
 
+        cls.kernel_seconds = 0.0                      # the tiny solve below must not warm up again
+        if sys.stderr.isatty():
+            print("uavsearch: loading the native solver (compiled on the first run only)...", file=sys.stderr,
+                  flush=True)
+        t = time.perf_counter()
         cls().solve_problem(build_problem(scattered_instance(0), 3), SolveOptions())
+        cls.kernel_seconds = time.perf_counter() - t
+        return cls.kernel_seconds
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
         from ..models.registry import formulation_turns
 
+        # the kernels are loaded (or compiled) before the clock starts, and reported apart
+        kernel_seconds = type(self).warm_up()
         t0 = time.perf_counter()
         turns = formulation_turns(formulation or "paper-corrected")
         full, problem, fixing = problem, *fix_nodes(problem, turns)
@@ -82,7 +100,8 @@ class BranchAndBoundBackend(NativeBackend):
             build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
-            extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver), "plain_root_bound": float(solver.plain_root_bound),
+            extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver),
+                   **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}), "plain_root_bound": float(solver.plain_root_bound),
                    "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
                    "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
                                                    if solver.worker_nodes else {})},
