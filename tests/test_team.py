@@ -142,3 +142,30 @@ def test_cli_team_plot_and_one_mission_file_per_aircraft(tmp_path, capsys):
         assert len(read_mission(tmp_path / f"team-a{j}.plan")) == 4
     # a bad HTML path is refused before any solve
     assert main(["solve", "--instance", "scattered", "-K", "3", "--aircraft", "2", "--html", str(tmp_path / "m.txt")]) == 2
+
+
+def test_one_solve_and_one_result_for_one_aircraft_and_for_a_team():
+    """A single aircraft is a team of one: ``solve`` takes either, and returns one result type."""
+    from uavsearch.errors import InputError
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import Platform, scattered_instance
+    from uavsearch.solvers import SolveResult, solve
+    from uavsearch.solvers.result import Termination
+
+    sc = scattered_instance(1)
+    team = build_team(sc, [Platform(), Platform()], 3)
+    joint = solve(team, "bnb")
+    assert isinstance(joint, SolveResult) and joint.aircraft == 2 and joint.walk is None
+    d = joint.to_dict()
+    assert len(d["walks"]) == 2 and "walk" not in d and d["termination"] == "optimal"
+    seq = solve(team, "sequential")
+    assert seq.termination == Termination.HEURISTIC and seq.primal.value == "solver_incumbent"
+    one = solve(build_problem(sc, 3), "bnb")
+    assert one.walks == [one.walk] and one.aircraft == 1
+    d1 = one.to_dict()
+    assert d1["walk"] == d1["walks"][0]
+    for bad in (None, "problem", 3):
+        with pytest.raises(InputError, match="^problem="):
+            solve(bad)
+    with pytest.raises(InputError, match="^options="):
+        solve(build_problem(sc, 3), options={"time_limit": 5})

@@ -553,12 +553,9 @@ def cmd_team(args) -> int:
     d = team.describe()
     print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
           f"separation {'on' if d['separation'] else 'off'}")
-    print("| solver | formulation | status | objective | bound | gap | build s | solve s |")
-    print("|---|---|---|---:|---:|---:|---:|---:|")
-    for r in results:
-        fmt = (lambda v: "-" if v is None else f"{v:.8g}")
-        print(f"| {r.solver} | {r.formulation or '-'} | {r.status.value} | {fmt(r.objective)} | {fmt(r.bound)} | "
-              f"{'-' if r.gap is None else f'{r.gap:.2e}'} | {r.build_seconds:.3f} | {r.solve_seconds:.3f} |")
+    from .solvers.table import results_table
+
+    print(results_table(results))            # one table for one aircraft and for a team
     if best is not None:
         print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
         for j, w in enumerate(best.walks, 1):

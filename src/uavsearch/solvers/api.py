@@ -69,11 +69,26 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     >>> r = solve(build_problem(scattered_instance(1), K=3), "highs")
     >>> r.status.value, len(r.walk)
     ('optimal', 3)
+
+    ``problem`` may be a team (:func:`uavsearch.problem.team.build_team`): the result is the same type, with one
+    walk per aircraft in ``walks``; ``solver`` is then any MILP backend, ``bnb``, ``sequential`` or ``enumerate``.
     """
+    from ..problem.team import TeamProblem
+    from ..problem.problem import SearchProblem
+
+    if options is not None and not isinstance(options, SolveOptions):
+        raise InputError("options", type(options).__name__, "must be a SolveOptions (e.g. SolveOptions(time_limit=5))")
     options = options or SolveOptions()
+    if isinstance(problem, TeamProblem):
+        from .team import solve_team
+
+        return solve_team(problem, solver, formulation, options)
     if formulation not in FORMULATIONS:
         raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
     backend = get_backend(solver)
+    if not isinstance(problem, SearchProblem):
+        raise InputError("problem", type(problem).__name__, "must be a SearchProblem (build_problem) or a team "
+                                                            "(build_team)")
     enforce_supports(backend, options)
     if backend.native:
         return backend.solve_problem(problem, options, formulation)

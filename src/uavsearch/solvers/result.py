@@ -27,6 +27,7 @@ class Termination(str, Enum):
     TIME_LIMIT = "time_limit"
     OTHER_LIMIT = "other_limit"    # node, iteration, solution or memory limit
     INTERRUPTED = "interrupted"    # Ctrl-C or a callback
+    HEURISTIC = "heuristic"        # a heuristic ran to its end: a plan, no proof (the sequential team plan)
     INFEASIBLE = "infeasible"
     ERROR = "error"
 
@@ -110,13 +111,24 @@ class SolveResult:
     termination: Termination | None = None
     primal: Primal | None = None
     raw_status: str = ""
+    #: one walk per aircraft (a single aircraft is a team of one: ``walks == [walk]``)
+    walks: list | None = None
 
     def __post_init__(self) -> None:
+        if self.walks is None and self.walk is not None:
+            self.walks = [self.walk]
+        elif self.walks is not None and self.walk is None and len(self.walks) == 1:
+            self.walk = self.walks[0]
         if self.termination is None:
             self.termination = termination_of(self.status)
         if self.primal is None:
-            self.primal = (Primal.NONE if self.walk is None else
+            self.primal = (Primal.NONE if not self.walks else
                            Primal.OPTIMUM if self.status == Status.OPTIMAL else Primal.INCUMBENT)
+
+    @property
+    def aircraft(self) -> int | None:
+        """How many aircraft the walks are for (``None`` without walks)."""
+        return None if not self.walks else len(self.walks)
 
     @property
     def gap(self) -> float | None:
@@ -124,14 +136,18 @@ class SolveResult:
 
     @property
     def has_walk(self) -> bool:
-        return self.walk is not None
+        return bool(self.walks)
 
     def to_dict(self) -> dict:
+        """One JSON object for one aircraft and for a team: ``walks`` always, and ``walk`` as well unless the
+        result is a team's of several aircraft (so the single-aircraft JSON of earlier versions still reads)."""
+        team = self.walks is not None and len(self.walks) > 1
         return {
             "solver": self.solver, "solver_version": self.solver_version, "formulation": self.formulation,
             "status": self.status.value, "objective": self.objective, "bound": self.bound, "gap": self.gap,
             "build_seconds": self.build_seconds, "solve_seconds": self.solve_seconds, "nodes": self.nodes,
-            "walk": self.walk.to_list() if self.walk is not None else None,
+            **({} if team else {"walk": self.walk.to_list() if self.walk is not None else None}),
+            "walks": None if self.walks is None else [w.to_list() for w in self.walks],
             "model_size": asdict(self.size) if self.size is not None else None,
             "message": self.message, "warm_start_used": self.warm_start_used, "extra": self.extra,
             "termination": self.termination.value, "primal": self.primal.value, "raw_status": self.raw_status,

@@ -19,45 +19,27 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import InputError
-from .result import SolveOptions, Status, Termination, relative_gap, termination_of
+from .result import SolveOptions, SolveResult, Status, Termination, termination_of
 
 #: refuse an enumeration of more walk combinations than this
 MAX_COMBINATIONS = 20_000_000
 
 
-@dataclass
-class TeamResult:
-    solver: str
-    formulation: str | None
-    status: Status
-    objective: float | None
-    bound: float | None
-    walks: list | None
-    build_seconds: float = 0.0
-    solve_seconds: float = 0.0
-    nodes: int | None = None
-    message: str = ""
-    size: object = None
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def gap(self) -> float | None:
-        return relative_gap(self.objective, self.bound)
-
-    def to_dict(self) -> dict:
-        return {"solver": self.solver, "formulation": self.formulation, "status": self.status.value,
-                "objective": self.objective, "bound": self.bound, "gap": self.gap, "nodes": self.nodes,
-                "build_seconds": self.build_seconds, "solve_seconds": self.solve_seconds, "message": self.message,
-                "walks": None if self.walks is None else [w.to_list() for w in self.walks]}
+def _result(solver: str, formulation: str | None, status: Status, objective, bound, walks, build_seconds: float = 0.0,
+            solve_seconds: float = 0.0, nodes=None, message: str = "", size=None, extra=None,
+            termination=None) -> SolveResult:
+    """A team's result is a :class:`SolveResult` with one walk per aircraft (``walks``)."""
+    return SolveResult(solver=solver, formulation=formulation, status=status, objective=objective, bound=bound,
+                       build_seconds=build_seconds, solve_seconds=solve_seconds, nodes=nodes, walk=None, size=size,
+                       message=message, extra=extra or {}, termination=termination, walks=walks)
 
 
 def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected",
-               options: SolveOptions | None = None) -> TeamResult:
+               options: SolveOptions | None = None) -> SolveResult:
     options = options or SolveOptions()
     if solver == "enumerate":
         return _enumerate_team(team)
@@ -100,13 +82,13 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
             status, message, walks = Status.ERROR, "solver returned an infeasible team plan: " + "; ".join(broken), None
         else:
             objective = team.objective(walks)
-    status, _, bound, _ = settle(status, termination, objective, bound)
+    status, termination, bound, _ = settle(status, termination, objective, bound)
     extra = {}
     if seed_plan is not None and seed_plan.objective is not None:
         extra = {"mip_start": "sequential", "mip_start_objective": seed_plan.objective,
                  "warm_start_used": raw.warm_start_used}
-    return TeamResult(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
-                      raw.solve_seconds, raw.nodes, message, spec.size(), extra)
+    return _result(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
+                   raw.solve_seconds, raw.nodes, message, spec.size(), extra, termination=termination)
 
 
 _SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Termination.OPTIMAL: "search finished",
@@ -114,7 +96,7 @@ _SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Ter
                     Termination.TIME_LIMIT: "time limit reached"}
 
 
-def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResult:
+def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResult:
     """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
     from ..models.registry import formulation_turns
     from ..problem.walk import make_walk
@@ -147,14 +129,14 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> TeamResul
     if walks is not None:
         broken = team.check(walks)
         if broken:
-            return TeamResult("bnb", formulation, Status.ERROR, None, None, None, t1 - t0, t2 - t1, search.nodes,
+            return _result("bnb", formulation, Status.ERROR, None, None, None, t1 - t0, t2 - t1, search.nodes,
                               "the search built an infeasible team plan: " + "; ".join(broken), extra=extra)
         objective = team.objective(walks)
-    return TeamResult("bnb", formulation, status, objective, float(bound) if bound > -np.inf else None, walks,
-                      t1 - t0, t2 - t1, search.nodes, message, extra=extra)
+    return _result("bnb", formulation, status, objective, float(bound) if bound > -np.inf else None, walks,
+                   t1 - t0, t2 - t1, search.nodes, message, extra=extra, termination=termination)
 
 
-def sequential(team) -> TeamResult:
+def sequential(team) -> SolveResult:
     """One aircraft at a time, each optimal (bnb) on the residual map; separation by taking the pairs flown."""
     from ..problem.team import residual
     from .api import solve
@@ -166,21 +148,22 @@ def sequential(team) -> TeamResult:
             p = residual(m, covered, taken if team.separation and team.same_lattice else [])
         except InputError as exc:
             # the earlier aircraft's walks block every walk of this one (separation): no sequential plan
-            return TeamResult("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
+            return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"aircraft {len(walks) + 1}: {exc.problem}")
         r = solve(p, "bnb")
         if r.walk is None:
-            return TeamResult("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
+            return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"an aircraft found no walk: {r.message}")
         walks.append(r.walk)
         seen = team.covered(walks)
         covered = team.sources[seen]
         taken += [(w.k, w.node) for w in r.walk.waypoints]
-    return TeamResult("sequential", None, Status.FEASIBLE, team.objective(walks), None, walks, 0.0,
-                      time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)")
+    return _result("sequential", None, Status.FEASIBLE, team.objective(walks), None, walks, 0.0,
+                      time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)",
+                   termination=Termination.HEURISTIC)
 
 
-def _enumerate_team(team) -> TeamResult:
+def _enumerate_team(team) -> SolveResult:
     """Every combination of walks, scored by what the scenario says each waypoint sees (cells or particles)."""
     from ..problem.kinematics import FIXED_WING_TURNS
     from ..problem.walk import make_walk
@@ -252,10 +235,10 @@ def _enumerate_team(team) -> TeamResult:
         if values[j] > best:
             best, best_combo = float(values[j]), combo + (j,)
     if best_combo is None:
-        return TeamResult("enumerate", None, Status.INFEASIBLE, None, None, None, solve_seconds=time.perf_counter() - t0)
+        return _result("enumerate", None, Status.INFEASIBLE, None, None, None, solve_seconds=time.perf_counter() - t0)
     walks = []
     for m, (ws, _), c in zip(team.members, per_member, best_combo):
         path = ws[c]
         walks.append(make_walk(m, [k for k, _ in path], [m.index_of(v) for _, v in path]))
-    return TeamResult("enumerate", None, Status.OPTIMAL, best, best, walks, solve_seconds=time.perf_counter() - t0,
+    return _result("enumerate", None, Status.OPTIMAL, best, best, walks, solve_seconds=time.perf_counter() - t0,
                       nodes=count, message=f"{count} combinations")
