@@ -69,8 +69,24 @@ def test_a_map_too_large_for_its_projection_gives_no_mission_file(tmp_path, caps
     code = main(["solve", "--instance", "scattered", "-K", "3", "--origin", "54,7", "--cell-size-m", "1e7",
                  "--export", str(out)])
     err = capsys.readouterr().err
-    assert code == 2 and "geo.cell_size_m" in err and "Traceback" not in err
+    assert code == 2 and "cell_size_m" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+    # within the bounds of the field, but a map too large for its projection: still no mission file
+    from uavsearch.planning.missionfile import GeoWaypoint as W
+
+    with pytest.raises(InputError, match="too large for its projection"):
+        class _Geo:
+            metres_per_unit = 1.0
+
+            @staticmethod
+            def distance_m(a, b):
+                return 2.0 * ((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5
+
+        class _Sc:
+            geo = _Geo()
+
+        check_waypoints([W(1, 1, 54.0, 7.0, 100.0, 0.0, None, 0.0, 0.0), W(2, 2, 54.0, 7.1, 100.0, 20.0, None, 4.0, 0.0)],
+                        _Sc())
 
 
 def test_a_team_export_is_all_or_none(tmp_path):

@@ -139,9 +139,7 @@ def test_negative_coordinates_are_values(capsys):
 
 
 def test_version_flag(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["--version"])
-    assert exc.value.code == 0
+    assert main(["--version"]) == 0              # argparse's exit becomes main's return code
     assert capsys.readouterr().out.startswith("uavsearch ")
 
 
@@ -178,7 +176,7 @@ BAD_INPUTS = [
     (S + ["-K", "0"], "K"),
     (S + ["-K", "4", "--tau", "nan"], "tau"),
     (S + ["-K", "4", "--tau", "-1"], "tau"),
-    (S + ["-K", "4", "--gap", "2"], "rel_gap"),
+    (S + ["-K", "4", "--gap", "2"], "gap"),
     (S + ["-K", "4", "--solver", "nope"], "solver"),
     (S + ["-K", "4", "--formulation", "nope"], "formulation"),
     (S + ["-K", "4", "--start", "1,2,3,4"], "start"),

@@ -106,14 +106,18 @@ def from_text(check: Callable[..., Any], text: str, field: str, *args, **kwargs)
     return check(field, value, *args, **kwargs)
 
 
+def _fmt(x) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e12 else f"{x:g}"
+
+
 def _range(lo, hi, lo_open: bool = False, hi_open: bool = False) -> str:
     if lo is None and hi is None:
         return ""
     if hi is None:
-        return f" {'>' if lo_open else '>='} {lo:g}"
+        return f" {'>' if lo_open else '>='} {_fmt(lo)}"
     if lo is None:
-        return f" {'<' if hi_open else '<='} {hi:g}"
-    return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        return f" {'<' if hi_open else '<='} {_fmt(hi)}"
+    return f" in {'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if hi_open else ']'}"
 
 
 __all__ = ["boolean", "choice", "from_text", "integer", "number", "options"]
