@@ -144,3 +144,23 @@ def test_help_reads_right_every_option_has_help_and_each_default_is_printed_once
             assert "(default: None)" not in line and "(default: )" not in line
     solve_help = sub.choices["solve"].format_help()
     assert "flow-fixed" in solve_help and "paper-fixed" in solve_help
+
+
+def test_json_is_strict_and_carries_its_provenance(capsys, tmp_path):
+    import math
+
+    from uavsearch.scenario import scenario_to_dict
+
+    d = scenario_to_dict(scattered_instance(3))
+    d.setdefault("meta", {}).update({"name": "not-the-name", "shape": [1, 1], "note": math.nan})
+    path = tmp_path / "inst.json"
+    path.write_text(json.dumps(d))
+    code, out, _ = run(capsys, "solve", "--instance", str(path), "-K", "3", "--json")
+    assert code == 0
+    data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-strict JSON constant {c}"))
+    meta = data["meta"]
+    assert meta["schema_version"] == "1" and meta["uavsearch"] and meta["machine"]["cpus"] >= 1
+    assert meta["options"]["threads"] == 1 and meta["solver_versions"]["bnb"].startswith("uavsearch")
+    assert data["instance"]["name"] != "not-the-name" and data["instance"]["shape"] != [1, 1]
+    assert data["instance"]["note"] is None
+    assert data["termination"] == "optimal" and data["primal"] == "proved_optimum" and len(data["walks"]) == 1

@@ -569,7 +569,10 @@ def cmd_team(args) -> int:
         written += write_team_missions(args.export, [(walk_waypoints(w, m.scenario), m.scenario)
                                                      for m, w in zip(team.members, best.walks)], args.export_format)
     if args.json:
-        print(json.dumps({"team": team.describe(), "results": [r.to_dict() for r in results]}, indent=1, default=float))
+        from .provenance import json_safe, provenance
+
+        print(json.dumps(json_safe({"meta": provenance(options, results, "solve"), "team": team.describe(),
+                                    "results": [r.to_dict() for r in results]}), indent=1, allow_nan=False))
         for p in written:
             print(f"wrote {p}", file=sys.stderr)
         return EXIT_OK
@@ -636,7 +639,11 @@ def cmd_solve(args) -> int:
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     if args.json:
-        out = {"instance": {"name": sc.name, "shape": list(sc.shape), **sc.meta}, "problem": problem.describe(),
+        from .provenance import provenance
+
+        # the instance's own meta first: its keys never override the name and the shape
+        out = {"meta": provenance(options, results, "solve"),
+               "instance": {**sc.meta, "name": sc.name, "shape": list(sc.shape)}, "problem": problem.describe(),
                "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
         if len(results) == 1:
             out = {**out, **results[0].to_dict()}
@@ -652,7 +659,9 @@ def cmd_solve(args) -> int:
             from .planning.missionfile import walk_waypoints
 
             out["waypoints_geo"] = [asdict(w) for w in walk_waypoints(best.walk, sc)]
-        print(json.dumps(out, indent=2, default=float))
+        from .provenance import json_safe
+
+        print(json.dumps(json_safe(out), indent=2, allow_nan=False))
     else:
         d = problem.describe()
         print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")

@@ -29,5 +29,8 @@ MAX_SENSOR_W = 1e6
 #: coordinates of a mission file leave the globe or lose their precision.
 MIN_CELL_SIZE, MAX_CELL_SIZE = 1e-6, 1e6
 
-__all__ = ["MAX_CELL_SIZE", "MIN_CELL_SIZE", "DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_SPEED",
-           "PROOF_GAP", "SECONDS_PER_STEP"]
+#: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
+RESULT_SCHEMA_VERSION = "1"
+
+__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELL_SIZE", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SPEED",
+           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP"]
