@@ -1,10 +1,25 @@
 import pytest
 
+from uavsearch.errors import ModelTooLarge
 from uavsearch.solvers import backend_names
 from uavsearch.solvers import get_backend_class
+from uavsearch.solvers.registry import OPTIONAL
 
-#: Every MILP backend of the conformance suite (the oracle is not under test).
-MILP_BACKENDS = [n for n in backend_names() if not get_backend_class(n).native]
+#: Every MILP backend of the conformance suite (the oracle is not under test); an optional one (Gurobi) when
+#: it is installed.
+MILP_BACKENDS = [n for n in backend_names() if not get_backend_class(n).native
+                 and (n not in OPTIONAL or get_backend_class(n).available())]
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A backend that cannot take a case's model here (Gurobi's size-limited licence) skips it, saying why:
+    the conformance run names what it did not cover instead of failing on it."""
+    outcome = yield
+    rep = outcome.get_result()
+    if call.excinfo is not None and call.excinfo.errisinstance(ModelTooLarge) and rep.failed:
+        rep.outcome = "skipped"
+        rep.longrepr = (str(item.path), item.location[1] or 0, f"Skipped: {call.excinfo.value}")
 #: Native exact solvers under test (the enumerator is the oracle, not a subject).
 NATIVE_BACKENDS = [n for n in backend_names() if get_backend_class(n).native and n != "enumerate"]
 

@@ -20,7 +20,9 @@ def test_solve_all_backends_agree_and_print_json(capsys):
     assert code == 0
     data = json.loads(out)
     assert data["agree"] is True
-    assert [r["solver"] for r in data["results"]] == ["highs", "scip", "cpsat", "cvxpy", "bnb"]
+    from uavsearch.solvers import available_backends
+
+    assert [r["solver"] for r in data["results"]] == [s for s in available_backends() if s != "enumerate"]
     objs = {round(r["objective"], 9) for r in data["results"]}
     assert len(objs) == 1
     for r in data["results"]:

@@ -36,6 +36,15 @@ class SolverNotAvailable(UavsearchError):
         )
 
 
+class ModelTooLarge(UavsearchError):
+    """A backend cannot take a model this large here (e.g. Gurobi without a licence file: 2000 variables and rows);
+    said before the solve, with the sizes, instead of being reported as a solver failure."""
+
+    def __init__(self, solver: str, detail: str) -> None:
+        self.solver = solver
+        super().__init__(f"solver={solver}: {detail}")
+
+
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."

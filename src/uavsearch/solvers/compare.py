@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 
 from .result import SolveOptions, SolveResult, Status
@@ -63,7 +64,7 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
     from .lp_bound import root_lp_bound
     from .registry import get_backend_class
 
-    from ..errors import InputError
+    from ..errors import ModelTooLarge, InputError
 
     options = options or SolveOptions()
     if without and any(get_backend_class(s).native for s in solvers):
@@ -89,8 +90,16 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
                 build_time[form] = time.perf_counter() - t0
                 if root_lp:
                     roots[form] = root_lp_bound(specs[form], time_limit=options.time_limit)[0]
-            r = solve(problem, solver, form, options, spec=None if native else specs[form],
-                      check="warn" if without else "error")
+            try:
+                r = solve(problem, solver, form, options, spec=None if native else specs[form],
+                          check="warn" if without else "error")
+            except ModelTooLarge as exc:
+                if len(solvers) == 1:
+                    raise
+                # one backend of several cannot take this model here (a licence's size limit): said, not a failure
+                print(f"uavsearch: note: {exc}; skipped", file=sys.stderr)
+                bar.update()
+                continue
             if not native:   # the shared spec's build (with any state fixing) belongs to every backend's time
                 r.build_seconds += build_time[form]
                 r.extra["spec_seconds"] = build_time[form]

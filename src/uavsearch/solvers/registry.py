@@ -17,12 +17,16 @@ BACKENDS: dict[str, str] = {
     "scip": "uavsearch.solvers.scip:ScipBackend",
     "cpsat": "uavsearch.solvers.cpsat:CpSatBackend",
     "cvxpy": "uavsearch.solvers.cvxpy_backend:CvxpyBackend",
+    "gurobi": "uavsearch.solvers.gurobi:GurobiBackend",
     "bnb": "uavsearch.solvers.bnb:BranchAndBoundBackend",
     "enumerate": "uavsearch.solvers.enumeration:EnumerationBackend",
 }
+#: backends outside the ``all`` extra (commercial, or heavy): listed when installed, never required
+OPTIONAL: frozenset[str] = frozenset({"gurobi"})
 #: what to install for a backend's package (the project's extra, not the bare solver package)
 INSTALL_HINT = {"highs": 'pip install uavsearch', "scip": 'pip install "uavsearch[scip]"',
                 "cpsat": 'pip install "uavsearch[cpsat]"', "cvxpy": 'pip install "uavsearch[cvxpy]"',
+                "gurobi": 'pip install "uavsearch[gurobi]"',
                 "bnb": "pip install uavsearch", "enumerate": "pip install uavsearch"}
 _classes: dict = {}
 
