@@ -12,7 +12,7 @@ pytest.importorskip("pyproj")
 
 from uavsearch.cli import main
 from uavsearch.errors import InputError
-from uavsearch.planning.missionfile import (mission_waypoints, read_mission, walk_waypoints, write_mission)
+from uavsearch.field.missionfile import (mission_waypoints, read_mission, walk_waypoints, write_mission)
 from uavsearch.problem import build_problem
 from uavsearch.scenario import load_scenario, save_scenario, scattered_instance
 from uavsearch.scenario.geo import KNOT, GeoReference, geo_from_dict

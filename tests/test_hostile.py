@@ -11,7 +11,7 @@ import pytest
 
 from uavsearch.cli import main
 from uavsearch.errors import InputError
-from uavsearch.planning.missionfile import GeoWaypoint, check_waypoints, write_team_missions
+from uavsearch.field.missionfile import GeoWaypoint, check_waypoints, write_team_missions
 from uavsearch.scenario import Scenario
 from uavsearch.scenario.particles import ParticleCloud, read_particles
 
@@ -72,7 +72,7 @@ def test_a_map_too_large_for_its_projection_gives_no_mission_file(tmp_path, caps
     assert code == 2 and "cell_size_m" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
     # within the bounds of the field, but a map too large for its projection: still no mission file
-    from uavsearch.planning.missionfile import GeoWaypoint as W
+    from uavsearch.field.missionfile import GeoWaypoint as W
 
     with pytest.raises(InputError, match="too large for its projection"):
         class _Geo:

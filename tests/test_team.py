@@ -109,7 +109,7 @@ def test_team_formulations_and_refusals():
     with pytest.raises(InputError, match="no team version"):
         build_team_spec(team, "flow-fixed")
     with pytest.raises(InputError, match="solver"):
-        solve_team(team, "gurobi")
+        solve_team(team, "no-such-solver")
     with pytest.raises(InputError, match="1 to"):
         build_team(sc, [], 3)
 
@@ -131,7 +131,7 @@ def test_cli_team(tmp_path, capsys):
 
 
 def test_cli_team_plot_and_one_mission_file_per_aircraft(tmp_path, capsys):
-    from uavsearch.planning.missionfile import read_mission
+    from uavsearch.field.missionfile import read_mission
 
     png, plan = tmp_path / "team.png", tmp_path / "team.plan"
     assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--aircraft", "2", "--solver",

@@ -130,7 +130,7 @@ def test_a_stage_without_a_separated_plan():
 
 
 def test_cli_team_mission_map_and_one_mission_file_per_aircraft(tmp_path, capsys):
-    from uavsearch.planning.missionfile import read_mission
+    from uavsearch.field.missionfile import read_mission
 
     png, plan = tmp_path / "team.png", tmp_path / "team.plan"
     assert main(["simulate", "--instance", "dense", "--seed", "1", "-K", "3", "--steps", "12", "--aircraft", "2",

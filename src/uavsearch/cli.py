@@ -552,19 +552,19 @@ def cmd_team(args) -> int:
     best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
     written = []
     if best is not None and args.plot:
-        from .planning.plots import team_figure
+        from .field.plots import team_figure
 
         written.append(team_figure(team, best.walks, args.plot,
                                    title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                          f"POD {best.objective:.4g}"))
     if best is not None and args.html:
-        from .planning.htmlmap import write_team_html_map
+        from .field.htmlmap import write_team_html_map
 
         written.append(write_team_html_map(args.html, sc, walks=best.walks,
                                       title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
                                             f"POD {best.objective:.4g}"))
     if best is not None and args.export:
-        from .planning.missionfile import walk_waypoints, write_team_missions
+        from .field.missionfile import walk_waypoints, write_team_missions
 
         written += write_team_missions(args.export, [(walk_waypoints(w, m.scenario), m.scenario)
                                                      for m, w in zip(team.members, best.walks)], args.export_format)
@@ -616,7 +616,7 @@ def cmd_solve(args) -> int:
     without = tuple(w.strip() for w in args.without.split(",") if w.strip())
     sc, problem = build_from_args(args)
     if args.export and sc.geo is None:
-        from .planning.missionfile import require_geo
+        from .field.missionfile import require_geo
 
         require_geo(sc)
     warm = greedy_walk(problem) if args.warm_start else None
@@ -656,7 +656,7 @@ def cmd_solve(args) -> int:
         if sc.geo is not None and best is not None:
             from dataclasses import asdict
 
-            from .planning.missionfile import walk_waypoints
+            from .field.missionfile import walk_waypoints
 
             out["waypoints_geo"] = [asdict(w) for w in walk_waypoints(best.walk, sc)]
         from .provenance import json_safe
@@ -692,7 +692,7 @@ def cmd_solve(args) -> int:
         for msg in issues:
             print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
     if args.plot:
-        from .planning.plots import walk_figure
+        from .field.plots import walk_figure
 
         best = next((r for r in results if r.walk is not None), None)
         if best is None:
@@ -704,7 +704,7 @@ def cmd_solve(args) -> int:
                                      f"POD {best.objective:.4g}")
             print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
     if args.export:
-        from .planning.missionfile import walk_waypoints, write_mission
+        from .field.missionfile import walk_waypoints, write_mission
 
         best = next((r for r in results if r.walk is not None), None)
         if best is None:
@@ -713,7 +713,7 @@ def cmd_solve(args) -> int:
         print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
               file=sys.stderr if args.json else sys.stdout)
     if args.html:
-        from .planning.htmlmap import write_html_map
+        from .field.htmlmap import write_html_map
 
         best = next((r for r in results if r.walk is not None), None)
         if best is None:
@@ -737,7 +737,7 @@ def _check_export(args) -> None:
         check_output_path(args.html, "html", (".html", ".htm"))
     if getattr(args, "export", None):
         from .atomic import check_output_path
-        from .planning.missionfile import format_of
+        from .field.missionfile import format_of
 
         format_of(args.export, args.export_format)
         check_output_path(args.export, "export")
@@ -896,7 +896,7 @@ def cmd_report(args) -> int:
 
 def cmd_team_simulate(args) -> int:
     """``simulate --aircraft N`` / ``--team FILE`` / ``--platform ...``: a team's mission, with each planner asked."""
-    from .planning import plots
+    from .field import plots
     from .planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
     from .problem import DEFAULT_TAU, FreeStart
 
@@ -942,12 +942,12 @@ def cmd_team_simulate(args) -> int:
     if args.plot:
         written.append(plots.team_mission_figure(sc, results[0], args.plot, platforms))
     if args.html:
-        from .planning.htmlmap import write_team_html_map
+        from .field.htmlmap import write_team_html_map
 
         written.append(write_team_html_map(args.html, sc, result=results[0],
                                       title=f"{sc.name}: {results[0].planner}, team of {n}, POS {results[0].pod:.3f}"))
     if args.export:
-        from .planning.missionfile import mission_waypoints, write_team_missions
+        from .field.missionfile import mission_waypoints, write_team_missions
         from .planning.team_mission import aircraft_track
 
         scs = [sc.replace(platform=p) for p in platforms]
@@ -980,7 +980,7 @@ def _print_missions(args, results, header: str) -> None:
 
 def cmd_simulate(args) -> int:
     from .planning import make_planner, simulate
-    from .planning import plots
+    from .field import plots
 
     if _is_team(args):
         return cmd_team_simulate(args)
@@ -1028,13 +1028,13 @@ def cmd_simulate(args) -> int:
     if args.pod_plot:
         plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}", scenario=sc)
     if args.export:
-        from .planning.missionfile import mission_waypoints, write_mission
+        from .field.missionfile import mission_waypoints, write_mission
 
         wps = mission_waypoints(main_r, sc)
         write_mission(args.export, wps, sc, args.export_format)
         print(f"wrote {args.export} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
     if args.html:
-        from .planning.htmlmap import write_html_map
+        from .field.htmlmap import write_html_map
 
         write_html_map(args.html, sc, result=main_r, title=f"{sc.name}: {main_r.planner}, POS {main_r.pod:.3f}")
         print(f"wrote {args.html}", file=sys.stderr if args.json else sys.stdout)
@@ -1047,7 +1047,7 @@ def cmd_simulate(args) -> int:
 
 
 def _report_trials(args, sc, results) -> int:
-    from .planning import plots
+    from .field import plots
     from .planning.trials import run_trials
 
     trials = [run_trials(sc, r, args.trials, seed=args.seed, sensor_range=args.sensor_range) for r in results]

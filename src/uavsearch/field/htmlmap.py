@@ -128,7 +128,7 @@ def write_team_html_map(path: str | os.PathLike, scenario, walks=None, result=No
         raise ValueError("give the walks or a team mission result")
     from .missionfile import mission_steps, walk_steps
     from .plots import TEAM_COLOURS
-    from .team_mission import aircraft_track
+    from ..planning.team_mission import aircraft_track
 
     if walks is not None:
         steps = [walk_steps(w, scenario.geo) for w in walks]
