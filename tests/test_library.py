@@ -81,3 +81,54 @@ def test_the_committed_solu_agrees_with_the_committed_sweep():
             assert solu[name][1] == pytest.approx(r["objective"], rel=1e-9), name
             checked += 1
     assert checked >= 200
+
+
+def test_library_solutions_validate_and_a_perturbed_one_is_rejected(tmp_path, capsys):
+    """Every .sol the library writes passes MIPLIB's checker semantics against its model and the .solu value; a
+    solution from another solver (HiGHS on the MPS file) passes too; a perturbed one is rejected (exit 1)."""
+    import highspy
+    import numpy as np
+
+    from uavsearch.bench.library import write_library
+    from uavsearch.bench.validate import check_solution, sol_text
+    from uavsearch.cli import main
+
+    entries = write_library(tmp_path, instances=("scattered",), seeds=range(1), Ks=(3,),
+                            formulations=("paper-corrected", "flow"), progress=False)
+    solu = tmp_path / "uavsearch.solu"
+    for e in entries:
+        report = check_solution(tmp_path / e.path, tmp_path / f"{e.name}.sol", solu)
+        assert report.ok, report.format()
+        assert report.objective == pytest.approx(e.value, rel=1e-9)
+    assert (tmp_path / "LICENSE.txt").read_text().startswith("The uavsearch instance library")
+    header = (tmp_path / "index.csv").read_text().splitlines()[0].split(",")
+    for col in ("name", "rows", "columns", "nonzeros", "binaries", "objective", "status", "tags", "licence"):
+        assert col in header
+    e = entries[0]
+    model, sol = tmp_path / e.path, tmp_path / f"{e.name}.sol"
+    assert main(["validate", str(model), str(sol), "--solu", str(solu)]) == 0
+    # another solver's solution of the same file
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.readModel(str(model))
+    h.run()
+    lp = h.getLp()
+    x = np.array(h.getSolution().col_value)
+    other = tmp_path / "highs.sol"
+    other.write_text(sol_text(list(lp.col_names_), np.round(x), float(np.asarray(lp.col_cost_) @ np.round(x))))
+    assert check_solution(model, other, solu, e.name).ok
+    # perturbed: a waypoint dropped (rows break and the objective no longer matches), or a false =obj= line
+    lines = sol.read_text().splitlines()
+    bad = tmp_path / "bad.sol"
+    bad.write_text("\n".join(lines[:1] + lines[2:]) + "\n")
+    report = check_solution(model, bad, solu, e.name)
+    assert not report.ok and any("row" in v for v in report.violations)
+    assert main(["validate", str(model), str(bad), "--solu", str(solu), "--name", e.name]) == 1
+    liar = tmp_path / "liar.sol"
+    liar.write_text("=obj= 0.99\n" + "\n".join(lines[1:]) + "\n")
+    assert not check_solution(model, liar).ok
+    frac = tmp_path / "frac.sol"
+    frac.write_text("\n".join(lines[:1] + [lines[1].split()[0] + " 0.5"] + lines[2:]) + "\n")
+    assert any("integral" in v for v in check_solution(model, frac).violations)
+    capsys.readouterr()
+    assert main(["validate", str(model), str(tmp_path / "missing.sol")]) == 2

@@ -250,6 +250,13 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--seconds-per-step", type=_seconds("seconds_per_step"), default=20.0,
                    help="stage budget per step of flight (the paper's 20 s; a K-step stage gets K times this)")
     x.add_argument("--no-progress", action="store_true", help="no progress bar")
+    va = sub.add_parser("validate", **_defaults,
+                        help="check a solution file against an MPS model, as MIPLIB's solution checker does")
+    va.add_argument("model", help="the model: .mps or .mps.gz")
+    va.add_argument("solution", help="the solution: MIPLIB's .sol format (=obj= VALUE, then COLUMN VALUE lines)")
+    va.add_argument("--solu", default=None, metavar="FILE",
+                    help="a .solu file whose =opt=/=best= value the objective must match (1e-6 relative)")
+    va.add_argument("--name", default=None, help="the instance's name in the .solu file (default: the model's file name)")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
     return parser
@@ -1159,7 +1166,16 @@ def cmd_formulations(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export,
+def cmd_validate(args) -> int:
+    """``validate MODEL SOLUTION``: exit 0 when accepted, 1 when rejected (each violation printed), 2 bad input."""
+    from .bench.validate import check_solution
+
+    report = check_solution(args.model, args.solution, args.solu, args.name)
+    print(report.format())
+    return EXIT_OK if report.ok else EXIT_FAIL
+
+
+COMMANDS = {"validate": cmd_validate, "show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export,
             "instance": cmd_instance, "sweep": cmd_sweep, "report": cmd_report, "simulate": cmd_simulate,
             "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 
