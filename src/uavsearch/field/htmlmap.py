@@ -30,7 +30,7 @@ LEAFLET = "static/leaflet-1.9.4"
 
 
 def _asset(name: str) -> str:
-    return resources.files("uavsearch.planning").joinpath(f"{LEAFLET}/{name}").read_text(encoding="utf-8")
+    return resources.files("uavsearch.field").joinpath(f"{LEAFLET}/{name}").read_text(encoding="utf-8")
 
 
 def _png(prob: np.ndarray) -> str:
