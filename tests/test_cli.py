@@ -79,7 +79,7 @@ def test_start_state_and_relocation_from_the_cli(capsys):
 
 @pytest.mark.parametrize("argv, field", [
     (["-K", "0"], "K=0"),
-    (["--solver", "gurobi"], "solver='gurobi'"),
+    (["--solver", "nosuchsolver"], "solver='nosuchsolver'"),
     (["--formulation", "magic"], "formulation='magic'"),
     (["--time-limit", "0"], "time_limit=0"),
     (["--time-limit", "-3"], "time_limit=-3"),

@@ -42,7 +42,7 @@ def test_unknown_and_missing_solver_errors():
     from uavsearch.solvers.base import Backend
 
     with pytest.raises(InputError, match="solver"):
-        solve(None, "gurobi")
+        solve(None, "no-such-solver")
 
     class Missing(Backend):
         name, package, module = "missing", "not-a-real-package", "not_a_real_module_xyz"
