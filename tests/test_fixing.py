@@ -56,7 +56,12 @@ def _coverage(problem, path):
     return float(problem.elements.weights[seen].sum())
 
 
-@pytest.mark.parametrize("case", SMALL, ids=lambda c: c.id)
+#: the start-state cases enumerate far more walks (11-15 s each): the slow set runs them
+_HEAVY = ("rotary-wing-dense-l4-state-s5", "rotary-wing-dense-l3-state-s6")
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=pytest.mark.slow if c.id in _HEAVY else ())
+                                  for c in SMALL])
 def test_through_bounds_bound_every_walk_through_every_pair(case, problems):
     problem = problems(case)
     tb = ThroughBounds(problem)
