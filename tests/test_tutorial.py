@@ -6,6 +6,7 @@ import importlib.util
 from pathlib import Path
 
 import matplotlib.image as mpimg
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,3 +30,19 @@ def test_the_tutorial_runs_and_its_claims_hold(tmp_path):
     md = (ROOT / "docs" / "tutorial.md").read_text()
     for name in ("lattice", "backflight", "corrected", "mission"):     # the committed figures are the ones it makes
         assert f"img/tutorial-{name}.png" in md and (ROOT / "docs" / "img" / f"tutorial-{name}.png").exists()
+
+
+@pytest.mark.slow
+def test_the_tutorial_runs_under_a_real_kernel_anywhere(tmp_path):
+    """The tutorial as a Jupyter notebook (jupytext), executed by a real kernel (nbclient) in an empty
+    temporary folder: no prepared directory, no custom runner; its figures land beside it in img/."""
+    jupytext = pytest.importorskip("jupytext")
+    nbclient = pytest.importorskip("nbclient")
+    nb = jupytext.read(ROOT / "docs" / "tutorial.md")
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}}).execute()
+    made = sorted(p.name for p in (tmp_path / "img").iterdir())
+    assert made == ["tutorial-backflight.png", "tutorial-corrected.png", "tutorial-lattice.png",
+                    "tutorial-mission.png", "tutorial-team.png"]
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors
