@@ -11,6 +11,9 @@ from ..problem.walk import check_walk, make_walk, walk_objective
 from .registry import get_backend
 from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap, termination_of
 
+#: the least time a solver is given once the build has used up the limit (it still returns what it has)
+MIN_SOLVER_SECONDS = 0.05
+
 
 def enforce_supports(backend, options: SolveOptions) -> None:
     """Refuse an option the backend cannot act on instead of ignoring it (its ``supports`` says which)."""
@@ -56,7 +59,7 @@ def settle(status: Status, termination: Termination, objective: float | None, bo
 
 
 def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
-          options: SolveOptions | None = None, spec=None, check: str = "error") -> SolveResult:
+          options: SolveOptions | None = None, spec=None, check: str = "error", spent: float = 0.0) -> SolveResult:
     """Solve one planning stage.
 
     The returned objective is the coverage of the returned walk, recomputed from
@@ -95,6 +98,11 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     t0 = time.perf_counter()
     spec = spec if spec is not None else build_spec(problem, formulation)
     t_spec = time.perf_counter() - t0
+    if options.time_limit is not None:
+        # the time limit bounds the whole solve: what the model's build (and any shared build, ``spent``) took
+        # comes off the solver's own limit
+        left = options.time_limit - t_spec - max(float(spent), 0.0)
+        options = replace(options, time_limit=max(left, MIN_SOLVER_SECONDS))
     if options.warm_start is None and spec.meta.get("incumbent_path"):
         # A formulation that fixed states against an incumbent hands the same walk to the solver as MIP start.
         path = spec.meta["incumbent_path"]

@@ -85,8 +85,9 @@ class BranchAndBoundBackend(NativeBackend):
         turns = formulation_turns(formulation or "paper-corrected")
         full, problem, fixing = problem, *fix_nodes(problem, turns)
         extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
-        solver = BranchAndBound(problem, turns, time_limit=options.time_limit, rel_gap=options.rel_gap,
-                                **extra_options)
+        # the limit bounds the whole solve: node fixing's time comes off the search's
+        limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0), 0.05)
+        solver = BranchAndBound(problem, turns, time_limit=limit, rel_gap=options.rel_gap, **extra_options)
         t1 = time.perf_counter()
         finished, bound = solver.solve(options.threads)
         t2 = time.perf_counter()

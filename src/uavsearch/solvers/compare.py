@@ -92,7 +92,7 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
                     roots[form] = root_lp_bound(specs[form], time_limit=options.time_limit)[0]
             try:
                 r = solve(problem, solver, form, options, spec=None if native else specs[form],
-                          check="warn" if without else "error")
+                          check="warn" if without else "error", spent=0.0 if native else build_time[form])
             except ModelTooLarge as exc:
                 if len(solvers) == 1:
                     raise

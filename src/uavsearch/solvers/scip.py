@@ -57,7 +57,9 @@ class ScipBackend(SpecBackend):
         m.setParam("limits/absgap", 1e-10)
         m.setParam("randomization/randomseedshift", int(options.seed))
         if options.time_limit is not None:
-            m.setParam("limits/time", float(options.time_limit))
+            # wall-clock time (SCIP counts CPU time by default, which a loaded machine stretches in wall time)
+            m.setParam("timing/clocktype", 2)
+            m.setParam("limits/time", max(1e-3, float(options.time_limit) - (time.perf_counter() - t0)))
         for key, value in options.solver_options.items():
             try:
                 m.setParam(key, value)

@@ -1,0 +1,49 @@
+"""How far past ``--time-limit`` each backend returns, measured from outside the process (issue 23).
+
+    python benchmarks/measure_overshoot.py OUT.jsonl LABEL [SRC_DIR] [LIMITS] [KS]
+
+Runs ``python -m uavsearch.cli solve --instance dense --seed 0 -K K --solver S --formulation F --time-limit T
+--json`` as a child process for every backend x formulation x K x limit, one at a time, with ``SRC_DIR`` (default:
+this checkout's ``src``) first on ``PYTHONPATH``, and records the wall time the parent saw, the status and the
+times the result reports.  ``LABEL`` names the code measured (e.g. ``before``/``after``); a line already in OUT is
+not run again (resumable).  Defaults: limits 10 s, K = 10 and 14.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+out_path, label = sys.argv[1], sys.argv[2]
+src = sys.argv[3] if len(sys.argv) > 3 else str(Path(__file__).resolve().parents[1] / "src")
+limits = [float(x) for x in (sys.argv[4] if len(sys.argv) > 4 else "10").split(",")]
+Ks = [int(x) for x in (sys.argv[5] if len(sys.argv) > 5 else "10,14").split(",")]
+done = set()
+if os.path.exists(out_path):
+    with open(out_path) as f:
+        done = {json.loads(line)["key"] for line in f if line.strip()}
+env = {**os.environ, "PYTHONPATH": src}
+for T in limits:
+    for K in Ks:
+        for form in ("paper-corrected", "flow"):
+            for solver in ("highs", "scip", "cpsat"):
+                key = f"{label}/{solver}/{form}/K{K}/T{T:g}"
+                if key in done:
+                    continue
+                cmd = [sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "dense", "--seed", "0", "-K",
+                       str(K), "--solver", solver, "--formulation", form, "--time-limit", str(T), "--json"]
+                t = time.perf_counter()
+                p = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=T * 20 + 120)
+                wall = time.perf_counter() - t
+                row = {"key": key, "label": label, "solver": solver, "formulation": form, "K": K, "limit": T,
+                       "wall_seconds": wall, "overshoot_seconds": wall - T, "exit": p.returncode}
+                try:
+                    d = json.loads(p.stdout)
+                    row.update(status=d.get("status"), termination=d.get("termination"),
+                               build_seconds=d.get("build_seconds"), solve_seconds=d.get("solve_seconds"))
+                except json.JSONDecodeError:
+                    row["stderr"] = p.stderr[-300:]
+                with open(out_path, "a") as f:
+                    f.write(json.dumps(row) + "\n")
+                print(json.dumps(row), flush=True)
