@@ -156,3 +156,17 @@ def test_a_simulated_mission_exports_every_step(tmp_path):
     assert main(["simulate", "--instance", "scattered", "--seed", "3", "--planner", "greedy", "--steps", "8",
                  "--origin", "54.2,-10.4", "--cell-size-m", "40", "--export", str(tmp_path / "sim.plan")]) == 0
     assert len(read_mission(tmp_path / "sim.plan")) == 8
+
+
+def test_plan_writes_several_mission_files_from_one_solve_and_takes_the_team_flags(tmp_path, capsys):
+    base = ["plan", "--instance", "scattered", "--seed", "3", "-K", "4", "--origin", "-33.95,151.35", "--cell-size-m", "40"]
+    a, b = tmp_path / "a.plan", tmp_path / "b.kml"
+    assert main(base + ["--export", str(a), "--export", str(b)]) == 0
+    assert a.exists() and b.exists()
+    np.testing.assert_allclose(np.array(read_mission(a)), np.array(read_mission(b)), atol=1e-6)
+    team = tmp_path / "team.geojson"
+    assert main(base + ["--aircraft", "2", "--export", str(team)]) == 0
+    assert (tmp_path / "team-a1.geojson").exists() and (tmp_path / "team-a2.geojson").exists()
+    capsys.readouterr()
+    assert main(base + ["--export", str(a), "--export", str(a)]) == 2
+    assert "names one file twice" in capsys.readouterr().err

@@ -96,9 +96,10 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
 def _add_export_args(p: argparse.ArgumentParser, required: bool = False) -> None:
     p.add_argument("--html", default=None, metavar="FILE",
                    help="an interactive map of the result (one HTML file, works offline: Leaflet inlined, no tiles)")
-    p.add_argument("--export", default=None, required=required, metavar="FILE",
+    p.add_argument("--export", action="append", default=None, required=required, metavar="FILE",
                    help="write the walk as a mission file: .plan (QGroundControl), .waypoints (QGC WPL 110), "
-                        ".geojson or .kml; needs a position on the Earth (--origin or the instance's geo)")
+                        ".geojson or .kml; repeatable (several files from one solve); needs a position on the "
+                        "Earth (--origin or the instance's geo)")
     p.add_argument("--format", dest="export_format", choices=["plan", "wpl", "geojson", "kml"], default=None,
                    help="mission-file format (default: from the suffix)")
 
@@ -163,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--plot", default=None, metavar="PNG", help="draw the stage, as solve --plot")
     pl.add_argument("--without", default="", help=argparse.SUPPRESS)
     _add_export_args(pl, required=True)
+    _add_team_args(pl, "a team of aircraft (one mission file per aircraft and --export: NAME-a1.ext, NAME-a2.ext, ...)")
     e = sub.add_parser("export", **_defaults, help="write the BILP of an instance as MPS or LP")
     _add_instance_args(e)
     e.add_argument("--formulation", default=None, help="the formulation to write (default: paper-corrected)")
@@ -573,8 +575,9 @@ def cmd_team(args) -> int:
     if best is not None and args.export:
         from .field.missionfile import walk_waypoints, write_team_missions
 
-        written += write_team_missions(args.export, [(walk_waypoints(w, m.scenario), m.scenario)
-                                                     for m, w in zip(team.members, best.walks)], args.export_format)
+        for target in args.export:
+            written += write_team_missions(target, [(walk_waypoints(w, m.scenario), m.scenario)
+                                                    for m, w in zip(team.members, best.walks)], args.export_format)
     if args.json:
         from .provenance import json_safe, provenance
 
@@ -715,10 +718,11 @@ def cmd_solve(args) -> int:
 
         best = next((r for r in results if r.walk is not None), None)
         if best is None:
-            raise InputError("export", args.export, "no solver returned a walk to write")
-        path = write_mission(args.export, walk_waypoints(best.walk, sc), sc, args.export_format)
-        print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
-              file=sys.stderr if args.json else sys.stdout)
+            raise InputError("export", ",".join(args.export), "no solver returned a walk to write")
+        for target in args.export:
+            path = write_mission(target, walk_waypoints(best.walk, sc), sc, args.export_format)
+            print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
+                  file=sys.stderr if args.json else sys.stdout)
     if args.html:
         from .field.htmlmap import write_html_map
 
@@ -746,8 +750,11 @@ def _check_export(args) -> None:
         from .atomic import check_output_path
         from .field.missionfile import format_of
 
-        format_of(args.export, args.export_format)
-        check_output_path(args.export, "export")
+        if len(set(args.export)) != len(args.export):
+            raise InputError("export", ",".join(args.export), "names one file twice")
+        for target in args.export:
+            format_of(target, args.export_format)
+            check_output_path(target, "export")
 
 
 def cmd_export(args) -> int:
@@ -958,8 +965,9 @@ def cmd_team_simulate(args) -> int:
         from .planning.team_mission import aircraft_track
 
         scs = [sc.replace(platform=p) for p in platforms]
-        written += write_team_missions(args.export, [(mission_waypoints(aircraft_track(results[0], j), asc), asc)
-                                                     for j, asc in enumerate(scs)], args.export_format)
+        for target in args.export:
+            written += write_team_missions(target, [(mission_waypoints(aircraft_track(results[0], j), asc), asc)
+                                                    for j, asc in enumerate(scs)], args.export_format)
     _print_missions(args, results, f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), "
                                    f"{args.steps} steps, mode {args.mode}")
     for p in written:
@@ -1038,8 +1046,9 @@ def cmd_simulate(args) -> int:
         from .field.missionfile import mission_waypoints, write_mission
 
         wps = mission_waypoints(main_r, sc)
-        write_mission(args.export, wps, sc, args.export_format)
-        print(f"wrote {args.export} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
+        for target in args.export:
+            write_mission(target, wps, sc, args.export_format)
+            print(f"wrote {target} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
     if args.html:
         from .field.htmlmap import write_html_map
 
