@@ -3,6 +3,12 @@
 PySCIPOpt's matrix API takes dense arrays only, so the whole model is copied
 in one call the way SCIP reads it natively: the spec is written to an MPS file
 (by HiGHS's writer, columns named ``c<j>``) and read by ``readProblem``.
+
+A time limit is a promise about wall time, and SCIP does not look at the clock in every phase: on the
+default model of dense K = 10 its exhaustive presolve round ran 56 s past a 10 s limit.  With a time limit
+the solve therefore runs in a forked child process that the caller stops from outside at the limit plus a
+grace of ``max(4 s, 5 %)``; a child stopped that way returns no solution (``primal`` is then the fallback
+walk, never passed off as SCIP's) and the result says so (``extra["stopped_from_outside"]``).
 """
 
 from __future__ import annotations
@@ -37,55 +43,117 @@ class ScipBackend(SpecBackend):
     description = "SCIP Optimization Suite (Apache 2.0)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
-        import pyscipopt
+        from ..native.parallel import can_fork
 
-        t0 = time.perf_counter()
-        with tempfile.TemporaryDirectory(prefix="uavsearch-scip-") as tmp:
-            path = os.path.join(tmp, "model.mps")
-            h = new_highs()
-            h.passModel(spec.to_highs_lp(names=False))
-            h.writeModel(path)
-            m = pyscipopt.Model()
-            if not options.verbose:
-                m.hideOutput()
-            m.readProblem(path)
-        if m.getObjectiveSense() != ("maximize" if spec.sense == "max" else "minimize"):
-            m.setObjective(m.getObjective(), sense="maximize" if spec.sense == "max" else "minimize")
-        cols = {v.name: v for v in m.getVars()}
-        ordered = [cols[f"c{j}"] for j in range(spec.num_vars)]
-        m.setParam("limits/gap", float(options.rel_gap))
-        m.setParam("limits/absgap", 1e-10)
-        m.setParam("randomization/randomseedshift", int(options.seed))
-        if options.time_limit is not None:
-            # wall-clock time (SCIP counts CPU time by default, which a loaded machine stretches in wall time)
-            m.setParam("timing/clocktype", 2)
-            m.setParam("limits/time", max(1e-3, float(options.time_limit) - (time.perf_counter() - t0)))
-        for key, value in options.solver_options.items():
-            try:
-                m.setParam(key, value)
-            except (KeyError, LookupError, ValueError, TypeError) as exc:
-                raise InputError("solver_option", f"{key}={value}", f"SCIP does not accept it ({exc})") from None
-        warm_used = None
-        if options.warm_start is not None:
-            x0 = spec.encode(options.warm_start)
-            sol = m.createSol()
-            for var, val in zip(ordered, x0):
-                m.setSolVal(sol, var, float(val))
-            warm_used = bool(m.addSol(sol, free=True))
-        t1 = time.perf_counter()
-        m.optimize()
-        t2 = time.perf_counter()
-        st = m.getStatus()
-        has_x = m.getNSols() > 0
-        x = None
-        if has_x:
-            best = m.getBestSol()
-            x = np.array([best[v] for v in ordered])
-        termination = SCIP_TERMINATION.get(st, Termination.ERROR)
-        status = status_of(termination, has_x)
-        bound = m.getDualbound()
-        return RawSolution(
-            status=status, x=x, bound=None if m.isInfinity(abs(bound)) else float(bound), nodes=int(m.getNNodes()),
-            load_seconds=t1 - t0, solve_seconds=t2 - t1, message=st, warm_start_used=warm_used,
-            solver_objective=float(m.getObjVal()) if has_x else None, termination=termination, raw_status=st,
-        )
+        if options.time_limit is None or not can_fork():
+            return _solve_here(spec, options)
+        return _solve_in_child(spec, options)
+
+
+def _grace(limit: float) -> float:
+    """How long past its limit a SCIP child may run before it is stopped from outside."""
+    return max(4.0, 0.05 * limit)
+
+
+def _child(spec, options, send) -> None:
+    try:
+        send.send(("ok", _solve_here(spec, options)))
+    except BaseException as exc:  # noqa: BLE001 - the parent re-raises it
+        send.send(("error", exc))
+    finally:
+        send.close()
+
+
+def _solve_in_child(spec, options: SolveOptions) -> RawSolution:
+    """The solve in a forked child, stopped from outside at ``time_limit + grace``."""
+    import multiprocessing as mp
+
+    t0 = time.perf_counter()
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(spec, options, send), daemon=True)
+    proc.start()
+    send.close()
+    deadline = t0 + float(options.time_limit) + _grace(float(options.time_limit))
+    try:
+        while True:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            if recv.poll(min(left, 0.1)):
+                kind, value = recv.recv()
+                proc.join(timeout=5)
+                if kind == "error":
+                    raise value
+                value.extra = {**value.extra, "subprocess": True}
+                return value
+            if not proc.is_alive() and not recv.poll():
+                raise RuntimeError(f"the SCIP child process died (exit code {proc.exitcode})")
+    finally:
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=5)
+        recv.close()
+    elapsed = time.perf_counter() - t0
+    return RawSolution(status=status_of(Termination.TIME_LIMIT, False), x=None, bound=None, nodes=None,
+                       load_seconds=0.0, solve_seconds=elapsed,
+                       message=f"SCIP did not stop at its {options.time_limit:.3g} s limit and was stopped from outside "
+                               f"after {elapsed:.3g} s (no solution came back)",
+                       termination=Termination.TIME_LIMIT, raw_status="stopped from outside",
+                       extra={"stopped_from_outside": True, "subprocess": True})
+
+
+def _solve_here(spec, options: SolveOptions) -> RawSolution:
+    """The solve in this process."""
+    import pyscipopt
+
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="uavsearch-scip-") as tmp:
+        path = os.path.join(tmp, "model.mps")
+        h = new_highs()
+        h.passModel(spec.to_highs_lp(names=False))
+        h.writeModel(path)
+        m = pyscipopt.Model()
+        if not options.verbose:
+            m.hideOutput()
+        m.readProblem(path)
+    if m.getObjectiveSense() != ("maximize" if spec.sense == "max" else "minimize"):
+        m.setObjective(m.getObjective(), sense="maximize" if spec.sense == "max" else "minimize")
+    cols = {v.name: v for v in m.getVars()}
+    ordered = [cols[f"c{j}"] for j in range(spec.num_vars)]
+    m.setParam("limits/gap", float(options.rel_gap))
+    m.setParam("limits/absgap", 1e-10)
+    m.setParam("randomization/randomseedshift", int(options.seed))
+    if options.time_limit is not None:
+        # wall-clock time (SCIP counts CPU time by default, which a loaded machine stretches in wall time)
+        m.setParam("timing/clocktype", 2)
+        m.setParam("limits/time", max(1e-3, float(options.time_limit) - (time.perf_counter() - t0)))
+    for key, value in options.solver_options.items():
+        try:
+            m.setParam(key, value)
+        except (KeyError, LookupError, ValueError, TypeError) as exc:
+            raise InputError("solver_option", f"{key}={value}", f"SCIP does not accept it ({exc})") from None
+    warm_used = None
+    if options.warm_start is not None:
+        x0 = spec.encode(options.warm_start)
+        sol = m.createSol()
+        for var, val in zip(ordered, x0):
+            m.setSolVal(sol, var, float(val))
+        warm_used = bool(m.addSol(sol, free=True))
+    t1 = time.perf_counter()
+    m.optimize()
+    t2 = time.perf_counter()
+    st = m.getStatus()
+    has_x = m.getNSols() > 0
+    x = None
+    if has_x:
+        best = m.getBestSol()
+        x = np.array([best[v] for v in ordered])
+    termination = SCIP_TERMINATION.get(st, Termination.ERROR)
+    status = status_of(termination, has_x)
+    bound = m.getDualbound()
+    return RawSolution(
+        status=status, x=x, bound=None if m.isInfinity(abs(bound)) else float(bound), nodes=int(m.getNNodes()),
+        load_seconds=t1 - t0, solve_seconds=t2 - t1, message=st, warm_start_used=warm_used,
+        solver_objective=float(m.getObjVal()) if has_x else None, termination=termination, raw_status=st,
+    )
