@@ -42,6 +42,7 @@ def test_sweep_stores_every_run_and_resumes_without_rerunning(tmp_path):
     assert all(len(v) == 1 for v in by_seed.values())   # highs and bnb agree on each instance
 
 
+@pytest.mark.slow                      # quick-suite budget: CI's slow set runs it
 def test_ctrl_c_loses_no_finished_run_and_runs_none_twice(tmp_path):
     db = tmp_path / "sweep.sqlite"
     cmd = [sys.executable, "-m", "uavsearch.cli", "sweep", "--db", str(db), "--instances", "dense",
@@ -72,6 +73,7 @@ def test_ctrl_c_loses_no_finished_run_and_runs_none_twice(tmp_path):
     assert sqlite3.connect(db).execute("SELECT COUNT(*), COUNT(DISTINCT key) FROM runs").fetchone() == (40, 40)
 
 
+@pytest.mark.slow                      # quick-suite budget: CI's slow set runs it
 def test_sweep_on_a_dask_local_cluster(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",

@@ -30,6 +30,7 @@ def test_solve_all_backends_agree_and_print_json(capsys):
         assert (r["model_size"] is None) == (r["solver"] == "bnb")  # a native solver builds no model
 
 
+@pytest.mark.slow                      # quick-suite budget: CI's slow set runs it
 def test_root_lp_reports_the_lp_over_walks_equal_to_the_flow_lp(capsys):
     code, out, _ = run(capsys, "solve", "--instance", "scattered", "-K", "4", "--solver", "highs", "--formulation", "flow",
                        "--root-lp", "--json")

@@ -24,7 +24,8 @@ def _bounds(problem, labels, words, memory=None, prices=None, iterations=8):
     return bm, res
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=() if i % 3 == 0 else pytest.mark.slow)
+                                  for i, c in enumerate(CASES)])
 def test_memory_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracle):
     p = problems(case)
     opt = oracle(case.id, p, FIXED_WING_TURNS)[0]

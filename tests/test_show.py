@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from uavsearch.cli import main
 from uavsearch.models import build_spec
@@ -90,6 +91,7 @@ def test_the_model_renders_in_the_papers_notation():
     assert "N[v]" in kin["paper-corrected"] and "a_{vv'}" in kin["paper"]
 
 
+@pytest.mark.slow                      # quick-suite budget: CI's slow set runs it
 def test_solve_plot_and_without_from_the_shell(tmp_path, capsys):
     import matplotlib.image as mpimg
 

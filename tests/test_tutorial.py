@@ -18,6 +18,7 @@ def _runner():
     return mod
 
 
+@pytest.mark.slow                      # quick-suite budget: CI's slow set runs it
 def test_the_tutorial_runs_and_its_claims_hold(tmp_path):
     runner = _runner()
     outputs = runner.run(tmp_path, echo=False)          # every cell; its asserts are the tutorial's claims
