@@ -95,3 +95,45 @@ def test_a_team_export_is_all_or_none(tmp_path):
     with pytest.raises(InputError):
         write_team_missions(tmp_path / "team.geojson", [(good, None), (bad, None)])
     assert list(Path(tmp_path).iterdir()) == []
+
+
+def _sqlite(path, sql):
+    import sqlite3
+
+    db = sqlite3.connect(path)
+    for stmt in sql:
+        db.execute(stmt)
+    db.commit()
+    db.close()
+
+
+def test_result_databases_that_are_not_ours_are_refused_and_never_changed(tmp_path, capsys):
+    import os
+    import sqlite3
+
+    foreign = tmp_path / "app.db"
+    _sqlite(foreign, ["create table users (id integer)"])
+    random_bytes = tmp_path / "random.db"
+    random_bytes.write_bytes(os.urandom(4096))
+    empty = tmp_path / "empty.db"
+    empty.write_bytes(b"")
+    cols = ("key TEXT PRIMARY KEY, instance, seed, K, platform, start, formulation, backend, time_limit, options, "
+            "version, status, objective, bound, gap, build_seconds, solve_seconds, nodes, variables, constraints, "
+            "nonzeros, message, result, finished_at")
+    typed = tmp_path / "typed.db"
+    _sqlite(typed, [f"create table runs ({cols})", "insert into runs (key, instance, seed, K) values ('a', 'dense', 'x', NULL)"])
+    ours = tmp_path / "ours.db"
+    assert main(["sweep", "--db", str(ours), "--instances", "scattered", "--seeds", "1", "-K", "3",
+                 "--solvers", "bnb", "--formulations", "paper-corrected", "--no-progress"]) == 0
+    truncated = tmp_path / "truncated.db"
+    truncated.write_bytes(ours.read_bytes()[:1500])
+    for db, says in ((foreign, "another application's database"), (random_bytes, "not a SQLite database"),
+                     (empty, "no runs to report"), (typed, "not an integer"), (truncated, "damaged or truncated")):
+        capsys.readouterr()
+        assert main(["report", "--db", str(db), "-o", str(tmp_path / "r.md")]) == 2, db
+        err = capsys.readouterr().err
+        assert says in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert main(["sweep", "--db", str(foreign), "--seeds", "1", "-K", "3", "--dry-run"]) == 2
+    tables = [t for (t,) in sqlite3.connect(foreign).execute("select name from sqlite_master")]
+    assert tables == ["users"]                            # no runs table added to another application's file
+    assert main(["report", "--db", str(ours), "-o", str(tmp_path / "r.md")]) == 0

@@ -13,6 +13,8 @@ import sqlite3
 from pathlib import Path
 from collections.abc import Iterator
 
+from ..errors import InputError
+
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
     key TEXT PRIMARY KEY,
@@ -28,16 +30,68 @@ COLUMNS = ("instance", "seed", "K", "platform", "start", "formulation", "backend
            "variables", "constraints", "nonzeros", "message")
 
 
+SQLITE_HEADER = b"SQLite format 3\x00"
+#: columns a row must have filled, and their types (a report reads every row)
+REQUIRED = {"key": str, "instance": str, "seed": int, "K": int, "formulation": str, "backend": str, "status": str}
+NUMERIC = ("time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes", "variables",
+           "constraints", "nonzeros")
+
+
+def check_database(path: str | os.PathLike, write: bool) -> Path:
+    """Refuse, before anything is read or written, a results database that is not this package's own: not a
+    regular file, not SQLite, truncated or damaged, another application's (tables but no ``runs``), a ``runs``
+    table of another shape, or (``write``) a file or folder that cannot be written.  A missing or empty file is
+    a new database when writing and an error when reading."""
+    p = Path(path)
+    if p.exists() and not p.is_file():
+        raise InputError("db", str(p), "is not a regular file")
+    if not p.exists() or p.stat().st_size == 0:
+        if not write:
+            raise InputError("db", str(p), "does not exist or is empty: no runs to report")
+        folder = p.parent if str(p.parent) else Path(".")
+        if folder.exists() and not os.access(folder, os.W_OK | os.X_OK):
+            raise InputError("db", str(p), f"its folder {folder} cannot be written")
+        return p
+    with open(p, "rb") as fh:
+        if fh.read(16) != SQLITE_HEADER:
+            raise InputError("db", str(p), "is not a SQLite database")
+    if write and (not os.access(p, os.W_OK) or not os.access(p.parent if str(p.parent) else Path("."), os.W_OK)):
+        raise InputError("db", str(p), "cannot be written (read-only file or folder)")
+    try:
+        db = sqlite3.connect(f"file:{p.resolve()}?mode=ro", uri=True, timeout=10)
+        try:
+            tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+            if tables and "runs" not in tables:
+                raise InputError("db", str(p), f"is another application's database (tables: {', '.join(tables[:5])}); "
+                                               "give a new file")
+            if "runs" in tables:
+                cols = {r[1] for r in db.execute("PRAGMA table_info(runs)")}
+                missing = [c for c in ("key", *COLUMNS) if c not in cols]
+                if missing:
+                    raise InputError("db", str(p), f"has a runs table without the columns {', '.join(missing[:5])}: "
+                                                   "not a uavsearch results database")
+                db.execute("PRAGMA quick_check").fetchall()
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        raise InputError("db", str(p), f"is damaged or truncated ({exc})") from None
+    return p
+
+
 class ResultStore:
     """``ResultStore(path)``; ``has(key)``, ``add(key, spec, result)``, ``rows()``."""
 
     def __init__(self, path: str | os.PathLike) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.db = sqlite3.connect(self.path, timeout=60)
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute(SCHEMA)
-        self.db.commit()
+        check_database(self.path, write=True)
+        try:
+            self.db = sqlite3.connect(self.path, timeout=60)
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute(SCHEMA)
+            self.db.commit()
+        except sqlite3.DatabaseError as exc:
+            raise InputError("db", str(self.path), f"cannot be used ({exc})") from None
 
     def keys(self) -> set[str]:
         return {k for (k,) in self.db.execute("SELECT key FROM runs")}
@@ -70,17 +124,31 @@ class ResultStore:
 
 
 def read_rows(path: str | os.PathLike, with_environment: bool = True) -> list[dict]:
-    """The rows of a results database, opened read-only (a report needs no write access)."""
-    p = Path(path).resolve()
+    """The rows of a results database, opened read-only (a report needs no write access); a database that is
+    not this package's, or a row with a missing or wrongly typed field, is refused naming it."""
+    p = check_database(path, write=False).resolve()
     try:
-        db = sqlite3.connect(f"file:{p}?mode=ro", uri=True, timeout=60)
-        db.execute("SELECT 1 FROM runs LIMIT 1")
-    except sqlite3.Error:
-        db = sqlite3.connect(f"file:{p}?immutable=1", uri=True)
-    try:
-        return list(_rows(db, with_environment))
-    finally:
-        db.close()
+        try:
+            db = sqlite3.connect(f"file:{p}?mode=ro", uri=True, timeout=60)
+            db.execute("SELECT 1 FROM runs LIMIT 1")
+        except sqlite3.Error:
+            db = sqlite3.connect(f"file:{p}?immutable=1", uri=True)
+        try:
+            rows = list(_rows(db, with_environment))
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        raise InputError("db", str(path), f"cannot be read ({exc})") from None
+    for row in rows:
+        for col, kind in REQUIRED.items():
+            v = row.get(col)
+            if v is None or not isinstance(v, kind) or isinstance(v, bool):
+                raise InputError("db", f"{path}: run {row.get('key')!r}", f"has {col} = {v!r}, not {'an integer' if kind is int else 'a string'}")
+        for col in NUMERIC:
+            v = row.get(col)
+            if v is not None and (isinstance(v, (bytes, str)) or isinstance(v, bool)):
+                raise InputError("db", f"{path}: run {row.get('key')!r}", f"has {col} = {v!r}, not a number")
+    return rows
 
 
 def _rows(db, with_environment: bool) -> Iterator[dict]:
