@@ -37,7 +37,8 @@ def test_the_map_renders_the_path_and_every_step(tmp_path, geo):
     assert not re.search(r"<(script|link|img)[^>]+(src|href)=\"https?:", text)      # nothing loaded from a network
     dom = _browser("--dump-dom", page.as_uri()).stdout
     assert 'data-ready="1"' in dom and 'data-steps="7"' in dom
-    assert dom.count("uavsearch-step") >= 7
+    markers = int(re.search(r'data-markers="(\d+)"', dom).group(1))
+    assert 1 <= markers <= 7 and dom.count("uavsearch-step") >= markers     # one marker per place a step is
     d = re.search(r'<path class="uavsearch-path[^"]*"[^>]* d="([^"]+)"', dom)
     assert d is not None and d.group(1).count("L") == 6                              # 7 points: M and 6 L
     shot = tmp_path / "map.png"
@@ -80,3 +81,22 @@ def test_a_team_map_draws_every_aircraft_in_its_colour(tmp_path):
     orange = np.all(np.abs(img - [255, 127, 14]) < 30, axis=2).sum()                 # aircraft 1
     navy = np.all(np.abs(img - [31, 58, 147]) < 30, axis=2).sum()                    # aircraft 2
     assert orange > 200 and navy > 200, (orange, navy)
+
+
+def test_steps_at_one_place_share_one_marker_so_none_hides_another():
+    """A walk back over a node, or two aircraft at one place: one marker, every step in its label and tooltip
+    (no browser needed: the markers are computed in Python)."""
+    from uavsearch.field.htmlmap import FIRST, SHARED, _markers
+
+    def st(k, x, y):
+        return {"k": k, "pos": [y, x], "text": f"step {k}"}
+
+    one = [{"label": "a1", "colour": "#111", "steps": [st(1, 0, 0), st(2, 1, 0), st(3, 0, 0)]}]
+    m = _markers(one, team=False)
+    assert [mk["label"] for mk in m] == ["1,3", "2"] and m[0]["colour"] == FIRST
+    assert m[0]["text"] == "step 1<br>step 3"
+    team = [{"label": "a1", "colour": "#f00", "steps": [st(1, 0, 0), st(2, 1, 0)]},
+            {"label": "a2", "colour": "#00f", "steps": [st(1, 5, 5), st(2, 1, 0)]}]
+    m = _markers(team, team=True)
+    assert [mk["label"] for mk in m] == ["1", "a1:2 a2:2", "1"]
+    assert m[1]["colour"] == SHARED and m[1]["owner"] == 0 and m[2]["owner"] == 1

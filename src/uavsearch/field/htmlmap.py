@@ -68,6 +68,44 @@ def _points(scenario, steps_xy: list[tuple[int, float, float, float | None]]):
     return out
 
 
+#: a step marker's colour: the first step, the last, the others of one aircraft; a place several aircraft pass
+FIRST, LAST, STEP, SHARED = "#1e90ff", "#dc143c", "#b22222", "#444444"
+
+
+def _markers(tracks: list[dict], team: bool) -> list[dict]:
+    """One marker per place, so none hides another: the steps (of any aircraft) at one position merged into one
+    label (``1,7``; on a team map ``a1:3 a2:5`` where aircraft meet), its tooltip every step's text.  Each marker
+    goes into the layer of the first track that passes there (``owner``)."""
+    places: dict = {}
+    order = []
+    for j, tr in enumerate(tracks):
+        n = len(tr["steps"])
+        for i, st in enumerate(tr["steps"]):
+            key = (round(st["pos"][0], 9), round(st["pos"][1], 9))
+            if key not in places:
+                places[key] = []
+                order.append(key)
+            places[key].append((j, i, n, st))
+    out = []
+    for key in order:
+        here = places[key]
+        tracks_here = sorted({j for j, *_ in here})
+        if team and len(tracks_here) > 1:
+            label = " ".join(f"a{j + 1}:" + ",".join(str(st["k"]) for jj, _, _, st in here if jj == j) for j in tracks_here)
+            colour = SHARED
+        else:
+            label = ",".join(str(st["k"]) for *_, st in here)
+            if team:
+                colour = tracks[tracks_here[0]]["colour"]
+            else:
+                first = any(i == 0 for _, i, _, _ in here)
+                last = any(i == n - 1 for _, i, n, _ in here)
+                colour = FIRST if first else LAST if last else STEP
+        text = "<br>".join((tracks[j]["label"] + ", " if team else "") + st["text"] for j, _, _, st in here)
+        out.append({"owner": tracks_here[0], "pos": here[0][3]["pos"], "label": label, "colour": colour, "text": text})
+    return out
+
+
 def _corner(scenario, x: float, y: float) -> list[float]:
     if scenario.geo is None:
         return [float(y), float(x)]
@@ -102,6 +140,7 @@ def page(scenario, tracks, prob: np.ndarray, title: str, team: bool = False) -> 
         "fov": scenario.sensor.fov_radius * (geo.metres_per_unit if geo is not None else 1.0),
         "title": title,
     }
+    data["markers"] = _markers(data["tracks"], team)
     return TEMPLATE.format(title=html.escape(title), css=_asset("leaflet.css"), js=_asset("leaflet.js"),
                            data=json.dumps(data).replace("</", "<\\/"), app=APP)
 
@@ -183,11 +222,12 @@ APP = r"""
     })).addTo(map);
     var path = L.polyline(tr.steps.map(function (s) { return s.pos; }),
                           {color: tr.colour, weight: 3, smoothFactor: 0, noClip: true, className: 'uavsearch-path'}).addTo(map);
-    var steps = L.layerGroup(tr.steps.map(function (s, i) {
-      var colour = d.team ? tr.colour : (i === 0 ? '#1e90ff' : (i === tr.steps.length - 1 ? '#dc143c' : '#b22222'));
-      var m = L.marker(s.pos, {icon: L.divIcon({className: 'uavsearch-step', iconSize: [16, 16],
-        html: '<div class="uavsearch-num" style="background:' + colour + ';border-radius:8px">' + s.k + '</div>'})});
-      return m.bindTooltip((d.team ? tr.label + ', ' : '') + s.text);
+    var j = d.tracks.indexOf(tr);
+    var steps = L.layerGroup(d.markers.filter(function (mk) { return mk.owner === j; }).map(function (mk) {
+      var width = Math.max(16, 7 * mk.label.length + 6);
+      var m = L.marker(mk.pos, {icon: L.divIcon({className: 'uavsearch-step', iconSize: [width, 16],
+        html: '<div class="uavsearch-num" style="background:' + mk.colour + ';border-radius:8px">' + mk.label + '</div>'})});
+      return m.bindTooltip(mk.text);
     })).addTo(map);
     overlays['sensor FOV' + name] = fov;
     overlays[(d.team ? tr.label : 'path')] = path;
@@ -214,6 +254,7 @@ APP = r"""
   var all = L.featureGroup(paths);
   map.fitBounds(total ? all.getBounds().pad(0.6) : bounds);
   document.body.setAttribute('data-steps', String(total));
+  document.body.setAttribute('data-markers', String(d.markers.length));
   document.body.setAttribute('data-tracks', String(d.tracks.length));
   document.body.setAttribute('data-ready', '1');
 })();
