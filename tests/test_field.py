@@ -170,3 +170,19 @@ def test_plan_writes_several_mission_files_from_one_solve_and_takes_the_team_fla
     capsys.readouterr()
     assert main(base + ["--export", str(a), "--export", str(a)]) == 2
     assert "names one file twice" in capsys.readouterr().err
+
+
+def test_start_time_gives_geojson_and_kml_waypoints_absolute_utc_times(tmp_path, capsys):
+    import xml.etree.ElementTree as ET
+
+    base = ["plan", "--instance", "scattered", "--seed", "3", "-K", "4", "--origin", "54,7", "--cell-size-m", "40"]
+    gj, kml = tmp_path / "m.geojson", tmp_path / "m.kml"
+    assert main(base + ["--export", str(gj), "--export", str(kml), "--start-time", "2026-12-17T06:00:00+01:00"]) == 0
+    pts = [f for f in json.loads(gj.read_text())["features"] if f["geometry"]["type"] == "Point"]
+    assert [f["properties"]["utc"] for f in pts][:2] == ["2026-12-17T05:00:20Z", "2026-12-17T05:00:40Z"]
+    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    whens = [w.text for w in ET.parse(kml).getroot().iterfind(".//k:TimeStamp/k:when", ns)]
+    assert whens == [f["properties"]["utc"] for f in pts]
+    capsys.readouterr()
+    assert main(base + ["--export", str(gj), "--start-time", "2026-12-17T06:00:00"]) == 2   # no zone: refused
+    assert "start_time" in capsys.readouterr().err

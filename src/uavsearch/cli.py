@@ -46,6 +46,15 @@ def _checked(check, field: str, *bounds, **kw):
     return convert
 
 
+def _start_time(text: str):
+    from .field.missionfile import parse_start_time
+
+    try:
+        return parse_start_time(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 _int = lambda field, lo=None, hi=None: _checked(validate.integer, field, lo, hi)              # noqa: E731
 _num = lambda field, lo=None, hi=None, **kw: _checked(validate.number, field, lo, hi, **kw)  # noqa: E731
 _seconds = lambda field: _num(field, 0, MAX_TIME_LIMIT, lo_open=True)                         # noqa: E731
@@ -100,6 +109,9 @@ def _add_export_args(p: argparse.ArgumentParser, required: bool = False) -> None
                    help="write the walk as a mission file: .plan (QGroundControl), .waypoints (QGC WPL 110), "
                         ".geojson or .kml; repeatable (several files from one solve); needs a position on the "
                         "Earth (--origin or the instance's geo)")
+    p.add_argument("--start-time", default=None, metavar="ISO8601", type=_start_time,
+                   help="the mission's start (step 0), e.g. 2026-12-17T06:00:00Z: GeoJSON and KML waypoints get "
+                        "absolute UTC times (.plan and .waypoints have no time field)")
     p.add_argument("--format", dest="export_format", choices=["plan", "wpl", "geojson", "kml"], default=None,
                    help="mission-file format (default: from the suffix)")
 
@@ -576,7 +588,7 @@ def cmd_team(args) -> int:
         from .field.missionfile import walk_waypoints, write_team_missions
 
         for target in args.export:
-            written += write_team_missions(target, [(walk_waypoints(w, m.scenario), m.scenario)
+            written += write_team_missions(target, [(walk_waypoints(w, m.scenario, args.start_time), m.scenario)
                                                     for m, w in zip(team.members, best.walks)], args.export_format)
     if args.json:
         from .provenance import json_safe, provenance
@@ -720,7 +732,7 @@ def cmd_solve(args) -> int:
         if best is None:
             raise InputError("export", ",".join(args.export), "no solver returned a walk to write")
         for target in args.export:
-            path = write_mission(target, walk_waypoints(best.walk, sc), sc, args.export_format)
+            path = write_mission(target, walk_waypoints(best.walk, sc, args.start_time), sc, args.export_format)
             print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
                   file=sys.stderr if args.json else sys.stdout)
     if args.html:
@@ -966,7 +978,7 @@ def cmd_team_simulate(args) -> int:
 
         scs = [sc.replace(platform=p) for p in platforms]
         for target in args.export:
-            written += write_team_missions(target, [(mission_waypoints(aircraft_track(results[0], j), asc), asc)
+            written += write_team_missions(target, [(mission_waypoints(aircraft_track(results[0], j), asc, args.start_time), asc)
                                                     for j, asc in enumerate(scs)], args.export_format)
     _print_missions(args, results, f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), "
                                    f"{args.steps} steps, mode {args.mode}")
@@ -1045,7 +1057,7 @@ def cmd_simulate(args) -> int:
     if args.export:
         from .field.missionfile import mission_waypoints, write_mission
 
-        wps = mission_waypoints(main_r, sc)
+        wps = mission_waypoints(main_r, sc, args.start_time)
         for target in args.export:
             write_mission(target, wps, sc, args.export_format)
             print(f"wrote {target} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)

@@ -51,6 +51,7 @@ class GeoWaypoint:
     bearing_deg: float | None   # true bearing of the step into this waypoint; None at a free first waypoint
     x: float                    # model coordinates, for reference
     y: float
+    utc: str | None = None      # absolute time (ISO 8601, UTC) when the mission's start time is given
 
 
 def require_geo(scenario):
@@ -80,24 +81,47 @@ def mission_steps(result, geo=None) -> list[tuple[int, float, float, float | Non
     return out
 
 
-def _on_earth(steps, geo) -> list[GeoWaypoint]:
+def parse_start_time(text: str):
+    """An ISO 8601 time with its zone (``2026-12-17T06:00:00Z``, ``...+01:00``) as an aware UTC datetime; a time
+    without a zone is refused (it would be read in whatever zone the machine is in)."""
+    import datetime as dt
+
+    try:
+        t = dt.datetime.fromisoformat(text.strip()) if isinstance(text, str) else None
+    except ValueError:
+        t = None
+    if t is None:
+        raise InputError("start_time", text, "must be an ISO 8601 time such as 2026-12-17T06:00:00Z")
+    if t.tzinfo is None:
+        raise InputError("start_time", text, "needs its time zone (Z for UTC, or an offset such as +01:00)")
+    return t.astimezone(dt.UTC)
+
+
+def _on_earth(steps, geo, start=None) -> list[GeoWaypoint]:
+    import datetime as dt
+
     out = []
     for i, (t, x, y, bearing) in enumerate(steps, 1):
         lon, lat = geo.to_lonlat(x, y)
-        out.append(GeoWaypoint(i, t, float(lat), float(lon), geo.altitude_m, t * geo.step_seconds, bearing, x, y))
+        secs = t * geo.step_seconds
+        utc = None
+        if start is not None:
+            utc = (start + dt.timedelta(seconds=secs)).isoformat(timespec="seconds").replace("+00:00", "Z")
+        out.append(GeoWaypoint(i, t, float(lat), float(lon), geo.altitude_m, secs, bearing, x, y, utc))
     return out
 
 
-def walk_waypoints(walk, scenario) -> list[GeoWaypoint]:
-    """The waypoints of a planned walk (one stage), in flying order."""
+def walk_waypoints(walk, scenario, start_time=None) -> list[GeoWaypoint]:
+    """The waypoints of a planned walk (one stage), in flying order; ``start_time`` (an aware datetime, step 0)
+    gives each its absolute time."""
     geo = require_geo(scenario)
-    return _on_earth(walk_steps(walk, geo), geo)
+    return _on_earth(walk_steps(walk, geo), geo, start_time)
 
 
-def mission_waypoints(result, scenario) -> list[GeoWaypoint]:
+def mission_waypoints(result, scenario, start_time=None) -> list[GeoWaypoint]:
     """The waypoints of a simulated mission, one per time step flown (relocation steps left out)."""
     geo = require_geo(scenario)
-    return _on_earth(mission_steps(result, geo), geo)
+    return _on_earth(mission_steps(result, geo), geo, start_time)
 
 
 # -- writers ------------------------------------------------------------------------------------------------
@@ -152,7 +176,7 @@ def geojson_text(wps: list[GeoWaypoint], scenario) -> str:
               "properties": {"name": f"{scenario.name} search path", "waypoints": len(wps),
                              "altitude_reference": "home"}}]
     for w in wps:
-        props = {k: v for k, v in asdict(w).items() if k not in ("lat", "lon")}
+        props = {k: v for k, v in asdict(w).items() if k not in ("lat", "lon") and not (k == "utc" and v is None)}
         feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [w.lon, w.lat, w.alt_m]},
                       "properties": props})
     return json.dumps({"type": "FeatureCollection", "features": feats}, indent=1)
@@ -175,6 +199,8 @@ def kml_text(wps: list[GeoWaypoint], scenario) -> str:
         ET.SubElement(p, q("name")).text = f"k={w.step}"
         b = "-" if w.bearing_deg is None else f"{w.bearing_deg:.1f}"
         ET.SubElement(p, q("description")).text = f"step {w.step}, t=+{w.time_s:g} s, bearing {b} deg"
+        if w.utc is not None:
+            ET.SubElement(ET.SubElement(p, q("TimeStamp")), q("when")).text = w.utc
         pt = ET.SubElement(p, q("Point"))
         ET.SubElement(pt, q("altitudeMode")).text = "relativeToGround"
         ET.SubElement(pt, q("coordinates")).text = f"{w.lon:.10f},{w.lat:.10f},{w.alt_m:g}"
