@@ -93,8 +93,8 @@ def test_native_solver_equals_enumeration(backend, case, problems, oracle):
     _check(problem, solve(problem, backend, "paper-corrected", EXACT), best, sized=False)
 
 
-@pytest.mark.parametrize("backend", [pytest.param(b, marks=pytest.mark.slow) if b in ("scip", "cvxpy") else b
-                                     for b in MILP_BACKENDS + NATIVE_BACKENDS])   # quick: HiGHS, CP-SAT, the natives
+@pytest.mark.parametrize("backend", [pytest.param(b, marks=pytest.mark.slow) if b in ("scip", "cvxpy", "highs") else b
+                                     for b in MILP_BACKENDS + NATIVE_BACKENDS])   # quick: CP-SAT, the natives
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=() if c in CORNERS[:1] else pytest.mark.slow)
                                   for c in CASES if c.kind == "fixed-wing"])
 def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):

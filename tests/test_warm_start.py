@@ -25,7 +25,8 @@ def test_greedy_walk_is_feasible_and_not_better_than_the_optimum(problem):
 
 
 @pytest.mark.parametrize("formulation", [pytest.param("paper-corrected", marks=pytest.mark.slow), "flow"])
-@pytest.mark.parametrize("backend", MILP_BACKENDS)
+@pytest.mark.parametrize("backend", [pytest.param(b, marks=pytest.mark.slow) if b in ("scip", "cvxpy") else b
+                                     for b in MILP_BACKENDS])          # quick: HiGHS and CP-SAT; all in the slow set
 def test_mip_start_is_accepted_and_the_optimum_unchanged(problem, backend, formulation):
     opt = solve(problem, "bnb").objective
     start = solve(problem, "bnb").walk          # the optimum itself as start
