@@ -60,16 +60,6 @@ _num = lambda field, lo=None, hi=None, **kw: _checked(validate.number, field, lo
 _seconds = lambda field: _num(field, 0, MAX_TIME_LIMIT, lo_open=True)                         # noqa: E731
 
 
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a number > 0")
-    return v
-
-
 def _add_instance_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("instance")
     g.add_argument("--instance", default="dense", help="dense | scattered | path to an instance JSON file")
@@ -81,7 +71,7 @@ def _add_instance_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--start", default="free",
                    help="free (s_reloc = M, the paper's setting) | X,Y (relocate from a point) | "
                         "X,Y,HEADING (start state: connecting constraints)")
-    g.add_argument("--relocation-speed", type=_positive_float, help="s_reloc for --start X,Y (default: instance's)")
+    g.add_argument("--relocation-speed", type=_num("relocation_speed", 0, None, lo_open=True), help="s_reloc for --start X,Y (default: instance's)")
     g.add_argument("--tau", type=_num("tau", 0, 1), default=None,
                    help="reduced-graph threshold, relative to the map's mass (default 1e-4; 0 keeps the whole lattice)")
     g.add_argument("--reduction", choices=["exact", "paper"], default="exact",

@@ -184,25 +184,16 @@ def memory_dp(K, n, H, fixed, nbr, turn_next, alive_pen, r, ov, cptr, cbit, cw, 
                     continue
                 cnt = 0
                 floor = lb - pre[k, v, hs]                  # a label at most this cannot beat lb
-                if fixed and hs < 6:
-                    for ti in range(nt):
-                        slot = turn_next[hs, ti]
-                        for l in range(cand_n[slot]):
-                            if cand_val[slot, l] <= floor:
-                                stats[3] += 1
-                                continue
-                            cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
-                                          lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
-                                          stats)
-                else:
-                    for slot in range(H):
-                        for l in range(cand_n[slot]):
-                            if cand_val[slot, l] <= floor:
-                                stats[3] += 1
-                                continue
-                            cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
-                                          lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table,
-                                          stats)
+                # the moves this heading-in allows: the turn rule's slots (fixed wing, a heading), else every slot
+                turned = fixed and hs < 6
+                for ti in range(nt if turned else H):
+                    slot = turn_next[hs, ti] if turned else ti
+                    for l in range(cand_n[slot]):
+                        if cand_val[slot, l] <= floor:
+                            stats[3] += 1
+                            continue
+                        cnt = _insert(cand_val[slot, l], cand_mem[slot, l], slot, l, lab_val[k, v, hs],
+                                      lab_mem[k, v, hs], lab_slot[k, v, hs], lab_idx[k, v, hs], cnt, cw, table, stats)
                 lab_cnt[k, v, hs] = cnt
                 if cnt > stats[2]:
                     stats[2] = cnt
