@@ -11,7 +11,7 @@ from uavsearch.models.algebraic import build_algebraic
 from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.solvers.enumeration import _enumerate
 
-QUICK = {c.id for c in CASES[3::7]}        # the heaviest case (index 0) runs with the slow set
+QUICK = {c.id for c in CASES[7::7]}        # as every 7th case, less the heaviest (index 0): the slow set runs it
 
 
 def _points(problem, spec, rng, walks, extra=200):
