@@ -50,34 +50,39 @@ def _check(problem, r, best, sized=True):
         assert r.size.variables > 0 and r.size.nonzeros > 0
 
 
-#: The quick run: every formulation on two corners, paper-corrected and flow-fixed on all six, flow-fixed on the
-#: scaled maps and paper-corrected on those of mass 1e-6; the whole product (every formulation x backend x case) runs with -m slow in CI.
+#: The quick run, chosen so that each backend meets each formulation, each corner and each scale of the map at least once
+#: without paying for the hardest MILPs twice (the whole product, every formulation x backend x case, runs with -m slow
+#: in CI):
+#: - paper-corrected (the default) on all six corners, less the fixed-wing free start, whose K = 6 model takes HiGHS,
+#:   SCIP and CVXPY 6-10 s each here (CP-SAT keeps it, 1 s); flow-fixed covers that corner for them;
+#: - flow-fixed on all six corners and on every scaled map; paper-corrected on the rotary-wing map of mass 1e-6;
+#: - the other formulations on the fixed-wing start-state corner, where the turn rule binds and each solve is < 1.5 s.
 SCALED = [c for c in CASES if "scaled" in c.id]
+HARD_FOR_MILP = ("fixed-wing", "free")
 
 
-def _quick(f, c) -> bool:
-    if c in SCALED:                                    # the smallest mass quick, the 1e-3 maps with the slow set
-        return f in ("paper-corrected", "flow-fixed") and ("scaled1e-06" in c.id or f == "flow-fixed")
-    if f in ("paper-corrected", "flow-fixed"):
+def _quick(backend, f, c) -> bool:
+    if c in SCALED:
+        return f == "flow-fixed" or (f == "paper-corrected" and "scaled1e-06" in c.id
+                                     and (c.kind == "rotary-wing" or backend == "cpsat"))
+    if f == "flow-fixed":
         return c in CORNERS
-    return c in CORNERS[1:2]     # a rotary-wing corner: quick; fixed-wing corners of the others run with -m slow
+    if f == "paper-corrected":
+        return c in CORNERS and ((c.kind, c.start) != HARD_FOR_MILP or backend == "cpsat")
+    return (c.kind, c.start) == ("fixed-wing", "state") and c in CORNERS
 
 
 def _matrix():
     """(backend, formulation, case, marks): a quick selection, the rest marked slow."""
-    out = []
-    for f in FORMULATIONS:
-        for c in CASES:
-            out.append(pytest.param(f, c, id=f"{f}-{c.id}", marks=() if _quick(f, c) else pytest.mark.slow))
-    return out
+    return [pytest.param(b, f, c, id=f"{f}-{c.id}-{b}", marks=() if _quick(b, f, c) else pytest.mark.slow)
+            for f in FORMULATIONS for c in CASES for b in MILP_BACKENDS]
 
 
 def _cases(quick):
     return [pytest.param(c, id=c.id, marks=() if c in quick else pytest.mark.slow) for c in CASES]
 
 
-@pytest.mark.parametrize("backend", MILP_BACKENDS)
-@pytest.mark.parametrize("formulation, case", _matrix())
+@pytest.mark.parametrize("backend, formulation, case", _matrix())
 def test_backend_equals_enumeration(backend, formulation, case, problems, oracle):
     problem = problems(case)
     best, _, count = oracle(case.id, problem, FIXED_WING_TURNS)
@@ -110,7 +115,10 @@ def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, 
 def test_every_backend_and_formulation_is_tested():
     from uavsearch.models import FORMULATIONS as ALL
 
-    assert set(MILP_BACKENDS) == {"highs", "scip", "cpsat", "cvxpy"}
+    from uavsearch.solvers.registry import OPTIONAL
+
+    # the optional backends (Gurobi) join when installed; the four of the brief are always there
+    assert set(MILP_BACKENDS) - OPTIONAL == {"highs", "scip", "cpsat", "cvxpy"}
     assert set(NATIVE_BACKENDS) == {"bnb"}
     assert set(ALL) == set(FORMULATIONS) | {"paper"}
 

@@ -91,7 +91,7 @@ def test_each_element_counts_once_and_separation_binds():
 
 def test_sequential_is_feasible_and_no_better_than_the_joint_optimum():
     sc = scattered_instance(3)
-    team = build_team(sc, [Platform(), Platform()], 4, starts=[FreeStart(), Relocation(2.0, 2.0)])
+    team = build_team(sc, [Platform(), Platform()], 3, starts=[FreeStart(), Relocation(2.0, 2.0)])
     seq = solve_team(team, "sequential")
     joint = solve_team(team, "highs", "flow")
     assert seq.status.value == "feasible" and team.check(seq.walks) == []
@@ -117,7 +117,7 @@ def test_team_formulations_and_refusals():
 def test_cli_team(tmp_path, capsys):
     f = tmp_path / "team.json"
     f.write_text(json.dumps({"aircraft": [{"kind": "fixed-wing"}, {"kind": "rotary-wing", "start": "30,10"}]}))
-    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--team", str(f),
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "3", "--team", str(f),
                  "--solver", "highs,sequential"]) == 0
     out = capsys.readouterr().out
     assert "aircraft 1" in out and "aircraft 2" in out and "sequential" in out

@@ -411,8 +411,10 @@ class BILPSpec:
                 if not tail.endswith("endata" if fmt == "mps" else "end"):
                     raise OSError(f"the {fmt.upper()} file came out truncated (disk full?)")
                 if gz:
-                    with open(plain, "rb") as src, gzip.GzipFile(tmp, "wb", mtime=0) as dst:
-                        shutil.copyfileobj(src, dst)
+                    # level 6 (gzip's own default): Python's 9 took 11 s for the 72 MB MPS of the README's dense-0 K = 8
+                    # model, level 6 takes 1.4 s for a file 20 % larger (measured here, 2026-12-17)
+                    with open(plain, "rb") as src, gzip.GzipFile(tmp, "wb", compresslevel=GZIP_LEVEL, mtime=0) as dst:
+                        shutil.copyfileobj(src, dst, 1 << 20)
                 else:
                     os.replace(plain, tmp)
             finally:
@@ -420,6 +422,9 @@ class BILPSpec:
 
         return write_atomic(target, produce)
 
+
+#: compression of ``.mps.gz`` / ``.lp.gz`` exports (gzip's default level)
+GZIP_LEVEL = 6
 
 _SAFE = re.compile(r"[^A-Za-z0-9_.]")
 
