@@ -24,6 +24,21 @@ def pytest_runtest_makereport(item, call):
 NATIVE_BACKENDS = [n for n in backend_names() if get_backend_class(n).native and n != "enumerate"]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _native_kernels():
+    """Under pytest-xdist, each worker loads the native kernels at its start, taking the groups in another order
+    (uavsearch.native.warmup): on a fresh install the workers divide numba's compile between them (each group
+    under a file lock) instead of each compiling all of it inside whichever test comes first (measured on this
+    2-core machine: the quick suite's cold run 198 s, of which about 55 s were compiling)."""
+    import os
+
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if worker.startswith("gw"):
+        from uavsearch.native.warmup import warm_up
+
+        warm_up(order=int(worker[2:]))
+
+
 @pytest.fixture(scope="session")
 def problems():
     """Build each standard case once per session."""

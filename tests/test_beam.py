@@ -28,6 +28,7 @@ def test_the_beam_walk_is_feasible_and_no_better_than_the_optimum(case, width, p
     assert value <= best * (1 + 1e-12)
 
 
+@pytest.mark.slow                      # 5 s; quick-suite budget: CI's slow set runs it
 def test_a_wider_beam_finds_at_least_the_greedy_walk_on_long_horizons():
     """Dense-0 at K = 20 after node fixing: the beam's walk beats the greedy one (the reason it exists)."""
     from uavsearch.problem import build_problem

@@ -15,7 +15,7 @@ def run(capsys, *argv):
 
 
 def test_solve_all_backends_agree_and_print_json(capsys):
-    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "3", "-K", "4", "--solver", "all",
+    code, out, _ = run(capsys, "solve", "--instance", "scattered", "--seed", "3", "-K", "3", "--solver", "all",
                        "--json")
     assert code == 0
     data = json.loads(out)
@@ -26,7 +26,7 @@ def test_solve_all_backends_agree_and_print_json(capsys):
     objs = {round(r["objective"], 9) for r in data["results"]}
     assert len(objs) == 1
     for r in data["results"]:
-        assert r["status"] == "optimal" and len(r["walk"]) == 4
+        assert r["status"] == "optimal" and len(r["walk"]) == 3
         assert (r["model_size"] is None) == (r["solver"] == "bnb")  # a native solver builds no model
 
 

@@ -57,11 +57,17 @@ def _check(problem, r, best, sized=True):
 #:   SCIP and CVXPY 6-10 s each here (CP-SAT keeps it, 1 s); flow-fixed covers that corner for them;
 #: - flow-fixed on all six corners and on every scaled map; paper-corrected on the rotary-wing map of mass 1e-6;
 #: - the other formulations on the fixed-wing start-state corner, where the turn rule binds and each solve is < 1.5 s.
+#: - and none of the cells measured over 3 s here (warm, 2 workers): they run with the slow set.
 SCALED = [c for c in CASES if "scaled" in c.id]
 HARD_FOR_MILP = ("fixed-wing", "free")
+SLOW_CELLS = {("scip", "paper-corrected", "rotary-wing", "free"), ("scip", "paper-corrected", "rotary-wing", "state"),
+              ("scip", "paper-corrected", "fixed-wing", "state"), ("scip", "flow-fixed", "rotary-wing", "state"),
+              ("cvxpy", "flow-fixed", "rotary-wing", "state")}
 
 
 def _quick(backend, f, c) -> bool:
+    if (backend, f, c.kind, c.start) in SLOW_CELLS and c not in SCALED:
+        return False
     if c in SCALED:
         return f == "flow-fixed" or (f == "paper-corrected" and "scaled1e-06" in c.id
                                      and (c.kind == "rotary-wing" or backend == "cpsat"))

@@ -56,8 +56,10 @@ def _coverage(problem, path):
     return float(problem.elements.weights[seen].sum())
 
 
-#: the start-state cases enumerate far more walks (11-15 s each): the slow set runs them
-_HEAVY = ("rotary-wing-dense-l4-state-s5", "rotary-wing-dense-l3-state-s6")
+#: the start-state cases enumerate far more walks (11-15 s each), the rotary-wing free starts 4-5 s each: the slow
+#: set runs them (the quick run keeps the two relocation starts)
+_HEAVY = ("rotary-wing-dense-l4-state-s5", "rotary-wing-dense-l3-state-s6", "rotary-wing-dense-l4-free-s5",
+          "rotary-wing-dense-l3-free-s6")
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=pytest.mark.slow if c.id in _HEAVY else ())

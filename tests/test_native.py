@@ -80,7 +80,7 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
 
 
 @pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
-@pytest.mark.parametrize("seed,K", [(0, 12), (1, 14), (3, 13)])
+@pytest.mark.parametrize("seed,K", [(0, 12), pytest.param(1, 14, marks=pytest.mark.slow), (3, 13)])
 def test_compiled_search_beyond_enumeration(seed, K):
     """Dense maps past enumeration's reach: the compiled and the Python search prove the same optimum in the same
     number of nodes (the kept rewards and overlaps, updated element by element, do not drift)."""

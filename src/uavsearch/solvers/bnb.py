@@ -52,39 +52,34 @@ class BranchAndBoundBackend(NativeBackend):
     }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
-    #: seconds this process spent loading (or, on the first run ever, compiling) the kernels; None: not yet
-    kernel_seconds: float | None = None
-
     @classmethod
-    def warm_up(cls) -> float:
-        """Load the compiled kernels (numba's on-disk cache, about 0.35 s in a fresh process; the first run after
-        an install compiles them) by one tiny solve, once per process; returns the seconds it took (0 later).
-        On a terminal it says so first, since a compile takes tens of seconds with nothing else printed."""
-        if cls.kernel_seconds is not None:
-            return 0.0
+    def warm_up(cls, groups=("fixed-wing", "rotary-wing")) -> float:
+        """Load the compiled kernels of ``groups`` (:mod:`uavsearch.native.warmup`; numba's on-disk cache, well under
+        a second in a fresh process; the first run after an install compiles them) that this process has not
+        loaded yet; returns the seconds it took (0 when there was nothing to load).  On a terminal it says so
+        first, since a compile takes tens of seconds with nothing else printed."""
         import sys
 
-        from ..problem import build_problem
-        from ..scenario import scattered_instance
+        from ..native import warmup
 
-        cls.kernel_seconds = 0.0                      # the tiny solve below must not warm up again
+        if not warmup.pending(groups):
+            return 0.0
         if sys.stderr.isatty():
             print("uavsearch: loading the native solver (compiled on the first run only)...", file=sys.stderr,
                   flush=True)
-        t = time.perf_counter()
-        cls().solve_problem(build_problem(scattered_instance(0), 3), SolveOptions())
-        cls.kernel_seconds = time.perf_counter() - t
-        return cls.kernel_seconds
+        return sum(warmup.warm_up(groups).values())
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
         from ..models.registry import formulation_turns
 
+        from ..native.warmup import groups_for
+
+        extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
         # the kernels are loaded (or compiled) before the clock starts, and reported apart
-        kernel_seconds = type(self).warm_up()
+        kernel_seconds = type(self).warm_up(groups_for(problem, elementary=extra_options.get("elementary_labels", 0) > 0))
         t0 = time.perf_counter()
         turns = formulation_turns(formulation or "paper-corrected")
         full, problem, fixing = problem, *fix_nodes(problem, turns)
-        extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
         # the limit bounds the whole solve: node fixing's time comes off the search's
         limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0), 0.05)
         solver = BranchAndBound(problem, turns, time_limit=limit, rel_gap=options.rel_gap, **extra_options)

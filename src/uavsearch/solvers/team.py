@@ -104,7 +104,11 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResu
     from .bnb import BranchAndBoundBackend, native_outcome
     from ..native.team import TeamBranchAndBound
 
+    from ..native.warmup import groups_for
+
     enforce_supports(BranchAndBoundBackend(), options)
+    # the kernels are loaded (or compiled) before the clock starts, and reported apart
+    kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
     search = TeamBranchAndBound(team, formulation_turns(formulation or "paper-corrected"),
                                 time_limit=options.time_limit, rel_gap=options.rel_gap)
@@ -120,6 +124,7 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResu
         walks = [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
                  for m, p in zip(team.members, search.best_paths)]
     extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
+             **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}),
              "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed,
              "workers": options.threads, **({"worker_nodes": search.worker_nodes}
                                             if search.worker_nodes else {})}
