@@ -83,6 +83,35 @@ def test_through_bounds_bound_every_walk_through_every_pair(case, problems):
     assert keep.reshape(problem.K, -1)[best >= best.max() - 1e-12].all()   # optimal walks survive
 
 
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=pytest.mark.slow if c.id in _HEAVY else ())
+                                  for c in SMALL])
+@pytest.mark.parametrize("share", [1.0, 0.9, 0.5])
+def test_elementary_through_bounds_bound_every_better_walk(case, share, problems):
+    """The element-memory DP's through-state bounds (ThroughBounds.tighten_elementary) are at least the best walk
+    through each pair, for every pair that holds a walk worth more than the value fixed against, and below the
+    pairwise ones; at the optimum, the optimal walks keep their pairs."""
+    problem = problems(case)
+    walks = _all_walks(problem)
+    tb = ThroughBounds(problem)
+    best = np.full(tb.bound.reshape(problem.K, -1).shape, -np.inf)
+    for path in walks:
+        value = _coverage(problem, path)
+        for k, _, s in path:
+            best[k - 1, s] = max(best[k - 1, s], value)
+    opt = best.max()
+    z = share * opt
+    plain = tb.bound.copy()
+    info = tb.tighten_elementary(z, labels=16, words=1, iterations=6)
+    assert info and info["iterations"] >= 1
+    B = tb.bound.reshape(problem.K, -1)
+    better = best > z + 1e-12 * opt
+    assert np.all(B[better] >= best[better] - 1e-12)
+    assert np.all(tb.bound <= plain) and np.any(tb.bound < plain)      # these dense maps: it always cuts some
+    assert tb.root_bound >= opt - 1e-12
+    if share == 1.0:
+        assert tb.keep(opt).reshape(problem.K, -1)[best >= opt - 1e-12].all()
+
+
 @pytest.mark.parametrize("make, K", [(dense_instance, 8), (scattered_instance, 10)])
 @pytest.mark.parametrize("seed", range(4))
 def test_fixing_keeps_the_optimal_walk_on_paper_instances(make, K, seed):

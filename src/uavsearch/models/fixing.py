@@ -40,11 +40,18 @@ from .spec import BILPSpec, inf_array
 FIX_TOLERANCE = 1e-9
 
 
-def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_TURNS):
+#: the element-memory DP of ``elementary=True`` fixing: labels per state, 64-element words of memory, DSSR rounds
+ELEMENTARY_FIXING = {"labels": 256, "words": 2, "iterations": 12}
+
+
+def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_TURNS, elementary: bool = False):
     """``(keep, info)``: the (K, num_states) pairs that can lie on a walk at least as good as the incumbent.
 
     ``incumbent`` is ``"auto"`` (the bound's own heuristics), a :class:`Walk`, or a
     ``(Walk, "source")`` pair; ``None`` is refused, because fixing needs a value to fix against.
+    ``elementary``: the pairwise bounds are lowered further by the element-memory DP
+    (:meth:`~uavsearch.native.bounds.ThroughBounds.tighten_elementary`, :data:`ELEMENTARY_FIXING`), which pays
+    each remembered element once along a walk.
     """
     if incumbent is None:
         raise InputError("incumbent", None, "bound-based state fixing needs an incumbent walk (or 'auto')")
@@ -64,13 +71,14 @@ def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_
         raise InputError("incumbent", given, "must be 'auto' or a Walk")
     if walk is None:
         raise InputError("incumbent", incumbent, "no feasible walk found to fix against")
+    memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING) if elementary else None
     keep = tb.keep(value, FIX_TOLERANCE)
     alive = problem.structure.alive.reshape(keep.shape) if turns == problem.structure.turns else None
     info = {
         "incumbent_value": value, "incumbent_source": source, "incumbent_path": walk,
         "root_bound": tb.root_bound, "plain_root_bound": tb.plain_root_bound,
         "pairs_kept": int(keep.sum()), "pairs_alive": int(alive.sum()) if alive is not None else None,
-        "fixing_seconds": time.perf_counter() - t0,
+        "fixing_seconds": time.perf_counter() - t0, **({"elementary": memory} if elementary else {}),
         "cutoff": value - FIX_TOLERANCE * max(tb.total, 1e-300),
     }
     return keep.reshape(problem.K, -1), info

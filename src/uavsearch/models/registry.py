@@ -28,6 +28,8 @@ class Formulation:
     description: str
     needs_incumbent: bool = False
     turns: tuple[int, ...] = FIXED_WING_TURNS
+    #: the native kernel groups its build runs (:mod:`uavsearch.native.warmup`): loaded before the build is timed
+    kernels: tuple[str, ...] = ()
 
     def __iter__(self):                 # (build, description), as the registry's values used to be
         return iter((self.build, self.description))
@@ -38,6 +40,11 @@ def _flow_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
     return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed"), info)
 
 
+def _flow_fixed_elementary(problem: SearchProblem, incumbent="auto") -> BILPSpec:
+    keep, info = state_fixing(problem, incumbent, elementary=True)
+    return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed-elementary"), info)
+
+
 def _paper_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
     keep, info = state_fixing(problem, incumbent)
     Hs = problem.structure.headings_per_node
@@ -46,6 +53,7 @@ def _paper_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
                        info)
 
 
+_DP = ("fixed-wing", "rotary-wing")          # the longest-path DP of the fixing's through-state bounds
 _ALL = (
     Formulation("paper-corrected", lambda p: build_paper(p, corrected=True),
                 "eqs. (9)-(18) with the closed neighbourhood in (14): no back-flight (default)"),
@@ -59,10 +67,13 @@ _ALL = (
                 "line-graph flow with the paper's per-visit coverage row (10)"),
     Formulation("flow-fixed", _flow_fixed,
                 "flow with bound-based state fixing against an incumbent and an objective cutoff (presolve)",
-                needs_incumbent=True),
+                needs_incumbent=True, kernels=_DP),
+    Formulation("flow-fixed-elementary", _flow_fixed_elementary,
+                "flow-fixed whose state fixing also uses the element-memory DP (each remembered element paid once)",
+                needs_incumbent=True, kernels=(*_DP, "elementary")),
     Formulation("paper-fixed", _paper_fixed,
                 "paper-reduced with bound-based fixing of (node, time) pairs and an objective cutoff (presolve)",
-                needs_incumbent=True),
+                needs_incumbent=True, kernels=_DP),
 )
 #: name -> :class:`Formulation` (iterates as ``(builder, description)``)
 FORMULATIONS: dict[str, Formulation] = {f.name: f for f in _ALL}

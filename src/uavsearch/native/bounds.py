@@ -447,6 +447,28 @@ class ThroughBounds:
             lam = np.clip(lam - theta * (b - self.walk_value) / norm * g, 0.0, w)
         return best_lam
 
+    def tighten_elementary(self, incumbent: float, labels: int, words: int, iterations: int,
+                           rel_tol: float = 1e-9) -> dict:
+        """Lower :attr:`bound` by the element-memory DP (:mod:`.elementary`): with the incumbent's value as the
+        known walk, every state's bound becomes the least of the pairwise one and of each DSSR iteration's
+        :meth:`~.elementary.ElementaryBound.through_values` (walks worth more than ``incumbent`` less
+        ``2 rel_tol`` of the mass; the incumbent's own states keep a bound of at least its value).  Returns what
+        the DP did; ``{}`` (bounds unchanged) when its labels would not fit in memory."""
+        from .elementary import ElementaryBound, root_states
+
+        try:
+            eb = ElementaryBound(self.bm, labels=labels, words=words, problem=self.problem)
+        except MemoryError:
+            return {}
+        lb = incumbent - 2 * rel_tol * max(self.total, 1e-300)
+        through = self.bound.reshape(self.bm.K, self.bm.n, self.bm.Hs).copy()
+        res = eb.dssr(self.bm.w, self.lam, root_states(self.problem, self.bm), iterations=iterations,
+                      full_price=True, lb=lb, through=through)
+        self.bound = np.minimum(self.bound, through)
+        self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
+        return {"memory": int(res.memory.size), "iterations": res.iterations, "labels": res.labels,
+                "merges": res.merges, "seconds": res.seconds, "bound": float(res.bound)}
+
     def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
         """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
         return self.bound >= incumbent - rel_tol * max(self.total, 1e-300)

@@ -361,6 +361,7 @@ class ElementaryBound:
             lb_labels = float(lb) - self.const
         else:
             lb_labels = NEG
+        self.pre = pre
         dp, _ = kernels()
         a = self.a
         self.stats[:] = 0
@@ -386,6 +387,21 @@ class ElementaryBound:
         V = np.where(mask, self.lab_val, NEG).max(axis=3)
         return V + self.const
 
+    def through_values(self) -> np.ndarray:
+        """``T[k-1, v, h]``, after :meth:`evaluate` with ``lb``: a bound on the coverage of every walk in state
+        ``(v, h)`` at step ``k`` that is worth more than ``lb``, ``-inf`` where there is none.
+
+        ``T = pre + V``: the prefix bound into the state (the pairwise DP forward in the labels' currency) plus
+        its best label (:meth:`state_values`, the constant included).  A walk's coverage is at most the constant
+        plus what its prefix earns plus what its suffix's label is worth (every element it sees is paid at least
+        once, by the prefix or by the label); a dominated or merged label is below one that is kept, and a pruned
+        one belongs to walks worth at most ``lb``."""
+        if self.lb == NEG:
+            raise ValueError("through_values needs a DP run with lb (the prefix bounds)")
+        T = self.pre[1:] + self.state_values()[1:]
+        T[~np.isfinite(T)] = NEG
+        return T
+
     def walk(self, k: int, v: int, h: int, label: int) -> list[tuple[int, int]]:
         """The walk behind a label: ``(step, node)`` from ``(k, v)`` (a free start's own waypoint included) to K."""
         bm = self.bm
@@ -402,7 +418,7 @@ class ElementaryBound:
 
     def dssr(self, u: np.ndarray, x: np.ndarray, starts, iterations: int = DSSR_ITERATIONS, grow: int = GROW,
              memory=None, time_limit: float | None = None, target: float | None = None,
-             full_price: bool = False, lb: float | None = None) -> ElementaryResult:
+             full_price: bool = False, lb: float | None = None, through: np.ndarray | None = None) -> ElementaryResult:
         """Grow the memory set from ``memory`` (default: empty) by the elements the maximiser counts more than
         once; ``starts = (rk, rv, rh)`` are the root states (free starts at ``rk >= 1``, or the step-0 start
         state).  Stops when the maximiser counts nothing twice, ``C`` is full, ``iterations`` DPs ran, the time
@@ -410,7 +426,10 @@ class ElementaryBound:
 
         ``lb``: the value of a known walk (needs the ``problem`` at construction).  Labels that cannot beat it are
         pruned by their completion bound, so the DP keeps far fewer; the bound reported is then
-        ``max(DP bound, lb)`` and each root's value at least ``lb``, which is all a search needs to prune."""
+        ``max(DP bound, lb)`` and each root's value at least ``lb``, which is all a search needs to prune.
+
+        ``through`` (``(K, n, Hs)``, with ``lb``): lowered in place after every DP to :meth:`through_values`, the
+        bound on every walk through each state that is worth more than ``lb`` (state fixing)."""
         bm = self.bm
         t0 = time.perf_counter()
         rk, rv, rh = (np.asarray(a, dtype=np.int64) for a in starts)
@@ -424,6 +443,8 @@ class ElementaryBound:
                 xe = np.array(x, dtype=np.float64)
                 xe[memory] = u[memory]                       # remembered elements at their whole weight
             self.evaluate(u, xe, memory, k_lo, lb=lb if self.problem is not None else None)
+            if through is not None:
+                np.minimum(through, self.through_values(), out=through)
             vals, labels = self.roots(rk, rv, rh)
             if self.lb > NEG:
                 vals = np.maximum(vals, self.lb)             # pruned roots: worth at most lb

@@ -95,6 +95,13 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     enforce_supports(backend, options)
     if backend.native:
         return backend.solve_problem(problem, options, formulation)
+    kernels = FORMULATIONS[formulation].kernels if spec is None else ()
+    kernel_seconds = 0.0
+    if kernels:
+        # a fixing formulation's compiled DP is loaded (on a fresh install, compiled) before its build is timed
+        from ..native.warmup import warm_up
+
+        kernel_seconds = sum(warm_up(kernels).values())
     t0 = time.perf_counter()
     spec = spec if spec is not None else build_spec(problem, formulation)
     t_spec = time.perf_counter() - t0
@@ -167,6 +174,8 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
         build_seconds=t_spec + raw.load_seconds, solve_seconds=raw.solve_seconds, nodes=raw.nodes, walk=walk,
         size=size, solver_version=version, message=message, warm_start_used=raw.warm_start_used,
         extra={**raw.extra, "solver_objective": raw.solver_objective, "spec_seconds": t_spec,
+               **({"fixing": spec.meta["fixing"]} if "fixing" in spec.meta else {}),
+               **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}),
                **({"broken_rules": extra_rules} if extra_rules else {})},
         termination=termination, primal=primal, raw_status=raw.raw_status or raw.message,
     )
