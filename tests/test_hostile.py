@@ -137,3 +137,35 @@ def test_result_databases_that_are_not_ours_are_refused_and_never_changed(tmp_pa
     tables = [t for (t,) in sqlite3.connect(foreign).execute("select name from sqlite_master")]
     assert tables == ["users"]                            # no runs table added to another application's file
     assert main(["report", "--db", str(ours), "-o", str(tmp_path / "r.md")]) == 0
+
+
+def test_the_library_refuses_what_the_command_line_refuses(tmp_path):
+    """The instance overrides, the team file and the size guard live in the library: a Python caller is refused
+    alike, naming the field (the command line only parses and prints)."""
+    import json
+
+    from uavsearch.errors import InputError
+    from uavsearch.problem import build_problem
+    from uavsearch.problem.team import read_team_file, team_from_specs
+    from uavsearch.scenario import Platform
+    from uavsearch.scenario.overrides import open_instance, with_overrides
+
+    sc = with_overrides(open_instance("dense", 0), platform="rotary-wing", eta=0.8, origin="54.1,7.6")
+    assert sc.platform.kind == "rotary-wing" and sc.sensor.eta == 0.8 and sc.geo is not None
+    with pytest.raises(InputError, match="origin"):
+        with_overrides(sc, origin="north")
+    with pytest.raises(InputError, match="relocation_speed"):
+        with_overrides(sc, relocation_speed=sc.platform.speed / 2)
+    with pytest.raises(InputError, match="instance"):
+        open_instance(str(tmp_path / "missing.json"))
+    f = tmp_path / "team.json"
+    f.write_text(json.dumps({"aircraft": [{"kind": "fixed-wing"}, {"relocation_speed": "fast"}]}))
+    with pytest.raises(InputError, match=r"team\.aircraft\[1\]\.relocation_speed"):
+        read_team_file(f, Platform())
+    f.write_text(json.dumps({"aircraft": [{"kind": "rotary-wing", "start": "30,10"}], "separation": False}))
+    platforms, starts, sep = read_team_file(f, Platform())
+    assert platforms[0].kind == "rotary-wing" and sep is False and len(starts) == 1
+    with pytest.raises(InputError, match=r"platform\[0\]\.speed"):
+        team_from_specs(["fixed-wing:slow"], Platform())
+    with pytest.raises(InputError, match="K"):
+        build_problem(open_instance("dense", 0), 201)

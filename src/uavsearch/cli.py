@@ -14,15 +14,13 @@ import sys
 from pathlib import Path
 
 from . import validate
-from .defaults import MAX_SENSOR_W, MAX_TIME_LIMIT
+from .defaults import MAX_K, MAX_SENSOR_W, MAX_TIME_LIMIT
 from .problem.team import MAX_TEAM
 from .errors import InputError, SolverNotAvailable, UavsearchError
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 #: the sensor's FOV radius in target cells, at most (a footprint far larger than any map is a typo)
 MAX_FOV_RADIUS = 1e4
-#: largest lookahead the command line accepts (the model grows linearly in K; bnb's search much faster)
-MAX_K = 200
 #: most seeds or mission steps a command accepts
 MAX_COUNT = 10_000
 
@@ -298,112 +296,19 @@ def _split_platform_option(args) -> None:
 
 
 def load_instance(args):
-    from dataclasses import replace
+    """The instance of ``--instance``/``--seed`` with the command's overrides (:mod:`uavsearch.scenario.overrides`)."""
+    from .scenario.overrides import open_instance, with_overrides
 
-    from .scenario import GENERATORS, Sensor, generate, load_scenario
-
-    if args.instance in GENERATORS:
-        sc = generate(args.instance, args.seed)
-    else:
-        path = Path(args.instance)
-        if not path.exists():
-            raise InputError("instance", args.instance, f"is neither {' nor '.join(GENERATORS)} nor an existing file")
-        sc = load_scenario(path)
-    plat = sc.platform
-    if getattr(args, "platform", None):
-        plat = replace(plat, kind=args.platform)
-    if getattr(args, "relocation_speed", None):
-        if args.relocation_speed <= plat.speed:
-            raise InputError("relocation_speed", args.relocation_speed, f"must exceed the search speed {plat.speed}")
-        plat = replace(plat, relocation_speed=args.relocation_speed)
-    sensor = sc.sensor
-    eta = sensor.eta if getattr(args, "eta", None) is None else args.eta
-    if getattr(args, "fov_radius", None) and getattr(args, "sensor_w", None):
-        raise InputError("fov_radius", args.fov_radius, "give --fov-radius or --sensor-w, not both")
-    if getattr(args, "fov_radius", None):
-        sensor = Sensor.from_fov_radius(args.fov_radius, eta)
-    elif getattr(args, "sensor_w", None):
-        sensor = Sensor(args.sensor_w, eta)
-    elif eta != sensor.eta:
-        sensor = Sensor.from_fov_radius(sensor.fov_radius, eta)
-    sc = sc.replace(platform=plat, sensor=sensor, geo=_geo_from_args(args, sc, plat))
-    if getattr(args, "particles", None):
-        from .scenario import Scenario
-        from .scenario.particles import read_particles
-
-        cloud = read_particles(args.particles, sc.geo)
-        sc = Scenario.from_particles(cloud, sc.shape, sc.cell_size, drift=sc.drift, sensor=sc.sensor,
-                                     platform=sc.platform, name=sc.name, meta=sc.meta, geo=sc.geo)
-    return sc
-
-
-def _geo_from_args(args, sc, plat):
-    """The instance's geo section, or one made (or changed) by --origin, --cell-size-m, --altitude-m, --speed-kn."""
-    origin, cell_m = getattr(args, "origin", None), getattr(args, "cell_size_m", None)
-    alt, kn = getattr(args, "altitude_m", None), getattr(args, "speed_kn", None)
-    if origin is None and cell_m is None and alt is None and kn is None:
-        return sc.geo
-    from .scenario.geo import geo_from_dict, geo_to_dict
-
-    d = geo_to_dict(sc.geo, sc.cell_size) if sc.geo is not None else {}
-    if origin is not None:
-        parts = origin.split(",")
-        try:
-            lat, lon = (float(v) for v in parts)
-        except ValueError:
-            raise InputError("origin", origin, "must be LAT,LON in degrees, e.g. 54.1,7.6") from None
-        d.pop("crs", None)
-        d.pop("origin_xy", None)
-        d["origin"] = {"lat": lat, "lon": lon}
-    if "origin" not in d and "crs" not in d:
-        raise InputError("origin", None, "is needed with --cell-size-m, --altitude-m or --speed-kn (the instance "
-                                         "has no geo section)")
-    if cell_m is not None:
-        d["cell_size_m"] = cell_m
-    d.setdefault("cell_size_m", sc.cell_size)
-    if alt is not None:
-        d["altitude_m"] = alt
-    if kn is not None:
-        d.pop("step_seconds", None)
-        d["speed_kn"] = kn
-    return geo_from_dict(d, sc.cell_size, plat.speed)
-
-
-#: refuse, with the estimate, what would take minutes or exhaust memory: target cells and (state, step) pairs
-MAX_CELLS = 4_000_000
-MAX_STATE_STEPS = 20_000_000
-
-
-def guard_size(sc, K: int) -> None:
-    """Estimate the problem's size before building it and refuse (exit 2) what cannot be solved here."""
-    ny, nx = sc.shape
-    if ny * nx > MAX_CELLS:
-        raise InputError("instance", f"{nx}x{ny} grid", f"has {ny * nx:,} cells; at most {MAX_CELLS:,} are supported")
-    spacing, r = sc.platform.spacing, sc.sensor.fov_radius
-    w, h = sc.extent
-    nodes = (w / spacing + 2) * (h / (spacing * 0.866) + 2)
-    if nodes > 2_000_000 or not math.isfinite(nodes):
-        raise InputError("platform.speed", sc.platform.speed, f"gives a lattice of about {nodes:,.0f} nodes; too fine")
-    cells_per_fov = math.pi * (r / sc.cell_size) ** 2
-    if cells_per_fov * min(nodes, ny * nx) > 2e9:
-        raise InputError("sensor.fov_radius", r, f"covers about {cells_per_fov:,.0f} cells per footprint; too large")
-    states = nodes * (7 if sc.platform.is_fixed_wing else 1) * K
-    if states > MAX_STATE_STEPS:
-        raise InputError("K", K, f"with {nodes:,.0f} lattice nodes gives about {states:,.0f} (state, step) pairs; "
-                         f"at most {MAX_STATE_STEPS:,} are supported")
+    names = ("platform", "relocation_speed", "eta", "fov_radius", "sensor_w", "origin", "cell_size_m", "altitude_m",
+             "speed_kn", "particles")
+    return with_overrides(open_instance(args.instance, args.seed), **{n: getattr(args, n, None) for n in names})
 
 
 def build_from_args(args):
     from .problem import DEFAULT_TAU, build_problem, parse_start
 
-    if not 1 <= args.K <= MAX_K:
-        raise InputError("K", args.K, f"the lookahead must lie in 1..{MAX_K}")
     sc = load_instance(args)
-    guard_size(sc, args.K)
-    tau = DEFAULT_TAU if args.tau is None else args.tau
-    if not (math.isfinite(tau) and tau >= 0):
-        raise InputError("tau", tau, "must be a finite number >= 0")
-    return sc, build_problem(sc, args.K, parse_start(args.start), tau,
+    return sc, build_problem(sc, args.K, parse_start(args.start), DEFAULT_TAU if args.tau is None else args.tau,
                              dilated=getattr(args, "reduction", "exact") == "exact")
 
 
@@ -463,9 +368,8 @@ def _solvers(args) -> list[str]:
 
 
 def _team_from_args(args, sc):
-    from .problem import parse_start
-    from .problem.team import MAX_TEAM
-    from .scenario import Platform
+    """``(platforms, starts, separation)`` of ``--team FILE``, ``--aircraft N`` or a repeated ``--platform``."""
+    from .problem.team import read_team_file, team_from_specs
 
     separation = not args.no_separation
     given = [(o, v) for o, v in (("team", args.team), ("aircraft", args.aircraft),
@@ -473,63 +377,11 @@ def _team_from_args(args, sc):
     if len(given) > 1:
         raise InputError(given[1][0], given[1][1], f"give a team one way: --{given[0][0]} or --{given[1][0]}, not both")
     if args.team_platforms:
-        return _platform_specs(args.team_platforms, sc) + (separation,)
+        return (*team_from_specs(args.team_platforms, sc.platform), separation)
     if args.aircraft is not None:
-        if not 1 <= args.aircraft <= MAX_TEAM:
-            raise InputError("aircraft", args.aircraft, f"a team has 1 to {MAX_TEAM} aircraft")
         return [sc.platform] * args.aircraft, None, separation
-    try:
-        data = json.loads(Path(args.team).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError("team", args.team, f"cannot be read ({exc.strerror or exc})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError("team", args.team, f"is not a JSON file ({exc})") from None
-    if not isinstance(data, dict) or not isinstance(data.get("aircraft"), list) or not data["aircraft"]:
-        raise InputError("team", args.team, 'must be {"aircraft": [{...}, ...]}')
-    if len(data["aircraft"]) > MAX_TEAM:
-        raise InputError("team.aircraft", len(data["aircraft"]), f"a team has 1 to {MAX_TEAM} aircraft")
-    platforms, starts = [], []
-    for i, a in enumerate(data["aircraft"]):
-        if not isinstance(a, dict):
-            raise InputError(f"team.aircraft[{i}]", a, "must be an object")
-        extra = sorted(set(a) - {"kind", "speed", "relocation_speed", "start"})
-        if extra:
-            raise InputError(f"team.aircraft[{i}].{extra[0]}", a[extra[0]], "is not an aircraft field")
-        try:
-            platforms.append(Platform(kind=a.get("kind", sc.platform.kind), speed=a.get("speed", sc.platform.speed),
-                                      relocation_speed=float(a.get("relocation_speed", sc.platform.relocation_speed))))
-        except InputError as exc:
-            raise InputError(f"team.aircraft[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
-        starts.append(parse_start(str(a.get("start", "free"))))
-    sep = data.get("separation", True)
-    if not isinstance(sep, bool):
-        raise InputError("team.separation", sep, "must be true or false")
+    platforms, starts, sep = read_team_file(args.team, sc.platform)
     return platforms, starts, sep and separation
-
-
-def _platform_specs(specs: list[str], sc):
-    """``--platform KIND[:SPEED[:START]]`` (repeated): the team's platforms and starts."""
-    from .problem import parse_start
-    from .problem.team import MAX_TEAM
-    from .scenario import Platform
-
-    if len(specs) > MAX_TEAM:
-        raise InputError("platform", len(specs), f"a team has 1 to {MAX_TEAM} aircraft")
-    platforms, starts = [], []
-    for i, spec in enumerate(specs):
-        parts = spec.split(":")
-        if len(parts) > 3 or not parts[0]:
-            raise InputError(f"platform[{i}]", spec, "must be KIND[:SPEED[:START]], e.g. fixed-wing:4:30,10,60")
-        try:
-            speed = float(parts[1]) if len(parts) > 1 and parts[1] else sc.platform.speed
-        except ValueError:
-            raise InputError(f"platform[{i}].speed", parts[1], "must be a number") from None
-        try:
-            platforms.append(Platform(kind=parts[0], speed=speed, relocation_speed=sc.platform.relocation_speed))
-        except InputError as exc:
-            raise InputError(f"platform[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
-        starts.append(parse_start(parts[2]) if len(parts) > 2 else parse_start("free"))
-    return platforms, starts
 
 
 def cmd_team(args) -> int:
@@ -543,7 +395,6 @@ def cmd_team(args) -> int:
         check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
     _check_export(args)
     sc = load_instance(args)
-    guard_size(sc, args.K)
     platforms, starts, separation = _team_from_args(args, sc)
     from .problem import DEFAULT_TAU
 

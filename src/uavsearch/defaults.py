@@ -29,8 +29,16 @@ MAX_SENSOR_W = 1e6
 #: coordinates of a mission file leave the globe or lose their precision.
 MIN_CELL_SIZE, MAX_CELL_SIZE = 1e-6, 1e6
 
+#: What a problem may be (checked before it is built, ``problem/size.py``): the lookahead, the target cells, the
+#: lattice nodes and the (state, step) pairs; beyond them a build takes minutes or exhausts memory.
+MAX_K = 200
+MAX_CELLS = 4_000_000
+MAX_LATTICE_NODES = 2_000_000
+MAX_STATE_STEPS = 20_000_000
+
 #: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
 RESULT_SCHEMA_VERSION = "1"
 
-__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELL_SIZE", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SPEED",
+__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES",
+           "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SPEED",
            "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP"]

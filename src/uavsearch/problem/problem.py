@@ -146,6 +146,9 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
     K = int(K)
     if not (isinstance(tau, (int, float)) and math.isfinite(tau) and tau >= 0):
         raise InputError("tau", tau, "the reduced-graph threshold must be a finite number >= 0")
+    from .size import check_size
+
+    check_size(scenario, K)
     plat = scenario.platform
     width, height = scenario.extent
     lattice = hex_lattice(width, height, plat.spacing)

@@ -134,3 +134,76 @@ def residual(member: SearchProblem, covered_sources: np.ndarray, taken: list[tup
     if not structure.has_walk:
         raise InputError("team", "separation", "a member has no walk left that keeps clear of the others")
     return replace(member, elements=elements, reach=reach, structure=structure)
+
+
+# -- a team described in a file or in specs ---------------------------------------------------------------------
+
+#: the fields of one aircraft in a team file
+AIRCRAFT_FIELDS = ("kind", "speed", "relocation_speed", "start")
+
+
+def read_team_file(path, default) -> tuple[list, list[Start], bool]:
+    """``(platforms, starts, separation)`` of a team file: ``{"aircraft": [{"kind": "fixed-wing", "speed": 4,
+    "relocation_speed": 8, "start": "free"}, ...], "separation": true}``; a field left out is ``default``'s (the
+    instance's platform), a start is :func:`~uavsearch.problem.parse_start`'s text.  Every bad value is refused
+    naming its place, e.g. ``team.aircraft[1].kind``."""
+    import json
+    from pathlib import Path
+
+    from ..scenario import Platform
+    from .start import parse_start
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError("team", str(path), f"cannot be read ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError("team", str(path), f"is not a JSON file ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("aircraft"), list) or not data["aircraft"]:
+        raise InputError("team", str(path), 'must be {"aircraft": [{...}, ...]}')
+    if len(data["aircraft"]) > MAX_TEAM:
+        raise InputError("team.aircraft", len(data["aircraft"]), f"a team has 1 to {MAX_TEAM} aircraft")
+    platforms, starts = [], []
+    for i, a in enumerate(data["aircraft"]):
+        if not isinstance(a, dict):
+            raise InputError(f"team.aircraft[{i}]", a, "must be an object")
+        extra = sorted(set(a) - set(AIRCRAFT_FIELDS))
+        if extra:
+            raise InputError(f"team.aircraft[{i}].{extra[0]}", a[extra[0]], "is not an aircraft field")
+        try:
+            platforms.append(Platform(kind=a.get("kind", default.kind), speed=a.get("speed", default.speed),
+                                      relocation_speed=validate.number("relocation_speed", a.get(
+                                          "relocation_speed", default.relocation_speed), finite=False)))
+        except InputError as exc:
+            raise InputError(f"team.aircraft[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
+        starts.append(parse_start(str(a.get("start", "free"))))
+    sep = data.get("separation", True)
+    if not isinstance(sep, bool):
+        raise InputError("team.separation", sep, "must be true or false")
+    return platforms, starts, sep
+
+
+def team_from_specs(specs: list[str], default) -> tuple[list, list[Start]]:
+    """``(platforms, starts)`` of ``KIND[:SPEED[:START]]`` specs (the command line's repeated ``--platform``); the
+    relocation speed is ``default``'s."""
+    from ..scenario import Platform
+    from .start import parse_start
+
+    if len(specs) > MAX_TEAM:
+        raise InputError("platform", len(specs), f"a team has 1 to {MAX_TEAM} aircraft")
+    platforms, starts = [], []
+    for i, spec in enumerate(specs):
+        parts = spec.split(":")
+        if len(parts) > 3 or not parts[0]:
+            raise InputError(f"platform[{i}]", spec, "must be KIND[:SPEED[:START]], e.g. fixed-wing:4:30,10,60")
+        try:
+            speed = float(parts[1]) if len(parts) > 1 and parts[1] else default.speed
+        except ValueError:
+            raise InputError(f"platform[{i}].speed", parts[1], "must be a number") from None
+        try:
+            platforms.append(Platform(kind=parts[0], speed=speed, relocation_speed=default.relocation_speed))
+        except InputError as exc:
+            raise InputError(f"platform[{i}].{exc.field.split('.')[-1]}", exc.value, exc.problem) from None
+        starts.append(parse_start(parts[2]) if len(parts) > 2 else parse_start("free"))
+    return platforms, starts
+
