@@ -742,13 +742,9 @@ def cmd_report(args) -> int:
     check_output_path(args.out, "output", (".md",))
     rows = []
     if args.db:
-        if not Path(args.db).is_file():
-            raise InputError("db", args.db, "does not exist or is not a file")
-        rows = read_rows(args.db)
+        rows = read_rows(validate.input_file("db", args.db, "results database"))
     if args.csv:
-        if not Path(args.csv).is_file():
-            raise InputError("csv", args.csv, "does not exist or is not a file")
-        rows += rows_from_csv(args.csv)
+        rows += rows_from_csv(validate.input_file("csv", args.csv, "results CSV"))
     bench = load_bench_json(args.bench_json) if args.bench_json else None
     command = args.generated_by or ("uavsearch " + " ".join(sys.argv[1:]))
     path = write_report(rows, args.out, command, bench, note=args.note)

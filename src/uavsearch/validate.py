@@ -121,3 +121,36 @@ def _range(lo, hi, lo_open: bool = False, hi_open: bool = False) -> str:
 
 
 __all__ = ["boolean", "choice", "from_text", "integer", "number", "options"]
+
+
+#: the largest input file any reader takes (instance, particle, team, solution and result files): 1 GiB
+MAX_INPUT_BYTES = 1 << 30
+
+
+def input_file(field: str, path: Any, what: str = "file", max_bytes: int = MAX_INPUT_BYTES):
+    """``path`` as a :class:`~pathlib.Path` that names a readable regular file of at most ``max_bytes``.
+
+    Refused, naming ``field``: a missing file, a folder, a device or FIFO (which would block or read forever), a
+    name the system refuses (too long, a symlink loop) and a file too large to read whole."""
+    import os
+    import stat
+    from pathlib import Path
+
+    if path is None or isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise InputError(field, path, f"must be the path of a {what}")
+    p = Path(path)
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise InputError(field, str(p), f"does not exist (a {what} is needed)") from None
+    except OSError as exc:
+        raise InputError(field, str(p)[:200], f"cannot be opened ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(field, str(p), f"is not a regular file (a {what} is needed)")
+    if st.st_size > max_bytes:
+        raise InputError(field, str(p), f"is {st.st_size / 2**20:,.0f} MiB; a {what} is at most "
+                                        f"{max_bytes / 2**20:,.0f} MiB")
+    if not os.access(p, os.R_OK):
+        raise InputError(field, str(p), "cannot be read (permission denied)")
+    return p
+

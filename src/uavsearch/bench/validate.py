@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import validate
 from ..errors import InputError
 
 FEASIBILITY_TOL = 1e-4
@@ -57,9 +58,7 @@ def sol_text(names, x: np.ndarray, objective: float) -> str:
 
 def read_sol(path: str | Path) -> tuple[dict[str, float], float | None]:
     """``({column: value}, =obj= value or None)`` of a ``.sol`` file (``#`` starts a comment)."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("solution", str(p), "is not a regular file")
+    p = validate.input_file("solution", path, "solution file (.sol)")
     values: dict[str, float] = {}
     obj = None
     for i, line in enumerate(p.read_text(encoding="utf-8-sig", errors="strict").splitlines(), 1):
@@ -100,9 +99,7 @@ def check_solution(model_path: str | Path, sol_path: str | Path, solu_path: str 
 
     from .library import read_solu
 
-    mp = Path(model_path)
-    if not mp.is_file():
-        raise InputError("model", str(mp), "is not a regular file")
+    mp = validate.input_file("model", model_path, "model file (.mps, .mps.gz)")
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     if h.readModel(str(mp)) == highspy.HighsStatus.kError:

@@ -148,13 +148,13 @@ def read_team_file(path, default) -> tuple[list, list[Start], bool]:
     instance's platform), a start is :func:`~uavsearch.problem.parse_start`'s text.  Every bad value is refused
     naming its place, e.g. ``team.aircraft[1].kind``."""
     import json
-    from pathlib import Path
 
     from ..scenario import Platform
     from .start import parse_start
 
+    p = validate.input_file("team", path, "team file (JSON)", 16 << 20)
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        data = json.loads(p.read_text(encoding="utf-8"))
     except OSError as exc:
         raise InputError("team", str(path), f"cannot be read ({exc.strerror or exc})") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:

@@ -71,14 +71,10 @@ def save_scenario(sc: Scenario, path: str | os.PathLike) -> Path:
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read and validate an instance file."""
-    p = Path(path)
+    from .. import validate
+
+    p = validate.input_file("instance", path, "JSON instance file (or dense | scattered)", MAX_INSTANCE_BYTES)
     try:
-        if not p.is_file():
-            raise InputError("instance", str(p), "is not a regular file (dense | scattered | a JSON instance file)")
-        size = p.stat().st_size
-        if size > MAX_INSTANCE_BYTES:
-            raise InputError("instance", str(p), f"is {size / 2**20:.0f} MiB; instance files are at most "
-                             f"{MAX_INSTANCE_BYTES / 2**20:.0f} MiB")
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError("instance", str(p), f"cannot be read ({exc.strerror or exc})") from None

@@ -23,10 +23,14 @@ def open_instance(instance: str, seed: int = 0) -> Scenario:
     """A generated instance (``dense``, ``scattered``, ...: :data:`GENERATORS`) or a scenario file."""
     if instance in GENERATORS:
         return generate(instance, seed)
-    path = Path(instance)
-    if not path.exists():
-        raise InputError("instance", instance, f"is neither {' nor '.join(GENERATORS)} nor an existing file")
-    return load_scenario(path)
+    try:
+        exists = Path(instance).exists()
+    except (OSError, ValueError):                  # a name the system refuses (too long, a NUL byte)
+        exists = False
+    if not exists:
+        raise InputError("instance", str(instance)[:200], f"is neither {' nor '.join(GENERATORS)} nor an existing "
+                                                          "file")
+    return load_scenario(instance)
 
 
 def parse_origin(text) -> tuple[float, float]:

@@ -135,9 +135,9 @@ def from_drift_sequence(prior: np.ndarray, shifts, cell_size: float) -> Particle
 
 def read_particles(path: str | os.PathLike, geo=None) -> ParticleCloud:
     """A particle file: ``.csv`` or NetCDF (``.nc``), by suffix; see the module docstring."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("particles", str(p), "is not a regular file")
+    from .. import validate
+
+    p = validate.input_file("particles", path, "particle file (.csv or .nc)")
     if p.suffix.lower() == ".csv":
         return _read_csv(p, geo)
     if p.suffix.lower() in (".nc", ".nc4", ".netcdf"):
