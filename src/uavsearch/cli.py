@@ -259,6 +259,15 @@ def build_parser() -> argparse.ArgumentParser:
     va.add_argument("--solu", default=None, metavar="FILE",
                     help="a .solu file whose =opt=/=best= value the objective must match (1e-6 relative)")
     va.add_argument("--name", default=None, help="the instance's name in the .solu file (default: the model's file name)")
+    cf = sub.add_parser("conformance", **_defaults,
+                        help="run the conformance cases on a backend (any registered one, a plug-in too) against "
+                             "enumeration; exit 1 on any failure")
+    cf.add_argument("--solver", required=True, help="the backend to check (uavsearch solvers lists them)")
+    cf.add_argument("--formulation", action="append", default=None,
+                    help="formulations to check, comma-separated or repeated (default: every one; a native solver: "
+                         "the default formulation)")
+    cf.add_argument("--quick", action="store_true", help="one case per corner and the maps of mass 1e-6 (8 cases)")
+    cf.add_argument("--json", action="store_true", help="print every case's row as JSON")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
     return parser
@@ -1004,6 +1013,31 @@ def cmd_library(args) -> int:
     return EXIT_OK
 
 
+def cmd_conformance(args) -> int:
+    from .bench.conformance import run, table
+
+    forms = [f.strip() for item in args.formulation or [] for f in item.split(",") if f.strip()] or None
+
+    def progress(i, n, row):
+        if not args.json and sys.stderr.isatty():
+            print(f"\r[{i}/{n}] {row.outcome}: {row.formulation} on {row.case}".ljust(100), end="", file=sys.stderr,
+                  flush=True)
+
+    with _stdout_to_stderr(args.json):
+        rows = run(args.solver, forms, args.quick, progress)
+    if not args.json and sys.stderr.isatty():
+        print(file=sys.stderr)
+    failed = sum(r.outcome == "FAIL" for r in rows)
+    if args.json:
+        print(json.dumps([r.to_dict() for r in rows], indent=1))
+    else:
+        print(f"conformance of {args.solver}: {len(rows)} (case, formulation) pairs against enumeration")
+        print(table(rows))
+        print(f"\n{'FAILED' if failed else 'passed'}: {sum(r.outcome == 'pass' for r in rows)} pass, {failed} fail, "
+              f"{sum(r.outcome == 'not covered' for r in rows)} not covered")
+    return EXIT_FAIL if failed else EXIT_OK
+
+
 def cmd_solvers(args) -> int:
     from .solvers.registry import INSTALL_HINT, backend_classes
 
@@ -1033,7 +1067,8 @@ def cmd_validate(args) -> int:
     return EXIT_OK if report.ok else EXIT_FAIL
 
 
-COMMANDS = {"validate": cmd_validate, "show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export,
+COMMANDS = {"conformance": cmd_conformance,
+            "validate": cmd_validate, "show": cmd_show, "library": cmd_library, "solve": cmd_solve, "plan": cmd_solve, "export": cmd_export,
             "instance": cmd_instance, "sweep": cmd_sweep, "report": cmd_report, "simulate": cmd_simulate,
             "experiment": cmd_experiment, "solvers": cmd_solvers, "formulations": cmd_formulations}
 

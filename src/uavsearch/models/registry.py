@@ -78,6 +78,36 @@ _ALL = (
 #: name -> :class:`Formulation` (iterates as ``(builder, description)``)
 FORMULATIONS: dict[str, Formulation] = {f.name: f for f in _ALL}
 
+#: the entry-point group of third-party formulations: each entry point loads a :class:`Formulation` (or a callable
+#: returning one), e.g. ``[project.entry-points."uavsearch.formulations"] my-flow = "mypkg.model:MY_FLOW"``
+ENTRY_POINT_GROUP = "uavsearch.formulations"
+
+
+def register_formulation(f: Formulation) -> Formulation:
+    """Add a formulation under its name (what an entry point does); a built-in name cannot be taken."""
+    if not isinstance(f, Formulation):
+        raise InputError("formulation", f, "must be a uavsearch.models.registry.Formulation")
+    if f.name in {g.name for g in _ALL}:
+        raise InputError("formulation", f.name, "is a built-in formulation's name")
+    FORMULATIONS[f.name] = f
+    return f
+
+
+def _load_plugins() -> None:
+    import warnings
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            obj = ep.load()
+            register_formulation(obj() if callable(obj) and not isinstance(obj, Formulation) else obj)
+        except Exception as exc:  # noqa: BLE001 - a broken plug-in is named, and the package still works
+            warnings.warn(f"uavsearch: the plug-in formulation {ep.name!r} ({ep.value}) is not registered: {exc}",
+                          stacklevel=2)
+
+
+_load_plugins()
+
 
 def get_formulation(name: str) -> Formulation:
     if name not in FORMULATIONS:

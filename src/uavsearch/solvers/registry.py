@@ -30,13 +30,59 @@ INSTALL_HINT = {"highs": 'pip install uavsearch', "scip": 'pip install "uavsearc
                 "bnb": "pip install uavsearch", "enumerate": "pip install uavsearch"}
 _classes: dict = {}
 
+#: the entry-point group a third-party package registers its backends under, name -> "module:Class", e.g. in its
+#: pyproject.toml: ``[project.entry-points."uavsearch.backends"] scipy-milp = "mypkg.backend:ScipyMilpBackend"``
+ENTRY_POINT_GROUP = "uavsearch.backends"
+_plugins: list[str] = []          # the names registered from entry points, once loaded
+_plugins_loaded = False
+
+
+def _load_plugins() -> None:
+    """Add the backends of installed packages' entry points (once per process); a plugin never replaces a built-in
+    name (it is skipped, with a warning)."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    import warnings
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name in BACKENDS:
+            warnings.warn(f"uavsearch: the plug-in backend {ep.name!r} ({ep.value}) is not registered: the name is "
+                          "taken", stacklevel=2)
+            continue
+        register_backend(ep.name, ep.value, f"pip install {ep.dist.name}" if ep.dist is not None else "")
+
+
+def register_backend(name: str, target: str, install_hint: str = "") -> None:
+    """Register a backend class ``"module:Class"`` under ``name`` (what an entry point does, callable from Python,
+    e.g. in a notebook or a test); a built-in name cannot be taken."""
+    if not isinstance(name, str) or not name or ":" not in str(target):
+        raise InputError("backend", name, 'needs a name and a "module:Class" target')
+    if name in BACKENDS and name not in _plugins:
+        raise InputError("backend", name, "is a built-in backend's name")
+    BACKENDS[name] = target
+    INSTALL_HINT[name] = install_hint or f"install the package that provides {target.split(':')[0]}"
+    _classes.pop(name, None)
+    if name not in _plugins:
+        _plugins.append(name)
+
+
+def plugin_backends() -> list[str]:
+    """The backends registered from outside the package."""
+    _load_plugins()
+    return list(_plugins)
+
 
 def backend_names() -> list[str]:
+    _load_plugins()
     return list(BACKENDS)
 
 
 def get_backend_class(name: str):
     """The class of the named backend (importing its module, not its solver package)."""
+    _load_plugins()
     if name not in BACKENDS:
         raise InputError("solver", name, f"unknown; choose one of {', '.join(BACKENDS)}")
     if name not in _classes:
@@ -46,6 +92,7 @@ def get_backend_class(name: str):
 
 
 def backend_classes() -> dict:
+    _load_plugins()
     return {n: get_backend_class(n) for n in BACKENDS}
 
 
