@@ -95,7 +95,14 @@ def test_check_walk_flags_back_flight_and_gaps():
     a = next(i for i in range(p.n) if nbr[i, 0] >= 0)
     b = int(nbr[a, 0])
     back = make_walk(p, [1, 2, 3], [a, b, a])
-    assert any("kinematics" in e for e in check_walk(p, back))
+    # a student reads the step, the coordinates, the rule and the paper's equation
+    (msg,) = check_walk(p, back)
+    x, y = p.lattice.x[p.nodes[b]], p.lattice.y[p.nodes[b]]
+    assert msg.startswith(f"step 2 -> 3: ({x:.4g}, {y:.4g})") and "turns 180 degrees" in msg and "eq. (14)" in msg
+    c = next(i for i in range(p.n) if np.hypot(p.lattice.x[p.nodes[i]] - p.lattice.x[p.nodes[a]],
+                                               p.lattice.y[p.nodes[i]] - p.lattice.y[p.nodes[a]]) > 2.5 * 4.0)
+    jump = make_walk(p, [1, 2, 3], [c, a, b])
+    assert any("step 1 -> 2" in e and "breaks adjacency, eq. (13)" in e for e in check_walk(p, jump))
     assert check_walk(p, back, PRINTED_14_TURNS) == []
     gap = make_walk(p, [1, 3], [a, b])
     assert any("consecutive" in e for e in check_walk(p, gap))

@@ -264,8 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
                              "enumeration; exit 1 on any failure")
     cf.add_argument("--solver", required=True, help="the backend to check (uavsearch solvers lists them)")
     cf.add_argument("--formulation", action="append", default=None,
-                    help="formulations to check, comma-separated or repeated (default: every one; a native solver: "
-                         "the default formulation)")
+                    help="formulations to check, comma-separated or repeated (default: every one; for a native "
+                         "solver, paper-corrected)")
     cf.add_argument("--quick", action="store_true", help="one case per corner and the maps of mass 1e-6 (8 cases)")
     cf.add_argument("--json", action="store_true", help="print every case's row as JSON")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")

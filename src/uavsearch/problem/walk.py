@@ -113,14 +113,64 @@ def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -
     else:
         state, moves = (path[0], NO_HEADING), path[1:]
     rules = S.with_turns(turns)
-    for j in moves:
+    for n, j in enumerate(moves):
         options = {m[0]: m for m in rules.moves(*state)}
         if j not in options:
-            errs.append(f"move {problem.nodes[state[0]]} -> {problem.nodes[j]} breaks the kinematics")
+            k = n if problem.start_nodes is not None else steps[0] + n      # the move from step k to k + 1
+            errs.append(_broken_move(problem, k, state[0], j, _came_from(problem, path, n), turns))
             state = (j, NO_HEADING)
         else:
             state = options[j]
     return errs
+
+
+def _xy(problem, i) -> tuple[float, float]:
+    lat, v = problem.lattice, problem.nodes[i]
+    return float(lat.x[v]), float(lat.y[v])
+
+
+def _came_from(problem, path, n):
+    """Where the aircraft was one step before the origin of the ``n``-th move (its heading), or None."""
+    if problem.start_nodes is None:                     # moves are path[1:]: move n leaves path[n]
+        return _xy(problem, path[n - 1]) if n >= 1 else None
+    if n >= 2:                                          # moves are path: move n leaves path[n - 1]
+        return _xy(problem, path[n - 2])
+    v0 = problem.start_nodes[1]
+    if n == 1:
+        return _xy(problem, v0)
+    if not problem.structure.fixed_wing:
+        return None
+    from ..graphs.lattice import DIRECTIONS, ROW_HEIGHT
+
+    dq, dr = DIRECTIONS[problem.structure.start[1]]     # the start heading: the direction it flies in along
+    x0, y0 = _xy(problem, v0)
+    sp = problem.lattice.spacing
+    return x0 - sp * (dq + 0.5 * dr), y0 - sp * ROW_HEIGHT * dr
+
+
+def _broken_move(problem, k: int, i: int, j: int, prev, turns) -> str:
+    """The move from step ``k`` to ``k + 1`` as a student reads it: the step, the coordinates, the rule and the
+    paper's equation it breaks (adjacency, eq. 13; the turn rule of a fixed wing, eq. 14)."""
+    import math
+
+    (x0, y0), (x1, y1) = _xy(problem, i), _xy(problem, j)
+    where = f"step {k} -> {k + 1}: ({x0:.4g}, {y0:.4g}) -> ({x1:.4g}, {y1:.4g})"
+    sp = problem.lattice.spacing
+    d = math.hypot(x1 - x0, y1 - y0)
+    if d > 1.01 * sp:
+        return (f"{where} is {d / sp:.3g} lattice spacings, not to a neighbouring node: breaks adjacency, "
+                "eq. (13)")
+    fixed = problem.structure.fixed_wing
+    if d < 0.01 * sp:
+        return f"{where} stays on its node: a fixed wing cannot hover, eq. (14)" if fixed else \
+            f"{where} stays on its node, which these kinematics do not allow, eq. (14)"
+    if fixed and prev is not None:
+        a = math.degrees(math.atan2(y1 - y0, x1 - x0) - math.atan2(y0 - prev[1], x0 - prev[0]))
+        a = (a + 180.0) % 360.0 - 180.0
+        allowed = ", ".join(f"{60 * t:+d}" for t in sorted(turns))
+        return (f"{where} turns {abs(a):.0f} degrees; a fixed wing turns by {allowed} degrees per step: breaks "
+                "the turn rule, eq. (14)")
+    return f"{where} breaks the kinematics, eq. (14)"
 
 
 def walk_objective(problem, walk: Walk) -> float:
