@@ -38,11 +38,19 @@ def _umask_mode() -> int:
 
 def check_output_path(path: str | os.PathLike, field: str = "output", suffixes: tuple[str, ...] = ()) -> Path:
     """Refuse, before any work is done, an output path that cannot be written (exit 2, not a traceback)."""
+    try:
+        return _check_output_path(path, field, suffixes)
+    except (OSError, RuntimeError) as exc:          # a name too long, a symlink loop, a path the system refuses
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc).split(":")[0]
+        raise InputError(field, str(path)[:200], f"cannot be written ({reason})") from None
+
+
+def _check_output_path(path, field: str, suffixes: tuple[str, ...]) -> Path:
     target = Path(path)
     if suffixes and target.suffix.lower() not in suffixes:
         raise InputError(field, str(path), f"needs one of the suffixes {', '.join(suffixes)}")
     if target.is_symlink():
-        target = target.resolve()
+        target = target.resolve(strict=True)
     if target.is_dir():
         raise InputError(field, str(path), "is a directory")
     if target.exists() and not target.is_file():
@@ -59,6 +67,21 @@ def check_output_path(path: str | os.PathLike, field: str = "output", suffixes: 
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
         raise InputError(field, str(path), f"its folder {existing} cannot be written")
     if target.exists() and not os.access(target, os.W_OK):
+        raise InputError(field, str(path), "cannot be written")
+    return target
+
+
+def check_output_folder(path: str | os.PathLike, field: str = "output") -> Path:
+    """An output folder, made if missing; refused (naming ``field``) when it is a file, cannot be made or written."""
+    target = Path(path)
+    try:
+        if target.exists() and not target.is_dir():
+            raise InputError(field, str(path), "exists and is not a folder")
+        target.mkdir(parents=True, exist_ok=True)
+    except (OSError, RuntimeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise InputError(field, str(path)[:200], f"cannot be made a folder ({reason})") from None
+    if not os.access(target, os.W_OK | os.X_OK):
         raise InputError(field, str(path), "cannot be written")
     return target
 

@@ -11,7 +11,6 @@ import json
 import math
 import os
 import sys
-from pathlib import Path
 
 from . import validate
 from .defaults import MAX_K, MAX_SENSOR_W, MAX_TIME_LIMIT
@@ -1002,9 +1001,9 @@ def cmd_library(args) -> int:
         if f not in FORMULATIONS:
             raise InputError("formulation", f, f"unknown; choose among {', '.join(FORMULATIONS)}")
     instances, Ks, seeds = _design(args)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError("output", args.output, "exists and is not a folder")
+    from .atomic import check_output_folder
+
+    out = check_output_folder(args.output)
     entries = write_library(out, instances, seeds, Ks, forms, args.time_limit,
                             progress=not args.no_progress, models=not args.solu_only)
     proved = sum(e.proved for e in entries)
@@ -1122,6 +1121,16 @@ def _main(argv: list[str]) -> int:
     except UavsearchError as exc:
         print(f"uavsearch: error: {exc}", file=sys.stderr)
         return EXIT_FAIL
+    except OSError as exc:
+        # the last net under the readers' and writers' own checks: a file the system will not read or write is
+        # reported in one line; a name, a permission or a device is the user's input (exit 2), a full disk is not
+        import errno
+
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"uavsearch: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        bad_input = exc.errno in (errno.ENAMETOOLONG, errno.ELOOP, errno.EIO, errno.EACCES, errno.EPERM, errno.ENOENT,
+                                  errno.EISDIR, errno.ENOTDIR, errno.EINVAL, errno.EROFS, errno.ENXIO)
+        return EXIT_INPUT if bad_input else EXIT_FAIL
 
 
 if __name__ == "__main__":

@@ -42,7 +42,13 @@ def check_database(path: str | os.PathLike, write: bool) -> Path:
     regular file, not SQLite, truncated or damaged, another application's (tables but no ``runs``), a ``runs``
     table of another shape, or (``write``) a file or folder that cannot be written.  A missing or empty file is
     a new database when writing and an error when reading."""
-    p = Path(path)
+    try:
+        return _check_database(Path(path), write)
+    except OSError as exc:                          # a name too long, a symlink loop, an unreadable device
+        raise InputError("db", str(path)[:200], f"cannot be used ({exc.strerror or exc})") from None
+
+
+def _check_database(p: Path, write: bool) -> Path:
     if p.exists() and not p.is_file():
         raise InputError("db", str(p), "is not a regular file")
     if not p.exists() or p.stat().st_size == 0:
@@ -189,6 +195,17 @@ def rows_from_csv(path: str | os.PathLike) -> list[dict]:
 
     ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores"}
     floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds"}
+    try:
+        return _rows_from_csv(path, ints, floats)
+    except (UnicodeDecodeError, csv.Error, ValueError, KeyError, TypeError, AttributeError) as exc:
+        # json.JSONDecodeError is a ValueError; a missing column a KeyError; a short row a None (TypeError)
+        raise InputError("csv", str(path), f"is not a results CSV as --export-csv writes it ({type(exc).__name__}: "
+                                           f"{exc})") from None
+
+
+def _rows_from_csv(path, ints, floats) -> list[dict]:
+    import csv
+
     out = []
     with open(path, newline="", encoding="utf-8") as fh:
         for rec in csv.DictReader(fh):

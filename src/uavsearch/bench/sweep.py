@@ -277,7 +277,15 @@ def _run_dask(todo, store, bar, scheduler, client) -> int:
 
         raise SolverNotAvailable("dask", "dask[distributed]", str(exc)) from None
     own = client is None
-    client = client or Client(scheduler)
+    if own:
+        from ..errors import InputError
+
+        try:
+            client = Client(scheduler, timeout="30s")
+        except (ValueError, TypeError) as exc:             # not an address: "missing port number", a bad scheme
+            raise InputError("scheduler", scheduler, f"is not a scheduler address such as tcp://host:8786 ({exc})") from None
+        except (OSError, TimeoutError) as exc:             # an address nobody answers at
+            raise InputError("scheduler", scheduler, f"cannot be reached ({exc})") from None
     ran = 0
     try:
         futures = {client.submit(run_one, spec, pure=False): spec for spec in todo}
