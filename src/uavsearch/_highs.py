@@ -75,3 +75,34 @@ def new_highs(verbose: bool = False, threads: int = 1):
         h.setOptionValue("output_flag", bool(verbose))
         h.setOptionValue("threads", int(threads))
     return h
+
+
+def run(h):
+    """``h.run()``, stoppable by Ctrl-C: in the main thread the solve runs in a worker thread (highspy releases the
+    GIL while it solves), so a ``KeyboardInterrupt`` reaches Python at once; it cancels the solve
+    (``Highs.cancelSolve``), waits for HiGHS to return, and is raised again (linopy does the same, PR 536).
+    Elsewhere (a worker thread of our own) it is ``h.run()``."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return h.run()
+    out: dict = {}
+
+    def work():
+        try:
+            out["status"] = h.run()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            out["error"] = exc
+
+    t = threading.Thread(target=work, name="highs-run", daemon=True)
+    t.start()
+    try:
+        while t.is_alive():
+            t.join(0.05)
+    except KeyboardInterrupt:
+        h.cancelSolve()
+        t.join(60)
+        raise
+    if "error" in out:
+        raise out["error"]
+    return out["status"]

@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from .._highs import PRESOLVE_ENUMERATION_OFF, new_highs
+from .._highs import run as run_highs
 from ..errors import InputError
 from .base import SpecBackend, register
 from .result import RawSolution, SolveOptions, Termination, status_of
@@ -66,7 +67,7 @@ class HighsBackend(SpecBackend):
             sol.value_valid = True
             warm_used = h.setSolution(sol) == highspy.HighsStatus.kOk
         t1 = time.perf_counter()
-        h.run()
+        run_highs(h)
         message = ""
         if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible and _known_feasible(spec):
             message = "HiGHS presolve claimed infeasibility of a feasible model; re-solved with presolve off. "
@@ -74,7 +75,7 @@ class HighsBackend(SpecBackend):
             if options.time_limit is not None:
                 h.setOptionValue("time_limit", max(1e-3, float(options.time_limit) - (time.perf_counter() - t1)))
             h.clearSolver()
-            h.run()
+            run_highs(h)
         t2 = time.perf_counter()
         ms = h.getModelStatus()
         info = h.getInfo()
