@@ -40,6 +40,7 @@ BASE = {
     "experiment": ["experiment", "-o", "{tmp}/x.json", "--seeds", "1", "-K", "2", "--instances", "scattered",
                    "--steps", "2", "--no-progress"],
     "validate": ["validate", "{tmp}/missing.mps", "{tmp}/missing.sol"],
+    "conformance": ["conformance", "--solver", "bnb", "--quick"],
     "solvers": ["solvers"],
     "formulations": ["formulations"],
 }

@@ -593,11 +593,15 @@ def cmd_solve(args) -> int:
         path = write_html_map(args.html, sc, walk=best.walk,
                               title=f"{sc.name}: K = {problem.K}, {best.solver}, POD {best.objective:.4g}")
         print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+    proved = [r.objective for r in results if r.objective is not None and r.status.value == "optimal"]
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
-    if problem.reduction_may_cut(best_value):
-        print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction "
-              f"{getattr(args, 'reduction', 'exact')}) may have cut a better walk; re-run with --tau 0 "
-              "or --reduction exact to be sure", file=sys.stderr)
+    if problem.tau > 0 and problem.reduction_may_cut(best_value):
+        # the advice names only what would change the graph: --tau 0 always, --reduction exact when it is not in use
+        reduction = getattr(args, "reduction", "exact")
+        advice = "--tau 0" if reduction == "exact" else "--tau 0 or --reduction exact"
+        why = "" if proved else " (no solver proved its walk optimal, so the value it is judged by is only a lower bound)"
+        print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction {reduction}) may have cut a "
+              f"better walk{why}; re-run with {advice} to be sure", file=sys.stderr)
     return EXIT_FAIL if issues else EXIT_OK
 
 
