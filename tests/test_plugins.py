@@ -29,15 +29,24 @@ def scipy_milp(monkeypatch):
     registry._plugins.remove("scipy-milp")
 
 
+#: two cheap cases for the quick run (a rotary-wing relocation, and a map of mass 1e-6); the slow set runs all eight
+CHEAP = ["--case", "rotary-wing-dense-l4-reloc-s5", "--case", "rotary-wing-scattered-l4-state-scaled1e-06-s22"]
+
+
 def test_a_plugin_backend_passes_the_conformance_cases(scipy_milp, capsys):
+    assert main(["conformance", "--solver", scipy_milp, "--quick", "--formulation", "flow,paper-corrected", *CHEAP]) == 0
+    out = capsys.readouterr().out
+    assert "| flow | 2 | 2 | 0 | 0 |" in out and "| paper-corrected | 2 | 2 | 0 | 0 |" in out and "passed" in out
+    assert main(["conformance", "--solver", scipy_milp, "--case", "no-such-case"]) == 2
+
+
+@pytest.mark.slow
+def test_a_plugin_backend_passes_every_quick_case(scipy_milp):
     from uavsearch.bench.conformance import quick_cases, run
 
     rows = run(scipy_milp, ["flow-fixed"], quick=True)
     assert len(rows) == len(quick_cases()) == 8
     assert all(r.outcome == "pass" for r in rows), [r for r in rows if r.outcome != "pass"]
-    assert main(["conformance", "--solver", scipy_milp, "--quick", "--formulation", "flow"]) == 0
-    out = capsys.readouterr().out
-    assert "| flow | 8 | 8 | 0 | 0 |" in out and "passed" in out
 
 
 def test_a_wrong_backend_fails_conformance_and_exits_1(scipy_milp, monkeypatch, capsys):
@@ -52,11 +61,11 @@ def test_a_wrong_backend_fails_conformance_and_exits_1(scipy_milp, monkeypatch, 
         return raw
 
     monkeypatch.setattr(m.ScipyMilpBackend, "solve_spec", lying)
-    assert main(["conformance", "--solver", scipy_milp, "--quick", "--formulation", "flow-fixed"]) == 1
+    assert main(["conformance", "--solver", scipy_milp, "--quick", "--formulation", "flow-fixed", *CHEAP]) == 1
     out = capsys.readouterr().out
     # the package's own status rules see through the lie first (a bound far above the walk is no proof), and the
     # conformance check names it
-    assert "FAIL: flow-fixed on" in out and "not optimal" in out and "FAILED: 0 pass, 8 fail" in out
+    assert "FAIL: flow-fixed on" in out and "not optimal" in out and "FAILED: 0 pass, 2 fail" in out
 
 
 def test_plugins_cannot_take_a_built_in_name():

@@ -266,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="formulations to check, comma-separated or repeated (default: every one; for a native "
                          "solver, paper-corrected)")
     cf.add_argument("--quick", action="store_true", help="one case per corner and the maps of mass 1e-6 (8 cases)")
+    cf.add_argument("--case", action="append", default=None, metavar="ID",
+                    help="only this case (repeatable; an unknown id lists them all)")
     cf.add_argument("--json", action="store_true", help="print every case's row as JSON")
     sub.add_parser("solvers", **_defaults, help="list the backends, whether they are installed, and what they support")
     sub.add_parser("formulations", **_defaults, help="list the formulations")
@@ -1027,7 +1029,7 @@ def cmd_conformance(args) -> int:
                   flush=True)
 
     with _stdout_to_stderr(args.json):
-        rows = run(args.solver, forms, args.quick, progress)
+        rows = run(args.solver, forms, args.quick, progress, args.case)
     if not args.json and sys.stderr.isatty():
         print(file=sys.stderr)
     failed = sum(r.outcome == "FAIL" for r in rows)

@@ -79,9 +79,11 @@ def check(problem, result, optimum: float, turns) -> str:
     return ""
 
 
-def run(solver: str, formulations: list[str] | None = None, quick: bool = False, progress=None) -> list[ConformanceRow]:
+def run(solver: str, formulations: list[str] | None = None, quick: bool = False, progress=None,
+        case_ids: list[str] | None = None) -> list[ConformanceRow]:
     """Every (case, formulation) of ``solver``; ``formulations`` default: all of them for a MILP backend, the
-    default one for a native solver (which reads only its turn rule).  ``progress(i, n, row)`` after each."""
+    default one for a native solver (which reads only its turn rule); ``case_ids``: only these cases (of the quick
+    set with ``quick``).  ``progress(i, n, row)`` after each."""
     from ..errors import InputError, ModelTooLarge, SolverNotAvailable
     from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, formulation_turns
     from ..solvers import SolveOptions, get_backend_class, solve
@@ -96,6 +98,12 @@ def run(solver: str, formulations: list[str] | None = None, quick: bool = False,
         if f not in FORMULATIONS:
             raise InputError("formulation", f, f"unknown; choose one of {', '.join(FORMULATIONS)}")
     cases = quick_cases() if quick else CASES
+    if case_ids:
+        known = {c.id for c in cases}
+        for cid in case_ids:
+            if cid not in known:
+                raise InputError("case", cid, f"unknown; the cases are {', '.join(sorted(known))}")
+        cases = [c for c in cases if c.id in set(case_ids)]
     oracle: dict = {}
     rows: list[ConformanceRow] = []
     n = len(cases) * len(formulations)
