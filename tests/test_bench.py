@@ -8,6 +8,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -198,3 +199,37 @@ def test_warm_up_loads_the_native_kernels_before_any_timed_run():
             "BranchAndBoundBackend.warm_up()\n"
             "assert {'dfs', 'beam'} <= set(_bnb_kernel._compiled)\n")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
+
+
+def test_lattice_size_is_an_axis_of_the_sweep_and_the_report(tmp_path):
+    """``sweep --speeds``: the same maps on finer lattices, stored with each run's lattice size, and a report
+    section with a table and a figure over lattice nodes; a database of the first schema gets the new columns."""
+    from uavsearch.bench.store import ADDED_COLUMNS, SCHEMA, read_rows
+    from uavsearch.cli import main
+
+    db = tmp_path / "lat.db"
+    # a database written before the lattice columns existed: opened for writing, it gets them
+    old = sqlite3.connect(db)
+    old.execute(SCHEMA.replace(",\n    speed REAL, lattice_nodes INTEGER", ""))
+    old.commit()
+    old.close()
+    assert main(["sweep", "--db", str(db), "--seeds", "1", "-K", "3", "--instances", "scattered", "--solvers", "bnb",
+                 "--speeds", "4,2", "--time-limit", "10", "--no-progress", "--workers", "1"]) == 0
+    rows = read_rows(db)
+    assert sorted((r["speed"], r["lattice_nodes"] > 0) for r in rows) == [(2.0, True), (4.0, True)]
+    small, fine = sorted(rows, key=lambda r: r["speed"], reverse=True)
+    assert fine["lattice_nodes"] > 3 * small["lattice_nodes"]              # half the spacing: about 4x the nodes
+    assert all(c in rows[0] for c in ADDED_COLUMNS)
+    out = tmp_path / "rep" / "r.md"
+    assert main(["report", "--db", str(db), "-o", str(out), "--export-csv", str(tmp_path / "runs.csv")]) == 0
+    text = out.read_text()
+    assert "## Time against lattice size (2 runs)" in text and "| 3 | scattered | 2 |" in text
+    assert (out.parent / "img" / "time-vs-lattice.png").stat().st_size > 10_000
+    # the CSV carries the new columns, and the committed CSV of the first schema still reads
+    from uavsearch.bench.store import rows_from_csv
+
+    again = rows_from_csv(tmp_path / "runs.csv")
+    assert sorted(r["lattice_nodes"] for r in again) == sorted(r["lattice_nodes"] for r in rows)
+    committed = rows_from_csv(Path(__file__).resolve().parent.parent / "docs" / "results" / "comparison.csv")
+    assert committed and all(r["speed"] is None for r in committed)
+    assert main(["sweep", "--db", str(db), "--speeds", "0", "--dry-run"]) == 2

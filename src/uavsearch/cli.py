@@ -183,6 +183,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--solvers", default="highs,bnb", help="backends, comma-separated")
     w.add_argument("--time-limit", type=_seconds("time_limit"), default=None, help="seconds per run (default: the paper's K x 20 s)")
     w.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], default="fixed-wing", help="the platform")
+    w.add_argument("--speeds", default=None, metavar="S[,S...]",
+                   help="lattice spacings (platform speeds, target cells per step), comma-separated: the lattice-size "
+                        "axis (default: the generator's speed, 4)")
     w.add_argument("--workers", type=_int("workers", 1, 256), default=None, help="local processes (default: all cores)")
     w.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address, e.g. tcp://host:8786")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -709,8 +712,12 @@ def cmd_sweep(args) -> int:
             raise InputError("solvers", b, f"unknown; choose among {', '.join(backend_names())}")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
+    from .defaults import MAX_SPEED, MIN_SPEED
+
+    speeds = [validate.from_text(validate.number, v, "speeds", MIN_SPEED, MAX_SPEED) for v in _csv(args.speeds, "speeds")] \
+        if args.speeds is not None else [None]
     plan = plan_table1(instances, seeds, Ks, forms, solvers, time_limit=args.time_limit,
-                       platform=args.platform)
+                       platform=args.platform, speeds=speeds)
     if args.budget is not None and not args.budget > 0:
         raise InputError("budget", args.budget, "must be a number of hours > 0")
     workers = args.workers or max(1, os.cpu_count() or 1)

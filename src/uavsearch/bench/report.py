@@ -49,7 +49,7 @@ def solver_label(row: dict) -> str:
 
 
 def _instance_key(r: dict) -> tuple:
-    return (r["instance"], r["seed"], r["K"], r.get("platform"), r.get("start"))
+    return (r["instance"], r["seed"], r["K"], r.get("platform"), r.get("start"), r.get("speed"))
 
 
 def reference_optima(rows: list[dict]) -> dict:
@@ -294,6 +294,58 @@ def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
     return save_figure_atomic(fig, path)
 
 
+def lattice_table(rows: list[dict]) -> str:
+    """Per K, instance type and lattice spacing (its node count): each solver's proved count and sgm10 time."""
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["K"], r["instance"], r["speed"])].append(r)
+    labels = sorted({solver_label(r) for r in rows}, key=_label_order)
+    lines = ["| K | type | spacing | lattice nodes | " + " | ".join(labels) + " |",
+             "|---:|---|---:|---:|" + "---:|" * len(labels)]
+    for (K, inst, speed), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1], -kv[0][2])):
+        nodes = sorted({r["lattice_nodes"] for r in rs if r.get("lattice_nodes") is not None})
+        cells = []
+        for lab in labels:
+            sub = [r for r in rs if solver_label(r) == lab]
+            cells.append("-" if not sub else f"{sum(r['status'] == 'optimal' for r in sub)}/{len(sub)}, "
+                                             f"{shifted_geomean([run_time(r) for r in sub]):.2f} s")
+        lines.append(f"| {K} | {inst} | {speed:g} | {', '.join(map(str, nodes)) or '-'} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def time_vs_lattice(rows: list[dict], path: str | os.PathLike) -> Path:
+    """sgm10 time against the lattice's node count, one panel per K: a line per solver, solid for the dense and
+    dotted for the scattered instances."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    Ks = sorted({r["K"] for r in rows})
+    labels = sorted({solver_label(r) for r in rows}, key=_label_order)
+    fig, axes = plt.subplots(1, len(Ks), figsize=(4.8 * len(Ks), 3.6), squeeze=False, sharey=True)
+    for ax, K in zip(axes[0], Ks):
+        for i, lab in enumerate(labels):
+            for inst in sorted({r["instance"] for r in rows}):
+                by = defaultdict(list)
+                for r in rows:
+                    if r["K"] == K and r["instance"] == inst and solver_label(r) == lab and r.get("lattice_nodes"):
+                        by[r["lattice_nodes"]].append(run_time(r))
+                if by:
+                    xs = sorted(by)
+                    style = {**_style(lab, i), "linestyle": "-" if inst == "dense" else ":", "markevery": 1}
+                    ax.plot(xs, [shifted_geomean(by[x]) for x in xs], **style, label=f"{lab}, {inst}")
+        ax.set_title(f"K = {K}", fontsize=10)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("lattice nodes")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6, loc="upper left")
+    axes[0, 0].set_ylabel("sgm10 time, s (limit if unsolved)")
+    fig.tight_layout()
+    return save_figure_atomic(fig, path)
+
+
 def grid_size_plot(bench: dict, path: str | os.PathLike) -> Path | None:
     """Preprocessing time against target-grid size, from a pytest-benchmark JSON file."""
     import matplotlib
@@ -425,14 +477,22 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
     img.mkdir(parents=True, exist_ok=True)
     parts = ["# Benchmarks", "", machine_header(command, rows), ""] + ([note, ""] if note else [])
     groups = defaultdict(list)
+    lattice = [r for r in rows if r.get("speed") is not None]      # a lattice-size design: its own section
     for r in rows:
-        groups[regime(r)].append(r)
+        if r.get("speed") is None:
+            groups[regime(r)].append(r)
     for i, (name, rs) in enumerate(sorted(groups.items(), key=lambda kv: -len(kv[1]))):
         tag = "" if i == 0 else f"-{i + 1}"
         text, figs = _section(rs, img, tag, reference_optima(rows))   # bnb's optima from every design
         parts += [f"## Runs with {name} ({len(rs)} runs)", ""] + text
         for title, p in figs:
             parts += [f"### {title}", "", f"![{title}](img/{p.name})", ""]
+    if lattice:
+        tl = time_vs_lattice(lattice, img / "time-vs-lattice.png")
+        parts += [f"## Time against lattice size ({len(lattice)} runs)", "",
+                  "The same maps flown on finer lattices (`sweep --speeds`: the platform speed is the lattice "
+                  "spacing in target cells). Each cell: proved / runs, sgm10 of build + solve seconds.", "",
+                  lattice_table(lattice), "", f"![Time against lattice size](img/{tl.name})", ""]
     gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
     if gs is not None:
         parts += ["## Time against grid size", "", f"![Time against grid size](img/{gs.name})", ""]

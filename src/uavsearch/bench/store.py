@@ -22,19 +22,24 @@ CREATE TABLE IF NOT EXISTS runs (
     formulation TEXT, backend TEXT, time_limit REAL, options TEXT, version TEXT,
     status TEXT, objective REAL, bound REAL, gap REAL, build_seconds REAL, solve_seconds REAL,
     nodes INTEGER, variables INTEGER, constraints INTEGER, nonzeros INTEGER,
-    message TEXT, result TEXT, finished_at TEXT DEFAULT (datetime('now'))
+    message TEXT, result TEXT, finished_at TEXT DEFAULT (datetime('now')),
+    speed REAL, lattice_nodes INTEGER
 )
 """
 COLUMNS = ("instance", "seed", "K", "platform", "start", "formulation", "backend", "time_limit", "options",
            "version", "status", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes",
            "variables", "constraints", "nonzeros", "message")
+#: columns added since the first schema: the platform speed of a lattice-size design (the lattice spacing in target
+#: cells; NULL: the generator's) and the lattice's node count; a database without them gets them when opened for
+#: writing, and reads them as NULL
+ADDED_COLUMNS = ("speed", "lattice_nodes")
 
 
 SQLITE_HEADER = b"SQLite format 3\x00"
 #: columns a row must have filled, and their types (a report reads every row)
 REQUIRED = {"key": str, "instance": str, "seed": int, "K": int, "formulation": str, "backend": str, "status": str}
 NUMERIC = ("time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes", "variables",
-           "constraints", "nonzeros")
+           "constraints", "nonzeros", "speed", "lattice_nodes")
 
 
 def check_database(path: str | os.PathLike, write: bool) -> Path:
@@ -95,6 +100,10 @@ class ResultStore:
             self.db = sqlite3.connect(self.path, timeout=60)
             self.db.execute("PRAGMA journal_mode=WAL")
             self.db.execute(SCHEMA)
+            have = {r[1] for r in self.db.execute("PRAGMA table_info(runs)")}
+            for col, kind in zip(ADDED_COLUMNS, ("REAL", "INTEGER")):
+                if col not in have:
+                    self.db.execute(f"ALTER TABLE runs ADD COLUMN {col} {kind}")
             self.db.commit()
         except sqlite3.DatabaseError as exc:
             raise InputError("db", str(self.path), f"cannot be used ({exc})") from None
@@ -106,11 +115,12 @@ class ResultStore:
         return self.db.execute("SELECT 1 FROM runs WHERE key = ?", (key,)).fetchone() is not None
 
     def add(self, key: str, row: dict) -> None:
-        values = [row.get(c) for c in COLUMNS]
+        cols = (*COLUMNS, *ADDED_COLUMNS)
+        values = [row.get(c) for c in cols]
         with self.db:  # one transaction per run: whole or not at all
             self.db.execute(
-                f"INSERT OR REPLACE INTO runs (key, {', '.join(COLUMNS)}, result) VALUES "
-                f"(?, {', '.join('?' for _ in COLUMNS)}, ?)",
+                f"INSERT OR REPLACE INTO runs (key, {', '.join(cols)}, result) VALUES "
+                f"(?, {', '.join('?' for _ in cols)}, ?)",
                 [key, *values, json.dumps(row.get("result"))],
             )
 
@@ -160,9 +170,11 @@ def read_rows(path: str | os.PathLike, with_environment: bool = True) -> list[di
 def _rows(db, with_environment: bool) -> Iterator[dict]:
     """The runs as dicts of :data:`COLUMNS` (and the stored machine/versions record, if asked)."""
     extra = ", result" if with_environment else ""
-    names = ["key", *COLUMNS]
-    for rec in db.execute(f"SELECT key, {', '.join(COLUMNS)}{extra} FROM runs"):
-        row = dict(zip(names, rec))
+    have = {r[1] for r in db.execute("PRAGMA table_info(runs)")}
+    added = [c for c in ADDED_COLUMNS if c in have]         # an older database (read-only) has none of them
+    names = ["key", *COLUMNS, *added]
+    for rec in db.execute(f"SELECT {', '.join(names)}{extra} FROM runs"):
+        row = {**dict.fromkeys(ADDED_COLUMNS), **dict(zip(names, rec))}
         if with_environment:
             try:
                 row["environment"] = (json.loads(rec[-1]) or {}).get("environment")
@@ -171,7 +183,7 @@ def _rows(db, with_environment: bool) -> Iterator[dict]:
         yield row
 
 
-CSV_COLUMNS = ("key", *COLUMNS, "cores", "processor", "python", "versions")
+CSV_COLUMNS = ("key", *COLUMNS, *ADDED_COLUMNS, "cores", "processor", "python", "versions")
 
 
 def rows_to_csv(rows: list[dict]) -> str:
@@ -185,7 +197,8 @@ def rows_to_csv(rows: list[dict]) -> str:
     for r in sorted(rows, key=lambda r: (r["instance"], r["K"], r["seed"], r["backend"], r["formulation"])):
         env = r.get("environment") or {}
         msg = (r.get("message") or "").replace("\n", " ")[:200]
-        w.writerow([r.get("key"), *[msg if c == "message" else r.get(c) for c in COLUMNS], env.get("cores"),
+        w.writerow([r.get("key"), *[msg if c == "message" else r.get(c) for c in (*COLUMNS, *ADDED_COLUMNS)],
+                    env.get("cores"),
                     env.get("processor"), env.get("python"), json.dumps(env.get("versions"), sort_keys=True)])
     return buf.getvalue()
 
@@ -193,8 +206,8 @@ def rows_to_csv(rows: list[dict]) -> str:
 def rows_from_csv(path: str | os.PathLike) -> list[dict]:
     import csv
 
-    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores"}
-    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds"}
+    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores", "lattice_nodes"}
+    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "speed"}
     try:
         return _rows_from_csv(path, ints, floats)
     except (UnicodeDecodeError, csv.Error, ValueError, KeyError, TypeError, AttributeError) as exc:
@@ -209,7 +222,7 @@ def _rows_from_csv(path, ints, floats) -> list[dict]:
     out = []
     with open(path, newline="", encoding="utf-8") as fh:
         for rec in csv.DictReader(fh):
-            row: dict = {}
+            row: dict = dict.fromkeys(ADDED_COLUMNS)         # an older CSV has none of them
             for k, v in rec.items():
                 if v in ("", None):
                     row[k] = None

@@ -36,6 +36,9 @@ class RunSpec:
     #: "exact": grown by K - 1 moves (the planner's default).  Kept out of the key when "paper", so the
     #: runs stored before the field existed still count.
     reduction: str = "paper"
+    #: the platform speed, i.e. the lattice spacing in target cells (a lattice-size design, ``sweep --speeds``);
+    #: None: the generator's.  Kept out of the key when None.
+    speed: float | None = None
 
     @property
     def options(self) -> str:
@@ -46,6 +49,8 @@ class RunSpec:
         fields = asdict(self)
         if fields["reduction"] == "paper":
             del fields["reduction"]
+        if fields["speed"] is None:
+            del fields["speed"]
         text = json.dumps({**fields, "options": self.options, "version": __version__}, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()
 
@@ -53,11 +58,12 @@ class RunSpec:
 def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
                 formulations=("paper-corrected", "flow"), backends=("highs", "bnb"),
                 time_limit_per_step: float = 20.0, time_limit: float | None = None,
-                platform: str = "fixed-wing") -> list[RunSpec]:
+                platform: str = "fixed-wing", speeds=(None,)) -> list[RunSpec]:
     """The paper's Sect. 5 design: 20 seeded instances per K and type, free start (s_reloc = M).
 
     The default time limit is the paper's available time, ``K x 20 s`` (Table 1).
-    A native backend is run once per instance (it ignores the formulation).
+    A native backend is run once per instance (it ignores the formulation).  ``speeds``: the lattice spacings of
+    a lattice-size design (None: the generator's), each a design dimension like K.
     """
     from ..solvers.registry import get_backend_class
 
@@ -66,10 +72,12 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
         for K in Ks:
             for seed in seeds:
                 limit = time_limit if time_limit is not None else K * time_limit_per_step
-                for b in backends:
-                    forms = [NATIVE] if get_backend_class(b).native else list(formulations)
-                    for f in forms:
-                        plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform))
+                for speed in speeds:
+                    for b in backends:
+                        forms = [NATIVE] if get_backend_class(b).native else list(formulations)
+                        for f in forms:
+                            plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform,
+                                                speed=None if speed is None else float(speed)))
     return plan
 
 
@@ -94,7 +102,8 @@ def run_one(spec: RunSpec) -> dict:
             pass
     t0 = time.perf_counter()
     try:
-        sc = generate(spec.instance, spec.seed, platform=Platform(kind=spec.platform))
+        plat = Platform(kind=spec.platform) if spec.speed is None else Platform(kind=spec.platform, speed=spec.speed)
+        sc = generate(spec.instance, spec.seed, platform=plat)
         problem = build_problem(sc, spec.K, dilated=spec.reduction == "exact")
         form = "paper-corrected" if spec.formulation == NATIVE else spec.formulation
         r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
@@ -104,7 +113,7 @@ def run_one(spec: RunSpec) -> dict:
                 "gap": d["gap"], "build_seconds": d["build_seconds"] + problem.timings["total_seconds"],
                 "solve_seconds": d["solve_seconds"], "nodes": d["nodes"], "variables": size.get("variables"),
                 "constraints": size.get("constraints"), "nonzeros": size.get("nonzeros"), "message": d["message"],
-                "result": d}
+                "lattice_nodes": int(problem.lattice.num_nodes), "result": d}
     except Exception as exc:  # noqa: BLE001 - recorded, not raised: the sweep goes on
         return {**_spec_cols(spec), "status": "error", "message": f"{type(exc).__name__}: {exc}",
                 "solve_seconds": time.perf_counter() - t0, "result": None}
@@ -150,7 +159,7 @@ def plan_summary(plan: list[RunSpec], workers: int) -> dict:
 def _spec_cols(spec: RunSpec) -> dict:
     return {"instance": spec.instance, "seed": spec.seed, "K": spec.K, "platform": spec.platform,
             "start": spec.start, "formulation": spec.formulation, "backend": spec.backend,
-            "time_limit": spec.time_limit, "options": spec.options, "version": __version__}
+            "time_limit": spec.time_limit, "options": spec.options, "version": __version__, "speed": spec.speed}
 
 
 def run_sweep(plan: list[RunSpec], store: ResultStore, workers: int | None = None, scheduler: str | None = None,
