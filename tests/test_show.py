@@ -105,7 +105,7 @@ def test_solve_plot_and_without_from_the_shell(tmp_path, capsys):
     relaxed = tmp_path / "relaxed.png"
     assert main(args + ["--without", "kinematics,adjacency", "--plot", str(relaxed)]) == 0
     out = capsys.readouterr().out
-    assert "breaks: move" in out and relaxed.stat().st_size > 10_000
+    assert "breaks: step" in out and "eq. (13)" in out and relaxed.stat().st_size > 10_000
     assert main(["solve", "--instance", "scattered", "-K", "3", "--without", "kinematics"]) == 2     # bnb cannot
     assert "without" in capsys.readouterr().err
     assert main(args + ["--without", "nope"]) == 2

@@ -258,8 +258,9 @@ def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken:
         a.set_title(f"k = {k}" + ("" if k in by_step else " (no waypoint)"), fontsize=8)
     fig.suptitle(title or f"{sc.name}: K = {problem.K}", fontsize=10)
     if broken:
-        fig.supxlabel("breaks: " + "; ".join(broken[:4]) + (" ..." if len(broken) > 4 else ""),
-                      color="crimson", fontsize=8)
+        # one rule per line: each names the step, the coordinates and the equation, too long to share a line
+        more = f"\n... and {len(broken) - 4} more" if len(broken) > 4 else ""
+        fig.supxlabel("breaks:\n" + "\n".join(broken[:4]) + more, color="crimson", fontsize=8, ha="center")
     return save_figure_atomic(fig, path)
 
 
