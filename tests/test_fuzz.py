@@ -3,7 +3,7 @@ and the command-line campaign of ``tests/hostile_campaign.py``.
 
 Property: whatever a caller passes, the package either accepts it (and what it built is sound) or refuses it with
 an :class:`~uavsearch.errors.InputError` naming the field -- never another exception.  The quick run keeps a
-slice (a few dozen examples each and one CLI case in 80); the slow set runs more examples and a quarter of the
+slice (25 examples each and one CLI case in 120); the slow set runs a quarter of the
 campaign; ``python tests/hostile_campaign.py OUT.jsonl`` runs all of it.
 """
 
@@ -28,7 +28,7 @@ HOSTILE = st.one_of(
     st.sampled_from([np.float32(5), np.int64(3), np.bool_(True), np.float64("nan"), 1 + 2j, [1, 2], {"a": 1},
                      b"4", "fixed-wing", "rotary-wing", "4", 1e-300, 1e300, -0.0]),
 )
-QUICK = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+QUICK = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def _accepted_or_refused(make):
@@ -185,7 +185,7 @@ def _check(case):
     assert row["outcome"] in hostile_campaign.GOOD, row
 
 
-@pytest.mark.parametrize("case", _slice(80))
+@pytest.mark.parametrize("case", _slice(120))
 def test_the_command_line_refuses_hostile_values_cleanly(case):
     _check(case)
 

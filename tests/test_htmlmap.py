@@ -26,7 +26,7 @@ def _browser(*args, timeout=90):
     return subprocess.run([BROWSER, *FLAGS, *args], capture_output=True, text=True, timeout=timeout)
 
 
-@pytest.mark.parametrize("geo", [True, False], ids=["earth", "abstract"])
+@pytest.mark.parametrize("geo", [True, pytest.param(False, marks=pytest.mark.slow)], ids=["earth", "abstract"])
 def test_the_map_renders_the_path_and_every_step(tmp_path, geo):
     page = tmp_path / "map.html"
     args = ["plan" if geo else "solve", "--instance", "scattered", "--seed", "3", "-K", "7", "--html", str(page)]

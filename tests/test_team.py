@@ -72,6 +72,7 @@ def test_team_of_three_on_a_tiny_case():
         assert r.objective == pytest.approx(best.objective, abs=1e-9) and team.check(r.walks) == []
 
 
+@pytest.mark.slow                      # 5 s; quick-suite budget (the team-of-two enumeration cases stay quick)
 def test_each_element_counts_once_and_separation_binds():
     sc = scattered_instance(3)
     on = build_team(sc, [Platform(), Platform()], 3)
