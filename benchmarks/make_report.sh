@@ -17,9 +17,17 @@ if [ "${1:-}" != "--report" ]; then
   uavsearch sweep --db "$DB" --seeds 20 --K 6,8,10,12,14 --formulations flow-fixed --solvers highs,bnb --workers 2
   uavsearch sweep --db "$DB" --seeds 10 --K 6,8,10 --formulations flow-fixed --solvers scip,cpsat --time-limit 60 \
       --workers 2
+  # 4. The lattice-size axis: K = 8, seeds 0-2, the same maps at lattice spacings 4, 3 and 2 (about 10 minutes).
+  uavsearch sweep --db results/lattice.sqlite --seeds 3 --K 8 --instances dense,scattered --solvers bnb,highs \
+      --formulations flow-fixed --speeds 4,3,2 --time-limit 60 --workers 1
 fi
 # 3. The report, from the database if there is one, else from the committed CSV export.
 SRC=(--csv "$CSV")
 [ -f "$DB" ] && SRC=(--db "$DB" --export-csv "$CSV")
 uavsearch report "${SRC[@]}" -o docs/benchmarks.md --generated-by "bash benchmarks/make_report.sh" \
     --note "$(cat benchmarks/report_note.md)"
+# 5. The lattice-size report, likewise.
+LSRC=(--csv docs/results/lattice.csv)
+[ -f results/lattice.sqlite ] && LSRC=(--db results/lattice.sqlite --export-csv docs/results/lattice.csv)
+uavsearch report "${LSRC[@]}" -o docs/lattice.md --generated-by "bash benchmarks/make_report.sh (step 4)" \
+    --note "Solve time against lattice size: the paper's maps flown at lattice spacings 4, 3 and 2 target cells (sweep --speeds)."

@@ -492,7 +492,8 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
         parts += [f"## Time against lattice size ({len(lattice)} runs)", "",
                   "The same maps flown on finer lattices (`sweep --speeds`: the platform speed is the lattice "
                   "spacing in target cells). Each cell: proved / runs, sgm10 of build + solve seconds.", "",
-                  lattice_table(lattice), "", f"![Time against lattice size](img/{tl.name})", ""]
+                  lattice_table(lattice), "", f"![Time against lattice size](img/{tl.name})", "",
+                  "### Correctness (lattice-size runs)", "", correctness_markdown(lattice, reference_optima(rows)), ""]
     gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
     if gs is not None:
         parts += ["## Time against grid size", "", f"![Time against grid size](img/{gs.name})", ""]
