@@ -37,6 +37,7 @@ def test_a_utf8_file_with_a_byte_order_mark_reads_like_plain_utf8(tmp_path):
     ("particle,time,x,y,weight\n0,0,1,1,nan\n1,0,2,2,nan\n", "utf-8", "particles.weight"),
     ("particle,time,x,y\nÄ,0,1,1\n", "latin-1", "is not UTF-8"),
     ("particle,time,x,y\n0,0,1,1\n", "utf-16", "is not UTF-8"),
+    ("particle,time,x,y\n1,0\n", "utf-8", "line 2.*missing"),       # a short row (found by tests/test_fuzz.py)
 ])
 def test_bad_particle_files_are_refused_naming_the_field(tmp_path, text, encoding, says):
     with pytest.raises(InputError, match=says):

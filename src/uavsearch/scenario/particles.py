@@ -177,7 +177,8 @@ def _parse_csv(p: Path, geo) -> ParticleCloud:
                 wrote_weight = wrote_weight or ("weight" in cols and bool((r["weight"] or "").strip()))
             except InputError:
                 raise
-            except (TypeError, ValueError, KeyError):
+            except (TypeError, ValueError, KeyError, AttributeError):
+                # AttributeError: a row shorter than the header (csv gives None for its missing fields)
                 raise InputError("particles", f"{p.name} line {i}", "has a missing or non-numeric value") from None
             rows.append((pid, t, a, b, w))
     if not rows:
