@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -28,7 +29,10 @@ HOSTILE = st.one_of(
     st.sampled_from([np.float32(5), np.int64(3), np.bool_(True), np.float64("nan"), 1 + 2j, [1, 2], {"a": 1},
                      b"4", "fixed-wing", "rotary-wing", "4", 1e-300, 1e300, -0.0]),
 )
-QUICK = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: derandomized: the same examples on every run, so a CI run is reproducible; UAVSEARCH_FUZZ_RANDOM=1 hunts with
+#: fresh random examples (and --hypothesis-seed=N) instead
+QUICK = settings(max_examples=25, deadline=None, derandomize=not os.environ.get("UAVSEARCH_FUZZ_RANDOM"),
+                 suppress_health_check=[HealthCheck.too_slow])
 
 
 def _accepted_or_refused(make):
