@@ -11,7 +11,7 @@ from uavsearch.models.algebraic import build_algebraic
 from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.solvers.enumeration import _enumerate
 
-QUICK = {c.id for c in CASES[7::7]}        # as every 7th case, less the heaviest (index 0): the slow set runs it
+QUICK = {c.id for c in CASES[14::7]}       # every 7th case, less the two heaviest (0: 10.5 s, 7: 3.9 s): the slow set runs them
 
 
 def _points(problem, spec, rng, walks, extra=200):

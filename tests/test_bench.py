@@ -188,6 +188,7 @@ def _die_on_first(spec):
     os._exit(3)          # a worker that dies (out of memory, a solver crash) without a Python exception
 
 
+@pytest.mark.slow                      # a fresh interpreter loading numba (3 s)
 def test_warm_up_loads_the_native_kernels_before_any_timed_run():
     """The sweep warms each backend once per worker; for bnb that loads the compiled search."""
     import subprocess

@@ -13,7 +13,8 @@ def hard():
     return build_problem(dense_instance(1), K=10)
 
 
-@pytest.mark.parametrize("backend", MILP_BACKENDS)
+@pytest.mark.parametrize("backend", [pytest.param(b, marks=pytest.mark.slow) if b in ("scip", "cvxpy") else b
+                                     for b in MILP_BACKENDS])      # quick: HiGHS and CP-SAT; 4-5 s each for the others
 def test_time_limit_result_is_honest(hard, backend):
     r = solve(hard, backend, options=SolveOptions(time_limit=0.5))
     assert r.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION)

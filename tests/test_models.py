@@ -57,7 +57,7 @@ def test_enumerated_optimum_is_feasible_in_the_spec(problem, oracle):
         assert list(zip(w.steps, w.nodes)) == walk
 
 
-@pytest.mark.parametrize("fmt", ["mps", pytest.param("lp", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("fmt", [pytest.param("mps", marks=pytest.mark.slow), pytest.param("lp", marks=pytest.mark.slow)])
 def test_export_is_read_back_with_the_same_optimum(problem, tmp_path, fmt):
     from uavsearch._highs import PRESOLVE_ENUMERATION_OFF, new_highs
 

@@ -29,6 +29,7 @@ def _run_raw(**options):
     return h.getModelStatus(), h.getInfo().objective_function_value, highspy
 
 
+@pytest.mark.slow                      # 3.7 s; the workaround's effect is in every HiGHS conformance case
 def test_highs_enumeration_presolve_rule_reproducer():
     """HiGHS 1.16.0 with default presolve calls this feasible model infeasible.
 
