@@ -7,8 +7,6 @@ subgradient steps, and the dual's value by column generation (:func:`uavsearch.n
 ``summarize_dual.py`` sets them beside the optima (or best walks) of a ``measure_targets.py`` run.  Resumable:
 one JSON line per run; a line already in OUT is not run again.
 """
-import json
-import os
 import sys
 
 from uavsearch.models.registry import formulation_turns
@@ -17,12 +15,11 @@ from uavsearch.scenario import dense_instance
 from uavsearch.native.search import fix_nodes
 from uavsearch.native.walk_lp import walk_lp_bound
 
+from resumable import done_keys, record          # the measure_*.py scripts' shared record (benchmarks/)
+
 out_path = sys.argv[1]
 Ks = [int(k) for k in sys.argv[2:]] or [14, 20, 24, 30]
-done = set()
-if os.path.exists(out_path):
-    with open(out_path) as f:
-        done = {json.loads(line)["key"] for line in f if line.strip()}
+done = done_keys(out_path)
 turns = formulation_turns("paper-corrected")
 for K in Ks:
     for seed in range(5):
@@ -34,6 +31,4 @@ for K in Ks:
         line = dict(key=key, K=K, seed=seed, nodes_kept=p.n, dual=r.bound, lp_value=r.lp_value,
                     converged=r.converged, subgradient_bound=r.subgradient_bound, iterations=r.iterations,
                     columns=r.columns, seconds=r.seconds, walk_value=r.value)
-        with open(out_path, "a") as f:
-            f.write(json.dumps(line) + "\n")
-        print(json.dumps(line), flush=True)
+        record(out_path, line)

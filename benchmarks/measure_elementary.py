@@ -6,8 +6,6 @@ Each line: instance type, K, seed, labels per state (0: the bound off), status, 
 memory DP's bound, memory size, DSSR iterations, labels, merges, its seconds, nodes, wall seconds.  A line
 already in OUT is not run again (resumable).  Defaults: K = 10,12,14, seeds 0-4, labels 0,64,256,512.
 """
-import json
-import os
 import sys
 import time
 
@@ -15,14 +13,13 @@ from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, solve
 
+from resumable import done_keys, record          # the measure_*.py scripts' shared record (benchmarks/)
+
 out_path = sys.argv[1]
 Ks = [int(k) for k in (sys.argv[2] if len(sys.argv) > 2 else "10,12,14").split(",")]
 seeds = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "0,1,2,3,4").split(",")]
 labels = [int(s) for s in (sys.argv[4] if len(sys.argv) > 4 else "0,64,256,512").split(",")]
-done = set()
-if os.path.exists(out_path):
-    with open(out_path) as f:
-        done = {json.loads(line)["key"] for line in f if line.strip()}
+done = done_keys(out_path)
 
 for K in Ks:
     for kind in ("dense", "scattered"):
@@ -39,6 +36,4 @@ for K in Ks:
                 row = {"key": key, "kind": kind, "K": K, "seed": seed, "labels": L, "status": r.status.value,
                        "objective": r.objective, "root_bound": r.extra["root_bound"], "nodes": r.nodes,
                        "solve_seconds": r.solve_seconds, "seconds": dt, **{f"elementary_{k}": v for k, v in el.items()}}
-                with open(out_path, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                print(json.dumps(row), flush=True)
+                record(out_path, row)

@@ -7,8 +7,6 @@ bound, the pairs the fixing kept, the columns and rows of the model, the fixing'
 and the wall seconds.  A line already in OUT is not run again (resumable).  Defaults: K = 10,12,14, seeds 0-4,
 dense and scattered, 60 s.
 """
-import json
-import os
 import sys
 import time
 
@@ -16,14 +14,13 @@ from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, solve
 
+from resumable import done_keys, record          # the measure_*.py scripts' shared record (benchmarks/)
+
 out_path = sys.argv[1]
 Ks = [int(k) for k in (sys.argv[2] if len(sys.argv) > 2 else "10,12,14").split(",")]
 seeds = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "0,1,2,3,4").split(",")]
 limit = float(sys.argv[4]) if len(sys.argv) > 4 else 60.0
-done = set()
-if os.path.exists(out_path):
-    with open(out_path) as f:
-        done = {json.loads(line)["key"] for line in f if line.strip()}
+done = done_keys(out_path)
 
 for K in Ks:
     for kind in ("dense", "scattered"):
@@ -43,6 +40,4 @@ for K in Ks:
                        "elementary": fx.get("elementary"),
                        "columns": r.size.variables if r.size else None, "rows": r.size.constraints if r.size else None,
                        "build_seconds": r.build_seconds, "solve_seconds": r.solve_seconds, "seconds": dt}
-                with open(out_path, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                print(json.dumps(row), flush=True)
+                record(out_path, row)

@@ -15,14 +15,13 @@ import sys
 import time
 from pathlib import Path
 
+from resumable import done_keys, record          # the measure_*.py scripts' shared record (benchmarks/)
+
 out_path, label = sys.argv[1], sys.argv[2]
 src = sys.argv[3] if len(sys.argv) > 3 else str(Path(__file__).resolve().parents[1] / "src")
 limits = [float(x) for x in (sys.argv[4] if len(sys.argv) > 4 else "10").split(",")]
 Ks = [int(x) for x in (sys.argv[5] if len(sys.argv) > 5 else "10,14").split(",")]
-done = set()
-if os.path.exists(out_path):
-    with open(out_path) as f:
-        done = {json.loads(line)["key"] for line in f if line.strip()}
+done = done_keys(out_path)
 env = {**os.environ, "PYTHONPATH": src}
 for T in limits:
     for K in Ks:
@@ -44,6 +43,4 @@ for T in limits:
                                build_seconds=d.get("build_seconds"), solve_seconds=d.get("solve_seconds"))
                 except json.JSONDecodeError:
                     row["stderr"] = p.stderr[-300:]
-                with open(out_path, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                print(json.dumps(row), flush=True)
+                record(out_path, row)

@@ -41,8 +41,12 @@ def check_output_path(path: str | os.PathLike, field: str = "output", suffixes: 
     try:
         return _check_output_path(path, field, suffixes)
     except (OSError, RuntimeError) as exc:          # a name too long, a symlink loop, a path the system refuses
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc).split(":")[0]
-        raise InputError(field, str(path)[:200], f"cannot be written ({reason})") from None
+        raise InputError(field, str(path)[:200], f"cannot be written ({_reason(exc)})") from None
+
+
+def _reason(exc: OSError | RuntimeError) -> str:
+    """What the system said, without the path (it is in the message already): ``File name too long``."""
+    return exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc).split(":")[0]
 
 
 def _check_output_path(path, field: str, suffixes: tuple[str, ...]) -> Path:
@@ -79,8 +83,7 @@ def check_output_folder(path: str | os.PathLike, field: str = "output") -> Path:
             raise InputError(field, str(path), "exists and is not a folder")
         target.mkdir(parents=True, exist_ok=True)
     except (OSError, RuntimeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise InputError(field, str(path)[:200], f"cannot be made a folder ({reason})") from None
+        raise InputError(field, str(path)[:200], f"cannot be made a folder ({_reason(exc)})") from None
     if not os.access(target, os.W_OK | os.X_OK):
         raise InputError(field, str(path), "cannot be written")
     return target

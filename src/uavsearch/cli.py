@@ -598,7 +598,7 @@ def cmd_solve(args) -> int:
         path = write_html_map(args.html, sc, walk=best.walk,
                               title=f"{sc.name}: K = {problem.K}, {best.solver}, POD {best.objective:.4g}")
         print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
-    proved = [r.objective for r in results if r.objective is not None and r.status.value == "optimal"]
+    proved = any(r.objective is not None and r.status.value == "optimal" for r in results)
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
     if problem.tau > 0 and problem.reduction_may_cut(best_value):
         # the advice names only what would change the graph: --tau 0 always, --reduction exact when it is not in use

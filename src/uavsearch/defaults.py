@@ -17,6 +17,10 @@ SECONDS_PER_STEP = 20.0
 #: Heading slots of a fixed-wing state: headings 0..5 into a node, and slot 6 = no heading yet (a free start).
 HEADING_SLOTS = 7
 
+#: The least time a solver (or bnb's search) is given once the build (or node fixing) has used up the limit: it
+#: still returns what it has.
+MIN_SOLVER_SECONDS = 0.05
+
 #: The longest time limit accepted (a week): beyond it a limit is a typo, and timers overflow.
 MAX_TIME_LIMIT = 7 * 24 * 3600.0
 
@@ -40,5 +44,5 @@ MAX_STATE_STEPS = 20_000_000
 RESULT_SCHEMA_VERSION = "1"
 
 __all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES",
-           "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SPEED",
+           "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
            "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP"]

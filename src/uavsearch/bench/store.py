@@ -15,6 +15,11 @@ from collections.abc import Iterator
 
 from ..errors import InputError
 
+#: columns added since the first schema, with their types: the platform speed of a lattice-size design (the lattice
+#: spacing in target cells; NULL: the generator's) and the lattice's node count; a database without them gets them
+#: when opened for writing, and reads them as NULL
+ADDED_COLUMNS = {"speed": "REAL", "lattice_nodes": "INTEGER"}
+
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
     key TEXT PRIMARY KEY,
@@ -23,16 +28,12 @@ CREATE TABLE IF NOT EXISTS runs (
     status TEXT, objective REAL, bound REAL, gap REAL, build_seconds REAL, solve_seconds REAL,
     nodes INTEGER, variables INTEGER, constraints INTEGER, nonzeros INTEGER,
     message TEXT, result TEXT, finished_at TEXT DEFAULT (datetime('now')),
-    speed REAL, lattice_nodes INTEGER
+    """ + ", ".join(f"{c} {t}" for c, t in ADDED_COLUMNS.items()) + """
 )
 """
 COLUMNS = ("instance", "seed", "K", "platform", "start", "formulation", "backend", "time_limit", "options",
            "version", "status", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes",
            "variables", "constraints", "nonzeros", "message")
-#: columns added since the first schema: the platform speed of a lattice-size design (the lattice spacing in target
-#: cells; NULL: the generator's) and the lattice's node count; a database without them gets them when opened for
-#: writing, and reads them as NULL
-ADDED_COLUMNS = ("speed", "lattice_nodes")
 
 
 SQLITE_HEADER = b"SQLite format 3\x00"
@@ -101,7 +102,7 @@ class ResultStore:
             self.db.execute("PRAGMA journal_mode=WAL")
             self.db.execute(SCHEMA)
             have = {r[1] for r in self.db.execute("PRAGMA table_info(runs)")}
-            for col, kind in zip(ADDED_COLUMNS, ("REAL", "INTEGER")):
+            for col, kind in ADDED_COLUMNS.items():
                 if col not in have:
                     self.db.execute(f"ALTER TABLE runs ADD COLUMN {col} {kind}")
             self.db.commit()
@@ -206,19 +207,19 @@ def rows_to_csv(rows: list[dict]) -> str:
 def rows_from_csv(path: str | os.PathLike) -> list[dict]:
     import csv
 
-    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores", "lattice_nodes"}
-    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "speed"}
     try:
-        return _rows_from_csv(path, ints, floats)
+        return _rows_from_csv(path)
     except (UnicodeDecodeError, csv.Error, ValueError, KeyError, TypeError, AttributeError) as exc:
         # json.JSONDecodeError is a ValueError; a missing column a KeyError; a short row a None (TypeError)
         raise InputError("csv", str(path), f"is not a results CSV as --export-csv writes it ({type(exc).__name__}: "
                                            f"{exc})") from None
 
 
-def _rows_from_csv(path, ints, floats) -> list[dict]:
+def _rows_from_csv(path) -> list[dict]:
     import csv
 
+    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores", "lattice_nodes"}
+    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "speed"}
     out = []
     with open(path, newline="", encoding="utf-8") as fh:
         for rec in csv.DictReader(fh):

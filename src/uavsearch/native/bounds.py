@@ -461,10 +461,10 @@ class ThroughBounds:
         except MemoryError:
             return {}
         lb = incumbent - 2 * rel_tol * max(self.total, 1e-300)
-        through = self.bound.reshape(self.bm.K, self.bm.n, self.bm.Hs).copy()
+        through = self.bound.copy()                  # lowered in place by every DSSR round: never above the pairwise
         res = eb.dssr(self.bm.w, self.lam, root_states(self.problem, self.bm), iterations=iterations,
                       full_price=True, lb=lb, through=through)
-        self.bound = np.minimum(self.bound, through)
+        self.bound = through
         self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
         return {"memory": int(res.memory.size), "iterations": res.iterations, "labels": res.labels,
                 "merges": res.merges, "seconds": res.seconds, "bound": float(res.bound)}

@@ -50,11 +50,11 @@ def _rotary_wing() -> None:
 
 
 def _elementary() -> None:
-    from .elementary import ElementaryBound
+    from .elementary import ElementaryBound, root_states
     from .search import BranchAndBound
 
     bb = BranchAndBound(_tiny("fixed-wing"))
-    ElementaryBound(bb.bm, labels=4, words=1, problem=bb.p).dssr(bb.w, bb.w, bb._start_arrays(), iterations=2,
+    ElementaryBound(bb.bm, labels=4, words=1, problem=bb.p).dssr(bb.w, bb.w, root_states(bb.p, bb.bm), iterations=2,
                                                                  lb=0.0)
 
 
@@ -105,9 +105,9 @@ _LOADED: set[str] = set()
 
 def groups_for(problem, elementary: bool = False, team: bool = False) -> list[str]:
     """The groups a native solve of ``problem`` (one aircraft's) uses."""
-    names = ["fixed-wing", "rotary-wing" if not problem.structure.fixed_wing else "fixed-wing"]
-    names += ["elementary"] * elementary + ["team"] * team
-    return list(dict.fromkeys(names))
+    # the search kernels are in the fixed-wing group whatever the platform; a rotary wing adds its backward pass
+    names = ["fixed-wing"] + ["rotary-wing"] * (not problem.structure.fixed_wing)
+    return names + ["elementary"] * elementary + ["team"] * team
 
 
 def pending(groups=None) -> list[str]:

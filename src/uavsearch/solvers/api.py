@@ -8,11 +8,9 @@ from dataclasses import replace
 from ..errors import InputError, UavsearchError
 from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
 from ..problem.walk import check_walk, make_walk, walk_objective
+from ..defaults import MIN_SOLVER_SECONDS
 from .registry import get_backend
 from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap, termination_of
-
-#: the least time a solver is given once the build has used up the limit (it still returns what it has)
-MIN_SOLVER_SECONDS = 0.05
 
 
 def enforce_supports(backend, options: SolveOptions) -> None:

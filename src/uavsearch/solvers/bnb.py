@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 
 from .. import validate
+from ..defaults import MIN_SOLVER_SECONDS
 from ..native.bounds import NEG
 from ..native.search import BranchAndBound, fix_nodes
 from ..problem.walk import make_walk
@@ -81,7 +82,8 @@ class BranchAndBoundBackend(NativeBackend):
         turns = formulation_turns(formulation or "paper-corrected")
         full, problem, fixing = problem, *fix_nodes(problem, turns)
         # the limit bounds the whole solve: node fixing's time comes off the search's
-        limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0), 0.05)
+        limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0),
+                                                             MIN_SOLVER_SECONDS)
         solver = BranchAndBound(problem, turns, time_limit=limit, rel_gap=options.rel_gap, **extra_options)
         t1 = time.perf_counter()
         finished, bound = solver.solve(options.threads)
