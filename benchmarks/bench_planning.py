@@ -17,7 +17,7 @@ import pytest
 
 from conftest import SMOKE, grid, scaled_dense_scenario
 from uavsearch.models import build_spec
-from uavsearch.problem import FIXED_WING_TURNS, StartState, build_problem
+from uavsearch.problem import StartState, build_problem
 from uavsearch.scenario import Platform, Sensor, dense_instance, scattered_instance
 from uavsearch.solvers import SolveOptions, available_backends, solve
 
@@ -142,7 +142,7 @@ def test_root_bound_lp_over_walks(benchmark, problem_cache, K):
     from uavsearch.native.search import fix_nodes
     from uavsearch.native.walk_lp import walk_lp_bound
 
-    problem, _ = fix_nodes(_problem(problem_cache, grid("dense", "scattered"), 0, K), FIXED_WING_TURNS)
+    problem, _ = fix_nodes(_problem(problem_cache, grid("dense", "scattered"), 0, K))
     result = benchmark.pedantic(walk_lp_bound, args=(problem,), rounds=1, iterations=1)
     benchmark.extra_info.update({"K": K, "bound": result.bound, "subgradient_bound": result.subgradient_bound,
                                  "converged": result.converged, "iterations": result.iterations,

@@ -11,7 +11,6 @@ import statistics
 import sys
 import time
 
-from uavsearch.models.registry import formulation_turns
 from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
 from uavsearch.solvers import SolveOptions, solve
@@ -20,7 +19,6 @@ from uavsearch.native.search import BranchAndBound, fix_nodes
 out_path = sys.argv[1]
 Ks = [int(x) for x in (sys.argv[2] if len(sys.argv) > 2 else "16,18").split(",")]
 seeds = [int(x) for x in (sys.argv[3] if len(sys.argv) > 3 else "0,1,2").split(",")]
-turns = formulation_turns("paper-corrected")
 
 VARIANTS = {   # name -> BranchAndBound keywords (None: the whole solve, see below)
     "Python search, pairwise bound, no prices": dict(compiled=False, lagrangian_iterations=0),
@@ -41,19 +39,19 @@ records = []
 for K in Ks:
     for s in seeds:
         full = build_problem(dense_instance(s), K)
-        fixed, _ = fix_nodes(full, turns)
+        fixed, _ = fix_nodes(full)
         for name, kw in VARIANTS.items():
             t = time.perf_counter()
             if kw is None:
                 if "without node fixing" in name:
-                    bb = BranchAndBound(full, turns, time_limit=600)
+                    bb = BranchAndBound(full, time_limit=600)
                     finished, _ = bb.solve(1)
                     value, nodes = bb.best_value, bb.nodes
                 else:
                     r = solve(full, "bnb", options=SolveOptions(time_limit=600, threads=2 if "2 proc" in name else 1))
                     finished, value, nodes = r.status.value == "optimal", r.objective, r.nodes
             else:
-                bb = BranchAndBound(fixed, turns, time_limit=600, **kw)
+                bb = BranchAndBound(fixed, time_limit=600, **kw)
                 finished, _ = bb.solve(1)
                 value, nodes = bb.best_value, bb.nodes
             dt = time.perf_counter() - t

@@ -9,7 +9,6 @@ one JSON line per run; a line already in OUT is not run again.
 """
 import sys
 
-from uavsearch.models.registry import formulation_turns
 from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
 from uavsearch.native.search import fix_nodes
@@ -20,14 +19,13 @@ from resumable import done_keys, record          # the measure_*.py scripts' sha
 out_path = sys.argv[1]
 Ks = [int(k) for k in sys.argv[2:]] or [14, 20, 24, 30]
 done = done_keys(out_path)
-turns = formulation_turns("paper-corrected")
 for K in Ks:
     for seed in range(5):
         key = f"dual/dense/K{K}/s{seed}"
         if key in done:
             continue
-        p, _ = fix_nodes(build_problem(dense_instance(seed), K), turns)
-        r = walk_lp_bound(p, turns)
+        p, _ = fix_nodes(build_problem(dense_instance(seed), K))
+        r = walk_lp_bound(p)
         line = dict(key=key, K=K, seed=seed, nodes_kept=p.n, dual=r.bound, lp_value=r.lp_value,
                     converged=r.converged, subgradient_bound=r.subgradient_bound, iterations=r.iterations,
                     columns=r.columns, seconds=r.seconds, walk_value=r.value)

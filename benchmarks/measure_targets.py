@@ -61,15 +61,13 @@ def single(kind, K, seed, threads, limit):
 
 def beam_ab(kind, K, seed, threads, limit, width):
     """The whole solve (node fixing, root work, search) with the beam incumbent of ``width`` (0: off)."""
-    from uavsearch.models.registry import formulation_turns
 
     key = f"ab/{kind}/K{K}/s{seed}/t{threads}/lim{limit:g}/beam{width}"
     if key in done:
         return
-    turns = formulation_turns("paper-corrected")
-    t = time.perf_counter()
-    p, _ = fix_nodes(build_problem(instance(kind, seed), K), turns)
-    bb = BranchAndBound(p, turns, time_limit=limit, beam_width=width)
+        t = time.perf_counter()
+    p, _ = fix_nodes(build_problem(instance(kind, seed), K))
+    bb = BranchAndBound(p, time_limit=limit, beam_width=width)
     finished, bound = bb.solve(threads)
     dt = time.perf_counter() - t
     record(key, what="beam-ab", kind=kind, K=K, seed=seed, threads=threads, limit=limit, beam_width=width,
@@ -81,11 +79,9 @@ def search_variant(K, seed, compiled):
     key = f"search/dense/K{K}/s{seed}/{'compiled' if compiled else 'python'}"
     if key in done:
         return
-    from uavsearch.models.registry import formulation_turns
 
-    turns = formulation_turns("paper-corrected")
-    p, _ = fix_nodes(build_problem(dense_instance(seed), K), turns)
-    s = BranchAndBound(p, turns, compiled=compiled)
+        p, _ = fix_nodes(build_problem(dense_instance(seed), K))
+    s = BranchAndBound(p, compiled=compiled)
     t = time.perf_counter()
     finished, bound = s.solve(1)
     dt = time.perf_counter() - t

@@ -54,14 +54,15 @@ def problems():
 
 @pytest.fixture(scope="session")
 def oracle():
-    """The enumeration optimum of a case, computed once per (case, turns)."""
+    """The enumeration optimum of a case, computed once per (case, turn rule): ``oracle(id, problem)`` enumerates
+    under ``problem.turns`` (``problem.with_turns(PRINTED_14_TURNS)`` for the printed eq. 14)."""
     from uavsearch.solvers.enumeration import enumerate_optimum
 
     cache = {}
 
-    def get(case_id, problem, turns):
-        if (case_id, turns) not in cache:
-            cache[case_id, turns] = enumerate_optimum(problem, turns)
-        return cache[case_id, turns]
+    def get(case_id, problem):
+        if (case_id, problem.turns) not in cache:
+            cache[case_id, problem.turns] = enumerate_optimum(problem)
+        return cache[case_id, problem.turns]
 
     return get

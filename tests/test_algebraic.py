@@ -8,7 +8,6 @@ from cases import CASES
 
 from uavsearch.models import build_spec
 from uavsearch.models.algebraic import build_algebraic
-from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.solvers.enumeration import _enumerate
 
 QUICK = {c.id for c in CASES[14::7]}       # every 7th case, less the two heaviest (0: 10.5 s, 7: 3.9 s): the slow set runs them
@@ -41,7 +40,7 @@ def test_same_feasible_set_and_optimum_as_the_matrix_builder(case, problems, ora
     assert spec.blocks[0].shape == m.z_v.shape and spec.blocks[1].size == m.z_e.size
     rng = np.random.default_rng(0)
     walks = []
-    for i, w in enumerate(_enumerate(p, FIXED_WING_TURNS)):
+    for i, w in enumerate(_enumerate(p)):
         if i % 7 == 0:
             walks.append(([k for k, _ in w], [p.index_of(v) for _, v in w]))
         if len(walks) >= 150:
@@ -59,7 +58,7 @@ def test_same_feasible_set_and_optimum_as_the_matrix_builder(case, problems, ora
         agree += 1
         feasible += in_spec
     assert feasible >= len(walks) and agree > feasible          # both feasible and infeasible points were tested
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     value, steps, nodes = m.solve("HIGHS")
     assert value == pytest.approx(best, rel=1e-6, abs=1e-9)
     m.set_walk(steps, nodes)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cases import CASES
-from uavsearch.problem import FIXED_WING_TURNS, check_walk, make_walk, walk_objective
+from uavsearch.problem import check_walk, make_walk, walk_objective
 from uavsearch.native import dp_kernels as _dp_kernels
 from uavsearch.native.beam import beam_walk
 from uavsearch.native.search import BranchAndBound
@@ -16,7 +16,7 @@ pytestmark = pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="the beam sea
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
 def test_the_beam_walk_is_feasible_and_no_better_than_the_optimum(case, width, problems, oracle):
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     bb = BranchAndBound(p)
     V, r = bb.bm.value_to_go(bb.w, 0 if p.start_nodes is not None else 1)
     walk = beam_walk(bb, V, r, width)
@@ -35,7 +35,7 @@ def test_a_wider_beam_finds_at_least_the_greedy_walk_on_long_horizons():
     from uavsearch.scenario import dense_instance
     from uavsearch.native.search import fix_nodes
 
-    p, _ = fix_nodes(build_problem(dense_instance(0), 20), FIXED_WING_TURNS)
+    p, _ = fix_nodes(build_problem(dense_instance(0), 20))
     bb = BranchAndBound(p)
     V, r = bb.bm.value_to_go(bb.w, 1)
     greedy = bb.path_value(bb.greedy())

@@ -13,7 +13,7 @@ import pytest
 
 from cases import CASES
 from conftest import MILP_BACKENDS, NATIVE_BACKENDS
-from uavsearch.problem import FIXED_WING_TURNS, PRINTED_14_TURNS
+from uavsearch.problem import PRINTED_14_TURNS
 from uavsearch.problem import check_walk
 from uavsearch.solvers import SolveOptions, Status, solve
 from uavsearch.solvers.enumeration import _Geometry
@@ -92,7 +92,7 @@ def _cases(quick):
 @pytest.mark.parametrize("backend, formulation, case", _matrix())
 def test_backend_equals_enumeration(backend, formulation, case, problems, oracle):
     problem = problems(case)
-    best, _, count = oracle(case.id, problem, FIXED_WING_TURNS)
+    best, _, count = oracle(case.id, problem)
     assert count > 0
     _check(problem, solve(problem, backend, formulation, EXACT), best)
 
@@ -101,7 +101,7 @@ def test_backend_equals_enumeration(backend, formulation, case, problems, oracle
 @pytest.mark.parametrize("case", _cases(CASES))
 def test_native_solver_equals_enumeration(backend, case, problems, oracle):
     problem = problems(case)
-    best, _, _ = oracle(case.id, problem, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, problem)
     _check(problem, solve(problem, backend, "paper-corrected", EXACT), best, sized=False)
 
 
@@ -112,11 +112,12 @@ def test_native_solver_equals_enumeration(backend, case, problems, oracle):
 def test_printed_formulation_equals_enumeration_with_back_flight(backend, case, problems, oracle):
     """The printed (14) is a different problem: the turns -60/0/+60 and 180 degrees."""
     problem = problems(case)
-    best, _, _ = oracle(case.id, problem, PRINTED_14_TURNS)
+    printed = problem.with_turns(PRINTED_14_TURNS)
+    best, _, _ = oracle(case.id, printed)
     r = solve(problem, backend, "paper", EXACT)
     assert r.status == Status.OPTIMAL, r.message
     assert r.objective == pytest.approx(best, abs=_tol(problem))
-    assert check_walk(problem, r.walk, PRINTED_14_TURNS) == []
+    assert check_walk(printed, r.walk) == []
 
 
 def test_every_backend_and_formulation_is_tested():

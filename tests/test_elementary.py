@@ -8,7 +8,7 @@ from cases import CASES
 from uavsearch.native import elementary
 from uavsearch.native.bounds import StateBound
 from uavsearch.native.elementary import ElementaryBound, root_states
-from uavsearch.problem import FIXED_WING_TURNS, build_problem
+from uavsearch.problem import build_problem
 from uavsearch.scenario import dense_instance
 from uavsearch.solvers import SolveOptions, solve
 from uavsearch.errors import InputError
@@ -17,7 +17,7 @@ TOL = 1e-12
 
 
 def _bounds(problem, labels, words, memory=None, prices=None, iterations=8):
-    bm = StateBound(problem, FIXED_WING_TURNS)
+    bm = StateBound(problem)
     eb = ElementaryBound(bm, labels=labels, words=words)
     x = bm.w if prices is None else prices
     res = eb.dssr(bm.w, x, root_states(problem, bm), iterations=iterations, memory=memory)
@@ -28,7 +28,7 @@ def _bounds(problem, labels, words, memory=None, prices=None, iterations=8):
                                   for i, c in enumerate(CASES)])
 def test_memory_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracle):
     p = problems(case)
-    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+    opt = oracle(case.id, p)[0]
     scale = max(float(p.elements.weights.sum()), 1e-300)
     bm, pairwise = _bounds(p, 8, 1, iterations=1)            # an empty memory: the pairwise DP itself
     for labels, words in ((2, 1), (8, 1), (32, 2)):          # small capacities merge labels: looser, still a bound
@@ -43,8 +43,8 @@ def test_memory_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracle):
                          ids=lambda c: c.id)
 def test_full_memory_without_merges_is_the_optimum(case, problems, oracle):
     p = problems(case)
-    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
-    bm = StateBound(p, FIXED_WING_TURNS)
+    opt = oracle(case.id, p)[0]
+    bm = StateBound(p)
     if bm.E > 64 * 8:
         pytest.skip("more elements than 8 words of memory")
     words = -(-bm.E // 64)
@@ -58,7 +58,7 @@ def test_prices_and_memory_together_stay_a_bound(problems, oracle):
     rng = np.random.default_rng(0)
     for case in CASES[:12]:
         p = problems(case)
-        opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+        opt = oracle(case.id, p)[0]
         w = p.elements.weights
         _, res = _bounds(p, 8, 1, prices=w * rng.uniform(0, 1, w.size))
         assert res.bound >= opt - TOL * max(w.sum(), 1e-300)
@@ -68,7 +68,7 @@ def test_the_plain_python_kernel_gives_the_compiled_labels(monkeypatch):
     """One function, two speeds: numba's compiled DP and the same function run as Python agree."""
     case = next(c for c in CASES if c.id.startswith("fixed-wing-scattered-l3-free"))
     p = case.problem()
-    bm = StateBound(p, FIXED_WING_TURNS)
+    bm = StateBound(p)
     st = root_states(p, bm)
     compiled = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
     monkeypatch.setattr(elementary, "_compiled", {"dp": elementary.memory_dp.py_func if hasattr(
@@ -101,7 +101,7 @@ def test_bnb_solver_options_are_checked(bad):
 
 def test_label_storage_is_refused_before_allocation():
     p = build_problem(dense_instance(0), 6)
-    bm = StateBound(p, FIXED_WING_TURNS)
+    bm = StateBound(p)
     with pytest.raises(MemoryError):
         ElementaryBound(bm, labels=10**7, words=16)
 
@@ -115,13 +115,13 @@ def test_pruning_by_a_known_walk_keeps_the_bound(case, problems, oracle):
     from uavsearch.problem import walk_objective
 
     p = problems(case)
-    opt = oracle(case.id, p, FIXED_WING_TURNS)[0]
+    opt = oracle(case.id, p)[0]
     scale = max(float(p.elements.weights.sum()), 1e-300)
-    bm = StateBound(p, FIXED_WING_TURNS)
+    bm = StateBound(p)
     st = root_states(p, bm)
     rng = np.random.default_rng(1)
     prices = bm.w * rng.uniform(0.3, 1.0, bm.E)
-    g = greedy_walk(p, FIXED_WING_TURNS)
+    g = greedy_walk(p)
     for lb in {walk_objective(p, g) if g is not None else 0.0, opt}:
         for full in (False, True):
             eb = ElementaryBound(bm, labels=16, words=2, problem=p)

@@ -185,11 +185,10 @@ def test_cpsat_relaxes_the_fractional_cutoff_soundly():
 @pytest.mark.parametrize("case", [c for c in CASES if "scaled" not in c.id][::3], ids=lambda c: c.id)
 def test_bnb_with_node_fixing_equals_enumeration(case, problems, oracle, monkeypatch):
     import uavsearch.native.search as bnb
-    from uavsearch.problem import FIXED_WING_TURNS
 
     monkeypatch.setattr(bnb, "FIX_NODES_ABOVE", 0)          # fix on every size, not only large graphs
     problem = problems(case)
-    best, _, _ = oracle(case.id, problem, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, problem)
     r = solve(problem, "bnb")
     assert r.status == Status.OPTIMAL
     assert r.objective == pytest.approx(best, abs=1e-9 * problem.scenario.prior.sum())

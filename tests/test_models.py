@@ -4,7 +4,6 @@ import pytest
 from cases import CASES
 from uavsearch.errors import InputError
 from uavsearch.graphs import hex_lattice
-from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.models import FORMULATIONS, build_spec
 from uavsearch.problem import StartState, build_problem, make_walk
 from uavsearch.scenario import Drift, Platform, Scenario
@@ -46,7 +45,7 @@ def test_variable_lookup_round_trips(problem):
 
 
 def test_enumerated_optimum_is_feasible_in_the_spec(problem, oracle):
-    best, walk, _ = oracle("fixed-wing-dense-l4-free-s1", problem, FIXED_WING_TURNS)
+    best, walk, _ = oracle("fixed-wing-dense-l4-free-s1", problem)
     pos = {int(v): i for i, v in enumerate(problem.nodes)}
     for name in FORMULATIONS:
         spec = build_spec(problem, name)

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from cases import CASES
-from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.native import dp_kernels as _dp_kernels
 from uavsearch.native.search import BranchAndBound
 from uavsearch.native.bounds import StateBound
@@ -31,7 +30,7 @@ def test_compiled_and_numpy_dp_agree(case, problems):
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
 def test_root_bounds_are_upper_bounds(case, problems, oracle):
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     plain = BranchAndBound(p, lagrangian_iterations=0)
     plain.solve()
     priced = BranchAndBound(p, lagrangian_iterations=40)
@@ -49,7 +48,7 @@ def test_root_bounds_are_upper_bounds(case, problems, oracle):
 def test_node_prices_keep_the_optimum(case, problems, oracle):
     """Subgradient prices re-split at every node (all depths): the same optimum as enumeration on every case."""
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     s = BranchAndBound(p, node_price_depth=p.K, node_price_iterations=4)
     finished, bound = s.solve()
     assert finished and s.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
@@ -68,7 +67,7 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
     (every case: fixed and rotary wing, free start, relocation, start state, scaled maps), with and without the
     pairwise overlap and the prices."""
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False}):
         c, fc, _ = _search(p, compiled=True, **kw)
         py, fp, _ = _search(p, compiled=False, **kw)

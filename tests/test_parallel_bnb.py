@@ -18,10 +18,9 @@ PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "f
 
 @pytest.mark.parametrize("case", PICK, ids=lambda c: c.id)
 def test_two_workers_equal_enumeration(case, problems, oracle):
-    from uavsearch.problem import FIXED_WING_TURNS
 
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     r = solve(p, "bnb", options=SolveOptions(threads=2))
     assert r.status.value == "optimal" and r.objective == pytest.approx(best, rel=1e-9, abs=1e-15)
     assert r.extra["workers"] == 2

@@ -10,7 +10,7 @@ import pytest
 
 from uavsearch.cli import main
 from uavsearch.errors import InputError
-from uavsearch.problem import FIXED_WING_TURNS, build_problem
+from uavsearch.problem import build_problem
 from uavsearch.scenario import Scenario, dense_instance, load_scenario, scattered_instance
 from uavsearch.scenario.particles import ParticleCloud, from_drift, read_particles
 from uavsearch.solvers import solve
@@ -52,7 +52,7 @@ def test_particle_model_equals_enumeration_and_every_backend():
     sc = Scenario.from_particles(cloud, (16, 20), 1.0, name="cloud")
     p = build_problem(sc, 5, tau=0.0)
     assert p.elements.num_elements < P                                   # particles seen alike were grouped
-    best, _, _ = enumerate_optimum(p, FIXED_WING_TURNS)
+    best, _, _ = enumerate_optimum(p)
     for backend in ("bnb", "highs"):
         r = solve(p, backend)
         assert r.status.value == "optimal" and r.objective == pytest.approx(best, abs=1e-9)
@@ -160,7 +160,7 @@ def test_a_time_varying_drift_sequence(tmp_path):
     expect[1:, 2:] = sc.prior[:-1, :-2]
     assert np.allclose(m3, expect)
     p = build_problem(turned, 5, tau=0.0)
-    best, _, _ = enumerate_optimum(p, FIXED_WING_TURNS)
+    best, _, _ = enumerate_optimum(p)
     assert solve(p, "bnb").objective == pytest.approx(best, abs=1e-12)
     with pytest.raises(InputError, match="particle data cover"):
         build_problem(turned, 8)

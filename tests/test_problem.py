@@ -103,7 +103,8 @@ def test_check_walk_flags_back_flight_and_gaps():
                                                p.lattice.y[p.nodes[i]] - p.lattice.y[p.nodes[a]]) > 2.5 * 4.0)
     jump = make_walk(p, [1, 2, 3], [c, a, b])
     assert any("step 1 -> 2" in e and "breaks adjacency, eq. (13)" in e for e in check_walk(p, jump))
-    assert check_walk(p, back, PRINTED_14_TURNS) == []
+    assert check_walk(p.with_turns(PRINTED_14_TURNS), back) == []
+    assert p.with_turns(PRINTED_14_TURNS).with_turns(p.turns).turns == p.turns and p.with_turns(p.turns) is p
     gap = make_walk(p, [1, 3], [a, b])
     assert any("consecutive" in e for e in check_walk(p, gap))
 

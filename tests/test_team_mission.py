@@ -10,14 +10,14 @@ import pytest
 
 from uavsearch.cli import main
 from uavsearch.planning.team_experiment import run_team_experiment, summary_table
-from uavsearch.planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
+from uavsearch.planning import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate
 from uavsearch.scenario import Platform, generate
 
 
 @pytest.fixture(scope="module")
 def joint_run():
     sc = generate("scattered", 2)
-    return sc, simulate_team(sc, [sc.platform] * 2, JointPlanner(4), 16)
+    return sc, simulate(sc, JointPlanner(4), 16, platforms=[sc.platform] * 2)
 
 
 def test_joint_mission_flies_feasible_separated_walks(joint_run):
@@ -26,12 +26,12 @@ def test_joint_mission_flies_feasible_separated_walks(joint_run):
     assert r.pod == pytest.approx(float(np.sum(r.p_detect))) and 0 < r.pod < 1
     spacing = sc.platform.spacing
     for j in range(2):
-        pts = [p for p in r.positions[j] if p is not None]
+        pts = [p for p in r.tracks[j] if p is not None]
         assert len(pts) >= 12
         # consecutive waypoints one lattice step apart (fixed wing: never hovering)
-        steps = [math.dist(a, b) for a, b in zip(r.positions[j], r.positions[j][1:]) if a is not None and b is not None]
+        steps = [math.dist(a, b) for a, b in zip(r.tracks[j], r.tracks[j][1:]) if a is not None and b is not None]
         assert steps and max(abs(d - spacing) for d in steps) < 1e-9
-    both = [(a, b) for a, b in zip(*r.positions) if a is not None and b is not None]
+    both = [(a, b) for a, b in zip(*r.tracks) if a is not None and b is not None]
     assert all(a != b for a, b in both)                       # separation: never one node at one step
     for g in r.stage_log:                                      # each joint stage at least the sequential plan
         assert g["status"] == "optimal" and g["objective"] >= g["sequential_objective"] - 1e-12
@@ -39,22 +39,22 @@ def test_joint_mission_flies_feasible_separated_walks(joint_run):
 
 def test_joint_beats_independent_and_split_tracks_split_the_box(joint_run):
     sc, joint = joint_run
-    ind = simulate_team(sc, [sc.platform] * 2, IndependentPlanner(4, 2), 16)
+    ind = simulate(sc, IndependentPlanner(4, 2), 16, platforms=[sc.platform] * 2)
     assert joint.pod >= ind.pod - 1e-9
-    split = simulate_team(sc, [sc.platform] * 2, SplitPatternPlanner(2), 40)
-    ys = [np.mean([p[1] for p in pos if p is not None]) for pos in split.positions]
+    split = simulate(sc, SplitPatternPlanner(2), 40, platforms=[sc.platform] * 2)
+    ys = [np.mean([p[1] for p in pos if p is not None]) for pos in split.tracks]
     assert ys[0] < ys[1]                                       # aircraft 1 sweeps the lower strip
 
 
 def test_sampled_team_mission_stops_at_detection():
     sc = generate("dense", 1)
-    r = simulate_team(sc, [sc.platform] * 2, JointPlanner(3, solver="sequential"), 30, mode="sampled", seed=4)
+    r = simulate(sc, JointPlanner(3, solver="sequential"), 30, mode="sampled", seed=4, platforms=[sc.platform] * 2)
     assert r.detected_at is None or r.steps == r.detected_at
 
 
 def test_mixed_team_mission():
     sc = generate("scattered", 0)
-    r = simulate_team(sc, [Platform(), Platform(kind="rotary-wing")], JointPlanner(3), 8)
+    r = simulate(sc, JointPlanner(3), 8, platforms=[Platform(), Platform(kind="rotary-wing")])
     assert r.steps == 8 and r.pod > 0
 
 
@@ -151,3 +151,15 @@ def test_cli_team_experiment(tmp_path, capsys):
     assert "| scattered | 3 | 1 |" in text and fig.stat().st_size > 20_000
     assert main(args[:2] + ["1"] + args[3:]) == 2
     assert main(args[:-3] + ["--seconds-per-step", "0", "--no-progress"]) == 2
+
+
+def test_a_team_of_one_flies_the_one_aircraft_mission():
+    """One mission loop: a team planner flying one aircraft gives the one-aircraft mission, step for step."""
+    from uavsearch.planning import PatternPlanner
+
+    sc = generate("scattered", 1)
+    alone = simulate(sc, PatternPlanner("parallel"), 12)
+    team = simulate(sc, SplitPatternPlanner(1), 12, platforms=[sc.platform])
+    assert team.aircraft == alone.aircraft == 1
+    assert team.positions == alone.positions and team.tracks == [alone.positions]
+    assert np.array_equal(team.p_detect, alone.p_detect)

@@ -6,7 +6,6 @@ import pytest
 
 from cases import CASES
 from uavsearch._highs import new_highs
-from uavsearch.problem import FIXED_WING_TURNS
 from uavsearch.native.bounds import StateBound
 from uavsearch.solvers.enumeration import _enumerate
 from uavsearch.native.walk_lp import walk_lp_bound
@@ -18,7 +17,7 @@ def full_master(p) -> float:
     """The master LP with a column for every feasible walk (dominated starts included), by HiGHS."""
     bm = StateBound(p)
     pos = {int(v): i for i, v in enumerate(p.nodes)}
-    cols = [bm.runs([(k, pos[v]) for k, v in walk]) for walk in _enumerate(p, FIXED_WING_TURNS)]
+    cols = [bm.runs([(k, pos[v]) for k, v in walk]) for walk in _enumerate(p)]
     A = np.array(cols).T                                        # E x walks
     E, N = A.shape
     h = new_highs()
@@ -49,7 +48,7 @@ def full_master(p) -> float:
 @pytest.mark.parametrize("case", PICK, ids=lambda c: c.id)
 def test_column_generation_solves_the_master_over_all_walks(case, problems, oracle):
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     r = walk_lp_bound(p)
     assert r.converged
     exact = full_master(p)
@@ -100,7 +99,7 @@ def test_the_lp_over_walks_is_the_flow_formulations_lp(case, problems, oracle):
     from uavsearch.solvers.lp_bound import root_lp_bound
 
     p = problems(case)
-    best, _, _ = oracle(case.id, p, FIXED_WING_TURNS)
+    best, _, _ = oracle(case.id, p)
     flow, _ = root_lp_bound(build_spec(p, "flow"))
     scale = float(p.elements.weights.sum())
     walk = walk_lp_bound(p)

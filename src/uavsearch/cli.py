@@ -504,13 +504,13 @@ def cmd_solve(args) -> int:
                                         progress=not args.json and sys.stderr.isatty(), without=without)
     walk_lps = []                 # (formulations, result): one LP over walks per turn rule the formulations fly
     if want_root:
-        from .models.registry import formulation_turns
+        from .models.registry import for_formulation
         from .native.walk_lp import walk_lp_bound
 
         by_turns: dict = {}
         for form in forms:
-            by_turns.setdefault(formulation_turns(form), []).append(form)
-        walk_lps = [(fs, turns, walk_lp_bound(problem, turns, time_limit=args.time_limit))
+            by_turns.setdefault(for_formulation(problem, form).turns, []).append(form)
+        walk_lps = [(fs, turns, walk_lp_bound(problem.with_turns(turns), time_limit=args.time_limit))
                     for turns, fs in by_turns.items()]
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
@@ -778,78 +778,11 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
-def cmd_team_simulate(args) -> int:
-    """``simulate --aircraft N`` / ``--team FILE`` / ``--platform ...``: a team's mission, with each planner asked."""
-    from .field import plots
-    from .planning.team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
-    from .problem import DEFAULT_TAU, FreeStart
-
-    for field in ("gif", "trials"):
-        if getattr(args, field, None):
-            raise InputError(field, getattr(args, field), "is drawn for one aircraft; a team's mission draws --plot, "
-                                                          "--pod-plot and --html and exports one file per aircraft")
-    from .atomic import check_output_path
-
-    for field, path in (("pod_plot", args.pod_plot), ("plot", args.plot)):
-        if path:
-            check_output_path(path, field, (".png", ".pdf", ".svg"))
-    _check_export(args)
-    sc = load_instance(args)
-    platforms, starts, separation = _team_from_args(args, sc)
-    if starts is not None and any(not isinstance(st, FreeStart) for st in starts):
-        raise InputError("start", "team", "a team's mission starts free (each aircraft's start is planned)")
-    tau = DEFAULT_TAU if args.tau is None else args.tau
-    names = [args.planner] + (_csv(args.compare, "compare") if args.compare else [])
-    n = len(platforms)
-    results = []
-    with _stdout_to_stderr(args.json):
-        for name in names:
-            if name in ("bilp", "joint"):
-                planner = JointPlanner(args.K, solver=args.solver, seconds_per_step=args.seconds_per_step, tau=tau,
-                                       separation=separation, dilated=args.reduction == "exact")
-            elif name == "sequential":
-                planner = JointPlanner(args.K, solver="sequential", tau=tau, separation=separation,
-                                       dilated=args.reduction == "exact")
-            elif name == "independent":
-                planner = IndependentPlanner(args.K, n, solver=args.solver, seconds_per_step=args.seconds_per_step,
-                                             tau=tau, dilated=args.reduction == "exact")
-            elif name in ("parallel", "sweep", "parallel-split"):
-                planner = SplitPatternPlanner(n)
-            else:
-                raise InputError("planner", name, "a team flies joint, sequential, independent or parallel")
-            results.append(simulate_team(sc, platforms, planner, args.steps, args.mode, seed=args.seed,
-                                         sensor_range=args.sensor_range))
-    written = []
-    if args.pod_plot:
-        written.append(plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, team of {n}, K={args.K}",
-                                        scenario=sc))
-    if args.plot:
-        written.append(plots.team_mission_figure(sc, results[0], args.plot, platforms))
-    if args.html:
-        from .field.htmlmap import write_team_html_map
-
-        written.append(write_team_html_map(args.html, sc, result=results[0],
-                                      title=f"{sc.name}: {results[0].planner}, team of {n}, POS {results[0].pod:.3f}"))
-    if args.export:
-        from .field.missionfile import mission_waypoints, write_team_missions
-        from .planning.team_mission import aircraft_track
-
-        scs = [sc.replace(platform=p) for p in platforms]
-        for target in args.export:
-            written += write_team_missions(target, [(mission_waypoints(aircraft_track(results[0], j), asc, args.start_time), asc)
-                                                    for j, asc in enumerate(scs)], args.export_format)
-    _print_missions(args, results, f"instance {sc.name}, team of {n} ({', '.join(p.kind for p in platforms)}), "
-                                   f"{args.steps} steps, mode {args.mode}")
-    for p in written:
-        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
-    return EXIT_OK
-
-
 def _print_missions(args, results, header: str) -> None:
     """The missions flown, as JSON (``--json``) or a header and one line per planner."""
     if args.json:
         print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
-                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions,
+                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions if r.aircraft == 1 else r.tracks, "tracks": r.tracks,
                            "stages": r.stage_log} for r in results], indent=1, default=float))
         return
     print(header)
@@ -864,20 +797,20 @@ def _print_missions(args, results, header: str) -> None:
 
 
 def cmd_simulate(args) -> int:
-    from .planning import make_planner, simulate
-    from .field import plots
-
-    if _is_team(args):
-        return cmd_team_simulate(args)
-
-    _check_steps(args.steps)
-    if not args.seconds_per_step > 0:
-        raise InputError("seconds_per_step", args.seconds_per_step, "must be > 0")
-    if args.K < 1:
-        raise InputError("K", args.K, "the lookahead must be an integer >= 1")
+    """``simulate``: a mission of one aircraft or of a team (``--aircraft``/``--team``/``--platform`` x N), with
+    each planner asked; one loop (``planning.simulate``), a team of one being one aircraft."""
     from .atomic import check_output_path
+    from .field import plots
+    from .planning import make_planner, simulate
     from .problem import DEFAULT_TAU, FreeStart, Relocation, parse_start
 
+    team = _is_team(args)
+    if team:
+        for field in ("gif", "trials"):
+            if getattr(args, field, None):
+                raise InputError(field, getattr(args, field), "is drawn for one aircraft; a team's mission draws "
+                                                              "--plot, --pod-plot and --html and exports one file "
+                                                              "per aircraft")
     if args.trials is not None and args.mode != "sampled":
         raise InputError("trials", args.trials, "needs --mode sampled")
     if args.trials_plot and args.trials is None:
@@ -888,47 +821,66 @@ def cmd_simulate(args) -> int:
         if path:
             check_output_path(path, field, suffixes)    # before the mission is flown, not after
     _check_export(args)
-    names = [args.planner] + [n for n in _csv(args.compare, "compare")] if args.compare else [args.planner]
+    names = [args.planner] + (_csv(args.compare, "compare") if args.compare else [])
     sc = load_instance(args)
-    start = parse_start(args.start)
-    if not isinstance(start, (FreeStart, Relocation)):
-        raise InputError("start", args.start, "a mission starts free or from a launch point X,Y (no heading)")
-    launch = (start.x, start.y) if isinstance(start, Relocation) else None
+    launch, separation = None, True
+    if team:
+        platforms, starts, separation = _team_from_args(args, sc)
+        if (starts is not None and any(not isinstance(st, FreeStart) for st in starts)) or args.start != "free":
+            raise InputError("start", args.start if args.start != "free" else "team",
+                             "a team's mission starts free (each aircraft's start is planned)")
+    else:
+        platforms = [sc.platform]
+        start = parse_start(args.start)
+        if not isinstance(start, (FreeStart, Relocation)):
+            raise InputError("start", args.start, "a mission starts free or from a launch point X,Y (no heading)")
+        launch = (start.x, start.y) if isinstance(start, Relocation) else None
+    n = len(platforms)
     tau = DEFAULT_TAU if args.tau is None else args.tau
+    # trials fly the expected mission once and draw the targets against it (planning/trials.py)
+    mode = "expected" if args.trials is not None else args.mode
     results = []
-    for name in names:
-        planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step, tau=tau,
-                               launch=launch, dilated=args.reduction == "exact")
-        # trials fly the expected mission once and draw the targets against it (planning/trials.py)
-        mode = "expected" if args.trials is not None else args.mode
-        results.append(simulate(sc, planner, args.steps, mode, seed=args.seed, keep_maps=True,
-                                sensor_range=args.sensor_range))
+    with _stdout_to_stderr(args.json):
+        for name in names:
+            planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step,
+                                   tau=tau, launch=launch, dilated=args.reduction == "exact", aircraft=n,
+                                   separation=separation)
+            results.append(simulate(sc, planner, args.steps, mode, seed=args.seed, keep_maps=not team,
+                                    sensor_range=args.sensor_range, platforms=platforms))
     if args.trials is not None:
         return _report_trials(args, sc, results)
     main_r = results[0]
+    who = f"team of {n}, " if team else ""
+    written = []
     if args.plot:
-        plots.snapshots(sc, main_r, args.plot)
+        written.append(plots.team_mission_figure(sc, main_r, args.plot, platforms) if team
+                       else plots.snapshots(sc, main_r, args.plot))
     if args.gif:
-        plots.animation(sc, main_r, args.gif)
+        written.append(plots.animation(sc, main_r, args.gif))
     if args.pod_plot:
-        plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, K={args.K}", scenario=sc)
-    if args.export:
-        from .field.missionfile import mission_waypoints, write_mission
-
-        wps = mission_waypoints(main_r, sc, args.start_time)
-        for target in args.export:
-            write_mission(target, wps, sc, args.export_format)
-            print(f"wrote {target} ({len(wps)} waypoints, {main_r.planner})", file=sys.stderr if args.json else sys.stdout)
+        written.append(plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, {who}K={args.K}", scenario=sc))
     if args.html:
-        from .field.htmlmap import write_html_map
+        from .field.htmlmap import write_html_map, write_team_html_map
 
-        write_html_map(args.html, sc, result=main_r, title=f"{sc.name}: {main_r.planner}, POS {main_r.pod:.3f}")
-        print(f"wrote {args.html}", file=sys.stderr if args.json else sys.stdout)
-    _print_missions(args, results, f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, mode {args.mode}")
-    if not args.json:
-        for p in (args.plot, args.gif, args.pod_plot):
-            if p:
-                print(f"wrote {p}")
+        title = f"{sc.name}: {main_r.planner}, {who}POS {main_r.pod:.3f}"
+        written.append(write_team_html_map(args.html, sc, result=main_r, title=title) if team
+                       else write_html_map(args.html, sc, result=main_r, title=title))
+    if args.export:
+        from .field.missionfile import mission_waypoints, write_mission, write_team_missions
+
+        scs = [sc.replace(platform=p) for p in platforms] if team else [sc]
+        missions = [(mission_waypoints(main_r.of_aircraft(j), asc, args.start_time), asc) for j, asc in enumerate(scs)]
+        for target in args.export:
+            if team:
+                written += write_team_missions(target, missions, args.export_format)
+            else:
+                path = write_mission(target, missions[0][0], sc, args.export_format)
+                written.append(f"{path} ({len(missions[0][0])} waypoints, {main_r.planner})")
+    kinds = ", ".join(p.kind for p in platforms)
+    _print_missions(args, results, f"instance {sc.name}, {who + '(' + kinds + ')' if team else kinds}, "
+                                   f"{args.steps} steps, mode {args.mode}")
+    for p in written:
+        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
     return EXIT_OK
 
 

@@ -55,8 +55,8 @@ def quick_cases():
     return out
 
 
-def check(problem, result, optimum: float, turns) -> str:
-    """Why ``result`` does not conform (empty: it does)."""
+def check(problem, result, optimum: float) -> str:
+    """Why ``result`` does not conform (empty: it does); the walk is checked under ``problem.turns``."""
     from ..problem import check_walk
     from ..solvers import Status
     from ..solvers.enumeration import _Geometry
@@ -66,7 +66,7 @@ def check(problem, result, optimum: float, turns) -> str:
         return f"status {result.status.value}, not optimal ({result.message})"
     if result.objective is None or abs(result.objective - optimum) > tol:
         return f"objective {result.objective!r} is not the optimum {optimum!r}"
-    broken = check_walk(problem, result.walk, turns)
+    broken = check_walk(problem, result.walk)
     if broken:
         return f"the walk breaks {broken[0]}"
     value = _Geometry(problem).value(list(zip(result.walk.steps, result.walk.nodes)))
@@ -85,7 +85,7 @@ def run(solver: str, formulations: list[str] | None = None, quick: bool = False,
     default one for a native solver (which reads only its turn rule); ``case_ids``: only these cases (of the quick
     set with ``quick``).  ``progress(i, n, row)`` after each."""
     from ..errors import InputError, ModelTooLarge, SolverNotAvailable
-    from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, formulation_turns
+    from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, for_formulation
     from ..solvers import SolveOptions, get_backend_class, solve
     from ..solvers.enumeration import enumerate_optimum
     from .cases import CASES
@@ -108,12 +108,12 @@ def run(solver: str, formulations: list[str] | None = None, quick: bool = False,
     rows: list[ConformanceRow] = []
     n = len(cases) * len(formulations)
     for c in cases:
-        problem = c.problem()
+        built = c.problem()
         for f in formulations:
-            turns = formulation_turns(f)
-            if (c.id, turns) not in oracle:
-                oracle[c.id, turns] = enumerate_optimum(problem, turns)[0]
-            best = oracle[c.id, turns]
+            problem = for_formulation(built, f)          # the kinematics this formulation models
+            if (c.id, problem.turns) not in oracle:
+                oracle[c.id, problem.turns] = enumerate_optimum(problem)[0]
+            best = oracle[c.id, problem.turns]
             t0 = time.perf_counter()
             try:
                 r = solve(problem, solver, f, SolveOptions(rel_gap=0.0))
@@ -127,7 +127,7 @@ def run(solver: str, formulations: list[str] | None = None, quick: bool = False,
                 row = ConformanceRow(c.id, f, solver, "FAIL", f"raised {type(exc).__name__}: {exc}", None, None, best,
                                      time.perf_counter() - t0)
             else:
-                why = check(problem, r, best, turns)
+                why = check(problem, r, best)
                 row = ConformanceRow(c.id, f, solver, "FAIL" if why else "pass", why, r.status.value, r.objective,
                                      best, time.perf_counter() - t0)
             rows.append(row)

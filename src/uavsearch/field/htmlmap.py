@@ -167,13 +167,12 @@ def write_team_html_map(path: str | os.PathLike, scenario, walks=None, result=No
         raise ValueError("give the walks or a team mission result")
     from .missionfile import mission_steps, walk_steps
     from .plots import TEAM_COLOURS
-    from ..planning.team_mission import aircraft_track
 
     if walks is not None:
         steps = [walk_steps(w, scenario.geo) for w in walks]
         prob = scenario.map_at(1)
     else:
-        steps = [mission_steps(aircraft_track(result, j), scenario.geo) for j in range(len(result.positions))]
+        steps = [mission_steps(result.of_aircraft(j), scenario.geo) for j in range(result.aircraft)]
         prob = result.final_map if result.final_map is not None else scenario.prior
     # white is the second team colour of the figures; on the light page background it would not show
     colours = [c if c != "#ffffff" else "#1f3a93" for c in TEAM_COLOURS]

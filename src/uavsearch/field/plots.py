@@ -336,7 +336,7 @@ def team_mission_figure(scenario, result, path: str | os.PathLike, platforms=Non
     fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.4), layout="constrained")
     start = scenario.map_at(0)
     end = result.final_map if result.final_map is not None else start
-    pts = [p for track in result.positions for p in track if p is not None]
+    pts = [p for track in result.tracks for p in track if p is not None]
     box = zoom_box(scenario, [start, end], pts, 2 * scenario.sensor.fov_radius)
     vmax = float(start.max()) or 1.0
     f, unit = _units(scenario)
@@ -344,7 +344,7 @@ def team_mission_figure(scenario, result, path: str | os.PathLike, platforms=Non
         im = ax.imshow(prob, origin="lower", extent=(0, w, 0, h), cmap="viridis", interpolation="nearest",
                        vmin=0, vmax=vmax)
         handles = []
-        for j, track in enumerate(result.positions):
+        for j, track in enumerate(result.tracks):
             c = TEAM_COLOURS[j % len(TEAM_COLOURS)]
             xy = [p for p in track if p is not None]
             if not xy:
@@ -361,6 +361,6 @@ def team_mission_figure(scenario, result, path: str | os.PathLike, platforms=Non
         ax.legend(handles=handles, loc="upper left", fontsize=7)
         ax.set_title(f"probability {label}", fontsize=9)
     fig.colorbar(im, ax=axes, fraction=0.03, pad=0.01, label="probability per cell (not yet detected)")
-    fig.suptitle(title or f"{scenario.name}: {result.planner}, team of {len(result.positions)}, "
+    fig.suptitle(title or f"{scenario.name}: {result.planner}, team of {result.aircraft}, "
                           f"POS {result.pod:.3f}", fontsize=10)
     return save_figure_atomic(fig, path)

@@ -1,7 +1,7 @@
 """Models: formulations that turn a problem into one solver-neutral BILP specification (eqs. 9-18)."""
 
-from .registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
+from .registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, for_formulation
 from .spec import BILPSpec, ConstraintFamily, ModelSize, VariableBlock
 
 __all__ = ["BILPSpec", "ConstraintFamily", "DEFAULT_FORMULATION", "FORMULATIONS", "ModelSize", "VariableBlock",
-           "build_spec", "formulation_turns"]
+           "build_spec", "for_formulation"]

@@ -30,7 +30,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from ..problem.kinematics import FIXED_WING_TURNS
 from ..native.bounds import ThroughBounds
 from ..problem.walk import Walk, walk_objective
 from .algebra import Rows, equation
@@ -44,7 +43,7 @@ FIX_TOLERANCE = 1e-9
 ELEMENTARY_FIXING = {"labels": 256, "words": 2, "iterations": 12}
 
 
-def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_TURNS, elementary: bool = False):
+def state_fixing(problem, incumbent="auto", elementary: bool = False):
     """``(keep, info)``: the (K, num_states) pairs that can lie on a walk at least as good as the incumbent.
 
     ``incumbent`` is ``"auto"`` (the bound's own heuristics), a :class:`Walk`, or a
@@ -56,7 +55,7 @@ def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_
     if incumbent is None:
         raise InputError("incumbent", None, "bound-based state fixing needs an incumbent walk (or 'auto')")
     t0 = time.perf_counter()
-    tb = ThroughBounds(problem, turns)
+    tb = ThroughBounds(problem)
     value, source, walk = tb.walk_value, "dp-heuristics", tb.walk
     given = incumbent
     if isinstance(incumbent, tuple):
@@ -73,11 +72,11 @@ def state_fixing(problem, incumbent="auto", turns: tuple[int, ...] = FIXED_WING_
         raise InputError("incumbent", incumbent, "no feasible walk found to fix against")
     memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING) if elementary else None
     keep = tb.keep(value, FIX_TOLERANCE)
-    alive = problem.structure.alive.reshape(keep.shape) if turns == problem.structure.turns else None
+    alive = problem.structure.alive.reshape(keep.shape)
     info = {
         "incumbent_value": value, "incumbent_source": source, "incumbent_path": walk,
         "root_bound": tb.root_bound, "plain_root_bound": tb.plain_root_bound,
-        "pairs_kept": int(keep.sum()), "pairs_alive": int(alive.sum()) if alive is not None else None,
+        "pairs_kept": int(keep.sum()), "pairs_alive": int(alive.sum()),
         "fixing_seconds": time.perf_counter() - t0, **({"elementary": memory} if elementary else {}),
         "cutoff": value - FIX_TOLERANCE * max(tb.total, 1e-300),
     }

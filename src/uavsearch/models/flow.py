@@ -34,7 +34,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..problem.kinematics import FIXED_WING_TURNS
 from ..problem.kinematics import NO_HEADING, WalkStructure
 from ..problem.problem import SearchProblem
 from .algebra import Rows, equation
@@ -136,12 +135,11 @@ def _coverage(net: FlowNetwork, C: sp.csr_matrix, eq: str, description: str) -> 
     return Rows(A, np.zeros(net.E), inf_array(net.E), tuple(f"{eq}[e={e}]" for e in range(net.E)), description)
 
 
-def build_flow(problem: SearchProblem, entry_coverage: bool = True,
-               turns: tuple[int, ...] = FIXED_WING_TURNS, keep: np.ndarray | None = None,
+def build_flow(problem: SearchProblem, entry_coverage: bool = True, keep: np.ndarray | None = None,
                name: str | None = None) -> BILPSpec:
-    """The flow model; ``keep`` (``(K, num_states)`` bool) removes further (state, step) pairs (state fixing)."""
-    S0 = problem.structure
-    S = S0.with_turns(turns)
+    """The flow model under the problem's turn rule; ``keep`` (``(K, num_states)`` bool) removes further
+    (state, step) pairs (state fixing)."""
+    S = problem.structure
     K, n, Hs = problem.K, problem.n, S.headings_per_node
     alive = S.alive                                   # (K, num_states)
     if keep is not None:

@@ -115,14 +115,19 @@ def get_formulation(name: str) -> Formulation:
     return FORMULATIONS[name]
 
 
-def formulation_turns(name: str) -> tuple[int, ...]:
-    """The fixed-wing turns a formulation admits (the printed paper also admits 180 degrees)."""
-    return FORMULATIONS[name].turns if name in FORMULATIONS else FIXED_WING_TURNS
+def for_formulation(problem, name: str):
+    """``problem`` (one aircraft or a team) under the turn rule the formulation ``name`` models.
+
+    The printed ``paper`` formulation admits 180-degree turns; the others Fig. 1's three.  ``solve`` and
+    ``build_spec`` ask this once; from there the kinematics travel on the problem (``problem.turns``), and
+    no solver, bound or check looks at a formulation's name."""
+    return problem.with_turns(get_formulation(name).turns)
 
 
 def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto") -> BILPSpec:
     """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound."""
     f = get_formulation(formulation)
+    problem = for_formulation(problem, formulation)
     if f.needs_incumbent:
         return f.build(problem, incumbent)
     return f.build(problem)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, latest_start, next_headings
+from ..problem.kinematics import NO_HEADING, latest_start, next_headings
 from . import dp_kernels
 
 NEG = -np.inf
@@ -28,12 +28,11 @@ NEG = -np.inf
 class StateBound:
     """Precomputed operators; :meth:`value_to_go` runs the DP for a vector of uncovered weights."""
 
-    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
-                 compiled: bool | None = None) -> None:
+    def __init__(self, problem, pairwise: bool = True, compiled: bool | None = None) -> None:
         self.compiled = dp_kernels.HAVE_NUMBA if compiled is None else (compiled and dp_kernels.HAVE_NUMBA)
         self.K, self.n = problem.K, problem.n
         self.fixed = problem.fixed_wing
-        self.turns = tuple(next_headings(0, turns))      # the turn rule's offsets h' - h (mod 6)
+        self.turns = tuple(next_headings(0, problem.turns))      # the problem's turn rule as offsets h' - h (mod 6)
         L = problem.elements.location
         self.w = problem.elements.weights
         self.E = self.w.size
@@ -59,8 +58,7 @@ class StateBound:
             self.overlap_op = sp.vstack(blocks, format="csr")
             # one matvec gives the rewards and the overlaps
             self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
-        structure = problem.structure.with_turns(tuple(turns))
-        self.alive = structure.alive.reshape(self.K, self.n, self.Hs)
+        self.alive = problem.structure.alive.reshape(self.K, self.n, self.Hs)
         # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
         self.alive_pen = np.where(self.alive, 0.0, NEG)
         self.move_pen = np.where(self.valid, 0.0, NEG)
@@ -314,9 +312,8 @@ class ThroughBounds:
     method on the root bound (``iterations``), whose argmax walks double as incumbents.
     """
 
-    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, iterations: int = 40,
-                 traced_roots: int = 32, rollouts: int = 4) -> None:
-        bm = StateBound(problem, turns, pairwise=True)
+    def __init__(self, problem, iterations: int = 40, traced_roots: int = 32, rollouts: int = 4) -> None:
+        bm = StateBound(problem, pairwise=True)
         self.bm, self.problem = bm, problem
         K, n = bm.K, bm.n
         self.total = float(bm.w.sum())

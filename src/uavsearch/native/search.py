@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING
+from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
 from .bounds import NEG, StateBound, StepSize
@@ -194,15 +194,14 @@ class KeptRewards:
 
 
 class BranchAndBound(DepthFirstSearch):
-    def __init__(self, problem, turns: tuple[int, ...] = FIXED_WING_TURNS, pairwise: bool = True,
-                 time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
+    def __init__(self, problem, pairwise: bool = True, time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
                  lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
                  kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
                  elementary_iterations: int = DSSR_ITERATIONS) -> None:
         self.p = problem
-        self.bm = StateBound(problem, turns, pairwise)
+        self.bm = StateBound(problem, pairwise)
         self.K = problem.K
         self.time_limit = time_limit
         self.rel_gap = rel_gap
@@ -567,9 +566,9 @@ class BranchAndBound(DepthFirstSearch):
         self._expand_list(children, path, value)
 
 
-def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
+def greedy_walk(problem):
     """A feasible walk by one-step lookahead from the best-bounded starts (a MIP start; the APF-free baseline)."""
-    solver = BranchAndBound(problem, turns, lagrangian_iterations=0)
+    solver = BranchAndBound(problem, lagrangian_iterations=0)
     V, r = solver.bm.value_to_go(solver._uncovered(), 0 if problem.start_nodes is not None else 1)
     best = solver._ranked_roots(solver._start_arrays(), V, r, limit=GREEDY_STARTS, finite=False)
     path = solver.greedy([(k0, v, h) for _, k0, v, h in best])
@@ -582,7 +581,7 @@ def greedy_walk(problem, turns: tuple[int, ...] = FIXED_WING_TURNS):
 FIX_NODES_ABOVE = 100
 
 
-def fix_nodes(problem, turns):
+def fix_nodes(problem):
     """Bound-based node fixing before the search: drop every model node that lies on no walk whose bound
     reaches the incumbent of :class:`ThroughBounds` (exact: the optimum's nodes all survive)."""
     if problem.n < FIX_NODES_ABOVE:
@@ -590,7 +589,7 @@ def fix_nodes(problem, turns):
     from .bounds import ThroughBounds
 
     t0 = time.perf_counter()
-    tb = ThroughBounds(problem, turns, iterations=0)
+    tb = ThroughBounds(problem, iterations=0)
     keep = tb.keep(tb.walk_value).any(axis=(0, 2))
     if keep.sum() > 0.8 * problem.n:
         return problem, {"fixing_seconds": time.perf_counter() - t0}

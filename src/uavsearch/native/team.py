@@ -48,7 +48,7 @@ import time
 
 import numpy as np
 
-from ..problem.kinematics import FIXED_WING_TURNS, NO_HEADING, turn_allowed
+from ..problem.kinematics import NO_HEADING, turn_allowed
 from .bounds import NEG, StepSize
 from .parallel import DepthFirstSearch, SearchTimeout
 from .search import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
@@ -62,9 +62,9 @@ def interchangeable(a, b) -> bool:
 class _Member:
     """One aircraft's precomputed pieces: its bound operators, its root states and the element map."""
 
-    def __init__(self, problem, idx: np.ndarray, turns, n_team: int, separation: bool) -> None:
+    def __init__(self, problem, idx: np.ndarray, n_team: int, separation: bool) -> None:
         self.p = problem
-        self.solo = BranchAndBound(problem, turns, lagrangian_iterations=0)   # moves, DP walks, starts
+        self.solo = BranchAndBound(problem, lagrangian_iterations=0)   # moves, DP walks, starts
         self.bm = self.solo.bm
         self.idx = idx
         self.fixed = self.bm.fixed
@@ -147,14 +147,14 @@ class _Member:
 class TeamBranchAndBound(DepthFirstSearch):
     INCUMBENT = "best_paths"             # what a parallel worker sends back with its value
 
-    def __init__(self, team, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
+    def __init__(self, team, time_limit: float | None = None,
                  rel_gap: float = 0.0, lagrangian_iterations: int = 40, priced: bool = True,
                  symmetry: bool | str = True, node_price_depth: int = -1, node_price_iterations: int = 5,
                  price_search: str = "roots", compiled: bool | None = None) -> None:
         self.team = team
         self.sep = team.separation and team.same_lattice
         n = len(team.members)
-        self.members = [_Member(m, idx, turns, n, self.sep) for m, idx in zip(team.members, team.member_elements)]
+        self.members = [_Member(m, idx, n, self.sep) for m, idx in zip(team.members, team.member_elements)]
         self.n, self.K = n, team.K
         self.w = team.weights
         self.E = self.w.size

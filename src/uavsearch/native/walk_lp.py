@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..problem.kinematics import FIXED_WING_TURNS
 from .._highs import new_highs
 
 
@@ -58,7 +57,7 @@ class WalkLPResult:
     trace: list[tuple[float, float, float]] = field(repr=False, default_factory=list)  # (seconds, lp, bound)
 
 
-def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit: float | None = None,
+def walk_lp_bound(problem, time_limit: float | None = None,
                   rel_tol: float = 1e-6, smoothing: float = 0.5, walks_per_pricing: int = 4,
                   max_iterations: int = 10_000) -> WalkLPResult:
     """Solve the LP over walks of ``problem`` (see the module's docstring) by column generation.
@@ -73,7 +72,7 @@ def walk_lp_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, time_limit
     from .search import BranchAndBound
 
     t0 = time.perf_counter()
-    bb = BranchAndBound(problem, turns)
+    bb = BranchAndBound(problem)
     bm, w, E = bb.bm, bb.w, bb.bm.E
     bb.prepare()                                   # greedy incumbent and the subgradient prices: the start
     start = bb._start_arrays()

@@ -4,14 +4,30 @@ from .baselines import APFPlanner, GreedyPlanner, PatternPlanner
 from .bilp import BILPPlanner
 from .mission import MODES, MissionResult, simulate
 from .state import MissionState, allowed_moves
+from .team_planners import TEAM_PLANNERS, IndependentPlanner, JointPlanner, SplitPatternPlanner
 
 PLANNERS = ("bilp", "apf", "greedy", "parallel", "square")
 
 
 def make_planner(name: str, K: int = 10, solver: str = "bnb", seconds_per_step: float = 20.0, tau: float = 1e-4,
-                 launch: tuple[float, float] | None = None, dilated: bool = True):
+                 launch: tuple[float, float] | None = None, dilated: bool = True, aircraft: int = 1,
+                 separation: bool = True):
+    """The planner ``name`` for one aircraft (:data:`PLANNERS`) or, with ``aircraft > 1``, for a team
+    (:data:`TEAM_PLANNERS`; ``bilp`` is the joint plan, ``parallel`` the sweep split into strips)."""
     from ..errors import InputError
 
+    if aircraft > 1:
+        if name in ("bilp", "joint"):
+            return JointPlanner(K, solver=solver, seconds_per_step=seconds_per_step, tau=tau, separation=separation,
+                                dilated=dilated)
+        if name == "sequential":
+            return JointPlanner(K, solver="sequential", tau=tau, separation=separation, dilated=dilated)
+        if name == "independent":
+            return IndependentPlanner(K, aircraft, solver=solver, seconds_per_step=seconds_per_step, tau=tau,
+                                      dilated=dilated)
+        if name in ("parallel", "sweep", "parallel-split"):
+            return SplitPatternPlanner(aircraft)
+        raise InputError("planner", name, f"a team flies one of {', '.join(TEAM_PLANNERS)}")
     if name in ("bilp",):
         return BILPPlanner(K, solver=solver, seconds_per_step=seconds_per_step, tau=tau, launch=launch,
                            dilated=dilated)
@@ -26,5 +42,6 @@ def make_planner(name: str, K: int = 10, solver: str = "bnb", seconds_per_step: 
     raise InputError("planner", name, f"unknown; choose one of {', '.join(PLANNERS)}")
 
 
-__all__ = ["APFPlanner", "BILPPlanner", "GreedyPlanner", "MODES", "MissionResult", "MissionState", "PLANNERS",
-           "PatternPlanner", "allowed_moves", "make_planner", "simulate"]
+__all__ = ["APFPlanner", "BILPPlanner", "GreedyPlanner", "IndependentPlanner", "JointPlanner", "MODES", "MissionResult",
+           "MissionState", "PLANNERS", "PatternPlanner", "SplitPatternPlanner", "TEAM_PLANNERS", "allowed_moves",
+           "make_planner", "simulate"]

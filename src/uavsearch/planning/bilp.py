@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from ..errors import InputError
-from ..models import formulation_turns
+from ..models import for_formulation
 from ..problem import FreeStart, Relocation, StartState, build_problem, walk_objective
 from ..solvers import SolveOptions, Status, solve
 from ..native.search import greedy_walk
@@ -81,7 +81,7 @@ class BILPPlanner:
         walk, value, source = r.walk, r.objective, "solver optimum" if r.status == Status.OPTIMAL else "solver incumbent"
         # the greedy walk of the same stage: the floor every stage's plan must reach (it is logged, and a
         # walk that is not proved optimal is replaced by it when it is better)
-        g = greedy_walk(problem, formulation_turns(self.formulation))
+        g = greedy_walk(for_formulation(problem, self.formulation))
         gv = walk_objective(problem, g) if g is not None else None
         if r.status != Status.OPTIMAL and g is not None and (walk is None or value is None or gv > value):
             walk, value, source = g, gv, "greedy (better than the solver's walk)"

@@ -11,12 +11,12 @@ true target drawn from the prior drifts deterministically; each step it is
 detected with probability ``pg`` at its cell; the mission stops at detection).
 
 With a particle cloud as the target model the same loop runs on particle weights
-(:mod:`uavsearch.planning.belief`).
+(:mod:`uavsearch.planning.belief`).  A team flies the same loop: one aircraft is a team of one.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -46,26 +46,75 @@ class PODCurve:
 
 @dataclass
 class MissionResult(PODCurve):
+    """A mission flown by one aircraft or a team (a team of one is one aircraft).
+
+    ``tracks[j]`` and ``track_sources[j]`` are aircraft ``j``'s waypoints and where each came from;
+    ``positions`` and ``sources`` are aircraft 0's, the fields of a one-aircraft mission."""
+
     planner: str
     steps: int
-    positions: list                 # per step: (x, y) of the waypoint, or None while relocating
-    p_detect: np.ndarray            # per step: probability of detecting at that step (eq. 7 term)
-    sources: list                   # per step: which planner chose the waypoint
-    maps: list = field(default_factory=list)  # per step: the unnormalised map after the observation
+    tracks: list                    # per aircraft: per step (x, y) of the waypoint, or None while relocating
+    p_detect: np.ndarray            # per step: the probability of detecting at that step (eq. 7 term), team together
+    track_sources: list             # per aircraft: per step, which planner chose the waypoint
+    maps: list = field(default_factory=list)  # per step: the unnormalised map after the observations (keep_maps)
     detected_at: int | None = None  # sampled mode
     target_cells: list | None = None
     stage_log: list = field(default_factory=list)
+    final_map: np.ndarray | None = None   # the mass not detected at the end (unnormalised)
+
+    @property
+    def aircraft(self) -> int:
+        return len(self.tracks)
+
+    @property
+    def positions(self) -> list:
+        """Aircraft 0's track."""
+        return self.tracks[0]
+
+    @property
+    def sources(self) -> list:
+        """Where aircraft 0's waypoints came from."""
+        return self.track_sources[0]
 
     @property
     def fallbacks(self) -> int:
-        """Steps whose waypoint came from the fallback planner, not from the planner flown."""
-        return sum("fallback" in s for s in self.sources)
+        """Waypoints (of every aircraft) that came from the fallback planner, not from the planner flown."""
+        return sum("fallback" in s for src in self.track_sources for s in src)
+
+    def of_aircraft(self, j: int) -> MissionResult:
+        """Aircraft ``j``'s mission as a one-aircraft result (for its mission file, map or figure)."""
+        if self.aircraft == 1:
+            return self
+        return replace(self, planner=f"{self.planner} aircraft {j + 1}", tracks=[self.tracks[j]],
+                       track_sources=[self.track_sources[j]])
+
+
+class _TeamOfOne:
+    """A one-aircraft planner asked the way a team planner is: a list of states in, a list of plans out."""
+
+    def __init__(self, planner) -> None:
+        self.planner = planner
+        self.name = planner.name
+
+    @property
+    def log(self) -> list:
+        return list(getattr(self.planner, "log", []))
+
+    def plan(self, states: list[MissionState], steps: int) -> list:
+        return [self.planner.plan(states[0], steps)]
 
 
 def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", seed: int = 0,
-             fallback=None, keep_maps: bool = False, sensor_range: float | None = None) -> MissionResult:
+             fallback=None, keep_maps: bool = False, sensor_range: float | None = None,
+             platforms: list | None = None) -> MissionResult:
     """Fly ``steps`` steps with ``planner``; see the module docstring.
 
+    ``platforms`` (default: the scenario's one) makes a team: ``planner`` is then a team planner
+    (:mod:`uavsearch.planning.team_planners`, ``team = True``), asked every stage for one plan per aircraft.
+    Every step the map drifts once and each aircraft's glimpse updates it in turn (Bayes with independent
+    glimpses), so mass two aircraft see is found once; all the aircraft replan when the first plan runs out.
+    A plan is a list of lattice ids (one per step) or of ``(steps from now, lattice id)``; an empty plan
+    flies the fallback (APF) one step, logged as a fallback.
     ``sensor_range`` truncates the feedback sensor (default: the FOV radius; ``inf`` for the bare
     ``1 - exp(-W/d)``).
     """
@@ -73,56 +122,72 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
         raise InputError("steps", steps, "the mission length must be an integer >= 1")
     if mode not in MODES:
         raise InputError("mode", mode, f"must be one of {', '.join(MODES)}")
+    platforms = [scenario.platform] if platforms is None else list(platforms)
+    n = len(platforms)
+    if n == 0:
+        raise InputError("platforms", platforms, "a mission needs at least one aircraft")
+    if not getattr(planner, "team", False):
+        if n > 1:
+            raise InputError("planner", planner.name, f"plans one aircraft; a team of {n} flies joint, sequential, "
+                                                      "independent or parallel-split")
+        planner = _TeamOfOne(planner)
     fallback = fallback or APFPlanner()
-    lat = hex_lattice(*scenario.extent, scenario.platform.spacing)
+    lattices = [hex_lattice(*scenario.extent, p.spacing) for p in platforms]
+    states = [MissionState(scenario if p is scenario.platform else scenario.replace(platform=p), lat, 0)
+              for p, lat in zip(platforms, lattices)]
     belief = belief_of(scenario, sensor_range)
-    state = MissionState(scenario, lat, 0)
     rng = np.random.default_rng(seed)
     target = belief.draw_target(rng) if mode == "sampled" else None
-    positions, p_det, sources, maps, cells = [], [], [], [], []
+    tracks: list = [[] for _ in range(n)]
+    sources: list = [[] for _ in range(n)]
+    last_t: list[int | None] = [None] * n
+    p_det, maps, cells = [], [], []
     detected_at = None
     t = 0
-    last_waypoint_t = None
     while t < steps and detected_at is None:
-        plan, source = planner.plan(state, steps - t), planner.name
-        if not plan:
-            plan, source = fallback.plan(state, steps - t), f"{fallback.name} (fallback)"
-            plan = [(1, v) for v in plan]
-        elif not isinstance(plan[0], tuple):
-            plan = [(1, v) for v in plan]
+        plans = list(planner.plan(states, steps - t))
+        names = [planner.name] * n
+        for j, plan in enumerate(plans):
+            if not plan:
+                plan, names[j] = fallback.plan(states[j], steps - t), f"{fallback.name} (fallback)"
+            plans[j] = [w if isinstance(w, tuple) else (i + 1, w) for i, w in enumerate(plan)] \
+                if plan and not isinstance(plan[0], tuple) else list(plan)
+        by_step = [dict(plan) for plan in plans]
+        length = max(1, min(max(d) for d in by_step))     # every aircraft replans when the first plan runs out
         t0 = t
-        for dt, node in plan:
-            while t < t0 + dt and t < steps:
-                t += 1
-                belief.advance()
-                if target is not None:
-                    target = belief.move_target(target)
-                here = t == t0 + dt
-                if here:
-                    xy = (float(lat.x[node]), float(lat.y[node]))
-                    p, pg = belief.observe(xy)
-                    if target is not None and belief.detects(target, pg, rng):
-                        detected_at = t
-                    positions.append(xy)
-                    # after a relocation the previous waypoint is no kinematic predecessor
-                    linked = last_waypoint_t is not None and last_waypoint_t == t - 1
-                    state.prev, state.cur = (state.cur if linked else None), int(node)
-                    last_waypoint_t = t
-                else:  # relocating: no observation
-                    p = 0.0
-                    positions.append(None)
-                p_det.append(p)
-                sources.append(source if here else "relocation")
-                cells.append(target)
-                if keep_maps:
-                    maps.append(belief.map())
-                if detected_at is not None:
-                    break
-            if t >= steps or detected_at is not None:
-                break
-        state.t = t
-        state.scenario = belief.scenario_now()
-    return MissionResult(planner=planner.name, steps=t, positions=positions, p_detect=np.array(p_det),
-                         sources=sources, maps=maps, detected_at=detected_at,
-                         target_cells=cells if mode == "sampled" else None,
-                         stage_log=list(getattr(planner, "log", [])))
+        while t < min(t0 + length, steps) and detected_at is None:
+            t += 1
+            belief.advance()
+            if target is not None:
+                target = belief.move_target(target)
+            p_step = 0.0
+            for j in range(n):
+                node = by_step[j].get(t - t0)
+                if node is None:            # relocating (or not started yet): no observation
+                    tracks[j].append(None)
+                    sources[j].append("relocation")
+                    continue
+                lat = lattices[j]
+                xy = (float(lat.x[node]), float(lat.y[node]))
+                p, pg = belief.observe(xy)
+                p_step += p
+                if target is not None and detected_at is None and belief.detects(target, pg, rng):
+                    detected_at = t
+                tracks[j].append(xy)
+                sources[j].append(names[j])
+                # after a relocation the previous waypoint is no kinematic predecessor
+                linked = last_t[j] is not None and last_t[j] == t - 1
+                states[j].prev, states[j].cur = (states[j].cur if linked else None), int(node)
+                last_t[j] = t
+            p_det.append(p_step)
+            cells.append(target)
+            if keep_maps:
+                maps.append(belief.map())
+        now = belief.scenario_now()
+        for j, s in enumerate(states):
+            s.t = t
+            s.scenario = now if n == 1 else now.replace(platform=platforms[j])
+    return MissionResult(planner=planner.name, steps=t, tracks=tracks, p_detect=np.array(p_det),
+                         track_sources=sources, maps=maps, detected_at=detected_at,
+                         target_cells=cells if mode == "sampled" else None, stage_log=planner.log,
+                         final_map=belief.map())

@@ -27,7 +27,7 @@ from ..scenario import generate
 from .bilp import BILPPlanner
 from .experiment import ResumableRuns, by_type_and_K
 from .mission import simulate
-from .team_mission import IndependentPlanner, JointPlanner, SplitPatternPlanner, simulate_team
+from .team_planners import IndependentPlanner, JointPlanner, SplitPatternPlanner
 
 PLANNERS = ("joint", "sequential", "independent", "parallel-split", "single")
 
@@ -56,11 +56,11 @@ def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered")
         sc = generate(inst, seed)
         team = [sc.platform] * aircraft
         runs = {
-            "joint": simulate_team(sc, team, JointPlanner(K, seconds_per_step=seconds_per_step), steps),
-            "sequential": simulate_team(sc, team, JointPlanner(K, solver="sequential"), steps),
-            "independent": simulate_team(sc, team, IndependentPlanner(K, aircraft, seconds_per_step=seconds_per_step),
-                                         steps),
-            "parallel-split": simulate_team(sc, team, SplitPatternPlanner(aircraft), steps),
+            "joint": simulate(sc, JointPlanner(K, seconds_per_step=seconds_per_step), steps, platforms=team),
+            "sequential": simulate(sc, JointPlanner(K, solver="sequential"), steps, platforms=team),
+            "independent": simulate(sc, IndependentPlanner(K, aircraft, seconds_per_step=seconds_per_step), steps,
+                                    platforms=team),
+            "parallel-split": simulate(sc, SplitPatternPlanner(aircraft), steps, platforms=team),
             "single": simulate(sc, BILPPlanner(K, seconds_per_step=seconds_per_step), steps),
         }
         log = runs["joint"].stage_log

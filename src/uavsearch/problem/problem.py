@@ -8,7 +8,7 @@ checks that at least one feasible walk exists.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import networkx as nx
@@ -22,7 +22,7 @@ from ..graphs.reachability import reachability_matrix, relocation_steps
 from ..graphs.reduced import adjacency_matrix, dilate, platform_graph, reduced_node_set
 from ..scenario.scenario import Scenario
 from .elements import Elements, build_elements, particle_elements
-from .kinematics import WalkStructure
+from .kinematics import FIXED_WING_TURNS, WalkStructure
 from .start import FreeStart, Relocation, Start, StartState
 
 #: Default reduced-graph threshold, relative to the map's total mass: a node "sees mass" if its FOV
@@ -98,6 +98,27 @@ class SearchProblem:
         return int(self.nodes.size)
 
     @property
+    def turns(self) -> tuple[int, ...]:
+        """The kinematics: a fixed wing turns by these multiples of 60 degrees per step (:mod:`.kinematics`).
+
+        Every solver, bound, oracle and check reads them here; :meth:`with_turns` gives the same problem
+        under another rule (``solve`` does that once, for the rule the chosen formulation models)."""
+        return self.structure.turns
+
+    def with_turns(self, turns: tuple[int, ...]) -> SearchProblem:
+        """The same problem under the turn rule ``turns`` (``self`` when unchanged; made once per rule)."""
+        turns = tuple(int(t) for t in turns)
+        if turns == self.turns:
+            return self
+        variants = self.__dict__.setdefault("_by_turns", {})     # a frozen dataclass: its cache lives in __dict__
+        if turns not in variants:
+            out = replace(self, structure=self.structure.with_turns(turns), timings=dict(self.timings))
+            if "adjacency" in self.__dict__:      # geometry, not kinematics: the cached matrix stays valid
+                out.__dict__["adjacency"] = self.__dict__["adjacency"]
+            variants[turns] = out
+        return variants[turns]
+
+    @property
     def fixed_wing(self) -> bool:
         return self.scenario.platform.is_fixed_wing
 
@@ -126,11 +147,13 @@ class SearchProblem:
 
 
 def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: float = DEFAULT_TAU,
-                  dilated: bool = True) -> SearchProblem:
+                  dilated: bool = True, turns: tuple[int, ...] = FIXED_WING_TURNS) -> SearchProblem:
     """Build the K-step problem of one planning stage.
 
     ``tau`` is relative to the map's total mass; ``dilated=False`` is the paper's (lossy) reduction:
     nodes that see too little mass are dropped even where a walk needs them to connect two islands.
+    ``turns`` is the fixed wing's turn rule (Fig. 1's -60/0/+60 degrees; ``PRINTED_14_TURNS`` adds the 180
+    degrees the printed eq. (14) admits); it travels on the problem (:attr:`SearchProblem.turns`).
 
     >>> from uavsearch.scenario import scattered_instance
     >>> p = build_problem(scattered_instance(0), K=4)
@@ -212,7 +235,8 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         prev, v0 = start_nodes
         model_start = (int(lookup[prev]) if prev >= 0 else -1, int(lookup[v0]))
         struct_start = (model_start[1], start.heading_index if plat.is_fixed_wing else 0)
-    structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start)
+    structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start,
+                              turns=tuple(int(t) for t in turns))
     if not structure.has_walk:
         raise InputError(
             "start", start.describe(),

@@ -55,6 +55,17 @@ class TeamProblem:
         return self.members[0].scenario
 
     @property
+    def turns(self) -> tuple[int, ...]:
+        """The members' turn rule (one rule for the team)."""
+        return self.members[0].turns
+
+    def with_turns(self, turns: tuple[int, ...]) -> TeamProblem:
+        """The same team under the turn rule ``turns`` (``self`` when unchanged)."""
+        if all(tuple(turns) == m.turns for m in self.members):
+            return self
+        return replace(self, members=tuple(m.with_turns(turns) for m in self.members))
+
+    @property
     def same_lattice(self) -> bool:
         sp = {m.lattice.spacing for m in self.members}
         return len(sp) == 1

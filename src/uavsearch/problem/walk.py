@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..graphs.lattice import HEADINGS_DEG
-from .kinematics import FIXED_WING_TURNS, NO_HEADING
+from .kinematics import NO_HEADING
 
 
 @dataclass(frozen=True)
@@ -86,8 +86,9 @@ def model_path(problem, walk: Walk) -> list[int]:
     return [problem.index_of(v) for v in walk.nodes]
 
 
-def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -> list[str]:
-    """Every way ``walk`` breaks the rules of :mod:`uavsearch.problem.kinematics`; empty if feasible."""
+def check_walk(problem, walk: Walk) -> list[str]:
+    """Every way ``walk`` breaks the rules of :mod:`uavsearch.problem.kinematics` under the problem's turn rule
+    (``problem.turns``); empty if feasible."""
     errs: list[str] = []
     if len(walk) == 0:
         return ["the walk is empty"]
@@ -112,12 +113,11 @@ def check_walk(problem, walk: Walk, turns: tuple[int, ...] = FIXED_WING_TURNS) -
         state, moves = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0), path
     else:
         state, moves = (path[0], NO_HEADING), path[1:]
-    rules = S.with_turns(turns)
     for n, j in enumerate(moves):
-        options = {m[0]: m for m in rules.moves(*state)}
+        options = {m[0]: m for m in S.moves(*state)}
         if j not in options:
             k = n if problem.start_nodes is not None else steps[0] + n      # the move from step k to k + 1
-            errs.append(_broken_move(problem, k, state[0], j, _came_from(problem, path, n), turns))
+            errs.append(_broken_move(problem, k, state[0], j, _came_from(problem, path, n), problem.turns))
             state = (j, NO_HEADING)
         else:
             state = options[j]

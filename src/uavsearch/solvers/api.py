@@ -6,7 +6,7 @@ import time
 from dataclasses import replace
 
 from ..errors import InputError, UavsearchError
-from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, formulation_turns
+from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, for_formulation
 from ..problem.walk import check_walk, make_walk, walk_objective
 from ..defaults import MIN_SOLVER_SECONDS
 from .registry import get_backend
@@ -80,16 +80,18 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     if options is not None and not isinstance(options, SolveOptions):
         raise InputError("options", type(options).__name__, "must be a SolveOptions (e.g. SolveOptions(time_limit=5))")
     options = options or SolveOptions()
+    if formulation not in FORMULATIONS:
+        raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
+    if not isinstance(problem, (SearchProblem, TeamProblem)):
+        raise InputError("problem", type(problem).__name__, "must be a SearchProblem (build_problem) or a team "
+                                                            "(build_team)")
+    # the kinematics the formulation models travel on the problem from here (every backend reads problem.turns)
+    problem = for_formulation(problem, formulation)
     if isinstance(problem, TeamProblem):
         from .team import solve_team
 
         return solve_team(problem, solver, formulation, options)
-    if formulation not in FORMULATIONS:
-        raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
     backend = get_backend(solver)
-    if not isinstance(problem, SearchProblem):
-        raise InputError("problem", type(problem).__name__, "must be a SearchProblem (build_problem) or a team "
-                                                            "(build_team)")
     enforce_supports(backend, options)
     if backend.native:
         return backend.solve_problem(problem, options, formulation)
@@ -136,7 +138,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     primal = Primal.NONE
     if raw.x is not None and status in (Status.OPTIMAL, Status.FEASIBLE):
         walk = spec.decode(raw.x)
-        problems = check_walk(problem, walk, formulation_turns(formulation)) if len(walk) else ["empty walk"]
+        problems = check_walk(problem, walk) if len(walk) else ["empty walk"]
         if problems and check == "warn":
             # a changed model (spec.without(...)): show its walk and name the rules it breaks
             objective = walk_objective(problem, walk)

@@ -71,20 +71,17 @@ class BranchAndBoundBackend(NativeBackend):
         return sum(warmup.warm_up(groups).values())
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
-        from ..models.registry import formulation_turns
-
         from ..native.warmup import groups_for
 
         extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
         # the kernels are loaded (or compiled) before the clock starts, and reported apart
         kernel_seconds = type(self).warm_up(groups_for(problem, elementary=extra_options.get("elementary_labels", 0) > 0))
         t0 = time.perf_counter()
-        turns = formulation_turns(formulation or "paper-corrected")
-        full, problem, fixing = problem, *fix_nodes(problem, turns)
+        full, problem, fixing = problem, *fix_nodes(problem)
         # the limit bounds the whole solve: node fixing's time comes off the search's
         limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0),
                                                              MIN_SOLVER_SECONDS)
-        solver = BranchAndBound(problem, turns, time_limit=limit, rel_gap=options.rel_gap, **extra_options)
+        solver = BranchAndBound(problem, time_limit=limit, rel_gap=options.rel_gap, **extra_options)
         t1 = time.perf_counter()
         finished, bound = solver.solve(options.threads)
         t2 = time.perf_counter()

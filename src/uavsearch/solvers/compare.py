@@ -20,11 +20,11 @@ def disagreements(results: list[SolveResult], rel_gap: float) -> list[str]:
     The printed formulation ``paper`` admits back-flights, so it is a different
     problem and is compared only with itself.
     """
-    from ..models.registry import formulation_turns
+    from ..models.registry import DEFAULT_FORMULATION, get_formulation
 
     groups: dict = {}
-    for r in results:
-        groups.setdefault(formulation_turns(r.formulation or "paper-corrected"), []).append(r)
+    for r in results:     # results are comparable when their formulations model the same kinematics
+        groups.setdefault(get_formulation(r.formulation or DEFAULT_FORMULATION).turns, []).append(r)
     if len(groups) > 1:
         return [m for group in groups.values() for m in disagreements(group, rel_gap)]
     msgs = []

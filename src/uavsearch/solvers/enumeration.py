@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..graphs.lattice import DIRECTIONS
-from ..problem.kinematics import FIXED_WING_TURNS, latest_start, next_headings
+from ..problem.kinematics import latest_start, next_headings
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status
@@ -82,8 +82,9 @@ class _Geometry:
         return float(self.sc.prior.ravel()[found].sum())
 
 
-def _enumerate(problem, turns: tuple[int, ...]):
-    """Yield every feasible walk as ``[(k, lattice_id), ...]``."""
+def _enumerate(problem):
+    """Yield every feasible walk as ``[(k, lattice_id), ...]`` (under the problem's turn rule)."""
+    turns = problem.turns
     lat = problem.lattice
     member = {(int(lat.q[v]), int(lat.r[v])): int(v) for v in problem.nodes}
     pos = {int(v): i for i, v in enumerate(problem.nodes)}
@@ -122,32 +123,32 @@ def _enumerate(problem, turns: tuple[int, ...]):
                 yield from extend([(k0, int(v))], None)
 
 
-def count_walks(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, limit: int | None = None) -> int:
+def count_walks(problem, limit: int | None = None) -> int:
     """The number of feasible walks (counts up to ``limit`` then stops)."""
     n = 0
-    for _ in _enumerate(problem, turns):
+    for _ in _enumerate(problem):
         n += 1
         if limit is not None and n > limit:
             break
     return n
 
 
-def walk_count_bound(problem, turns: tuple[int, ...] = FIXED_WING_TURNS) -> float:
+def walk_count_bound(problem) -> float:
     """An upper bound on the number of walks: start options x branching^(K-1), before any enumeration."""
-    branching = len({t % 6 for t in turns}) if problem.fixed_wing else 7
+    branching = len({t % 6 for t in problem.turns}) if problem.fixed_wing else 7
     starts = problem.n * (1 if problem.start_nodes is not None else max(1, problem.K - 1))
     first = 6 if problem.fixed_wing and problem.start_nodes is None else branching
     return float(starts) * first * float(branching) ** max(problem.K - 2, 0)
 
 
-def enumerate_optimum(problem, turns: tuple[int, ...] = FIXED_WING_TURNS, max_walks: int = MAX_WALKS):
+def enumerate_optimum(problem, max_walks: int = MAX_WALKS):
     """``(best value, best walk, number of walks)`` by brute force over all feasible walks."""
-    if walk_count_bound(problem, turns) > 5 * max_walks:
-        raise InputError("K", problem.K, f"enumeration would visit up to {walk_count_bound(problem, turns):.3g} walks "
+    if walk_count_bound(problem) > 5 * max_walks:
+        raise InputError("K", problem.K, f"enumeration would visit up to {walk_count_bound(problem):.3g} walks "
                          f"(limit {max_walks}); use bnb or a MILP backend, or a smaller instance")
     geo = _Geometry(problem)
     best, best_walk, count = -math.inf, None, 0
-    for walk in _enumerate(problem, turns):
+    for walk in _enumerate(problem):
         count += 1
         if count > max_walks:
             raise InputError("K", problem.K, f"enumeration would visit more than {max_walks} walks; use bnb, a MILP "
@@ -173,11 +174,8 @@ class EnumerationBackend(NativeBackend):
     description = "brute force over all feasible walks (the oracle; small instances only)"
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
-        from ..models.registry import formulation_turns
-
-        turns = formulation_turns(formulation or "paper-corrected")
         t0 = time.perf_counter()
-        best, walk, count = enumerate_optimum(problem, turns)
+        best, walk, count = enumerate_optimum(problem)
         t1 = time.perf_counter()
         pos = {int(v): i for i, v in enumerate(problem.nodes)}
         w = make_walk(problem, [k for k, _ in walk], [pos[v] for _, v in walk])

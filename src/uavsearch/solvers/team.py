@@ -98,7 +98,6 @@ _SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Ter
 
 def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResult:
     """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
-    from ..models.registry import formulation_turns
     from ..problem.walk import make_walk
     from .api import enforce_supports
     from .bnb import BranchAndBoundBackend, native_outcome
@@ -110,8 +109,7 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResu
     # the kernels are loaded (or compiled) before the clock starts, and reported apart
     kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
-    search = TeamBranchAndBound(team, formulation_turns(formulation or "paper-corrected"),
-                                time_limit=options.time_limit, rel_gap=options.rel_gap)
+    search = TeamBranchAndBound(team, time_limit=options.time_limit, rel_gap=options.rel_gap)
     seed = sequential(team)
     if seed.walks is not None:
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
@@ -170,12 +168,11 @@ def sequential(team) -> SolveResult:
 
 def _enumerate_team(team) -> SolveResult:
     """Every combination of walks, scored by what the scenario says each waypoint sees (cells or particles)."""
-    from ..problem.kinematics import FIXED_WING_TURNS
     from ..problem.walk import make_walk
     from .enumeration import _enumerate, _Geometry, walk_count_bound
 
     t0 = time.perf_counter()
-    total = float(np.prod([walk_count_bound(m, FIXED_WING_TURNS) for m in team.members]))
+    total = float(np.prod([walk_count_bound(m) for m in team.members]))
     if total > MAX_COMBINATIONS:
         raise InputError("K", team.K, f"team enumeration would visit up to {total:.3g} combinations "
                                       f"(limit {MAX_COMBINATIONS:.0e}); it is the oracle of small cases")
@@ -186,7 +183,7 @@ def _enumerate_team(team) -> SolveResult:
     for m in team.members:
         geo = _Geometry(m)
         walks, masks = [], []
-        for w in _enumerate(m, FIXED_WING_TURNS):
+        for w in _enumerate(m):
             ids = np.unique(np.concatenate([geo.seen(v, k) for k, v in w]))
             masks.append(ids)
             walks.append(list(w))
