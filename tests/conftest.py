@@ -21,7 +21,10 @@ def pytest_runtest_makereport(item, call):
         rep.outcome = "skipped"
         rep.longrepr = (str(item.path), item.location[1] or 0, f"Skipped: {call.excinfo.value}")
 #: Native exact solvers under test (the enumerator is the oracle, not a subject).
-NATIVE_BACKENDS = [n for n in backend_names() if get_backend_class(n).native and n != "enumerate"]
+NATIVE_BACKENDS = [n for n in backend_names() if get_backend_class(n).native and n != "enumerate"
+                   and not get_backend_class(n).heuristic]
+#: heuristics: a plan, never a proof (tested for honesty, not against the optimum)
+HEURISTIC_BACKENDS = [n for n in backend_names() if get_backend_class(n).heuristic]
 
 
 @pytest.fixture(scope="session", autouse=True)

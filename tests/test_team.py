@@ -14,7 +14,7 @@ from uavsearch.models.team import TEAM_FORMULATIONS, build_team_spec
 from uavsearch.problem import FreeStart, Relocation
 from uavsearch.problem.team import build_team
 from uavsearch.scenario import Platform, scattered_instance
-from uavsearch.solvers.team import solve_team
+from uavsearch.solvers import solve
 
 def _pick(kind, map_kind, start):
     return next(c for c in CASES if c.kind == kind and map_kind in c.id and c.start == start and "scaled" not in c.id)
@@ -36,7 +36,7 @@ def oracle():
 
     def get(key, team):
         if key not in cache:
-            cache[key] = solve_team(team, "enumerate")
+            cache[key] = solve(team, "enumerate")
         return cache[key]
 
     return get
@@ -56,7 +56,7 @@ def _params():
 def test_team_of_two_equals_enumeration(case, backend, formulation, oracle):
     team = _team(case)
     best = oracle(case.id, team)
-    r = solve_team(team, backend, formulation)
+    r = solve(team, backend, formulation)
     assert r.status.value == "optimal", r.message
     assert r.objective == pytest.approx(best.objective, rel=1e-6, abs=1e-9)
     assert team.check(r.walks) == [] and r.bound >= r.objective - 1e-9
@@ -66,9 +66,9 @@ def test_team_of_three_on_a_tiny_case():
     case = next(c for c in CASES if c.kind == "rotary-wing" and c.start == "free")
     sc = case.problem().scenario
     team = build_team(sc, [sc.platform] * 3, 2, tau=0.0)
-    best = solve_team(team, "enumerate")
+    best = solve(team, "enumerate")
     for form in ("paper-corrected", "flow"):
-        r = solve_team(team, "highs", form)
+        r = solve(team, "highs", form)
         assert r.objective == pytest.approx(best.objective, abs=1e-9) and team.check(r.walks) == []
 
 
@@ -77,7 +77,7 @@ def test_each_element_counts_once_and_separation_binds():
     sc = scattered_instance(3)
     on = build_team(sc, [Platform(), Platform()], 3)
     off = build_team(sc, [Platform(), Platform()], 3, separation=False)
-    r_on, r_off = solve_team(on, "highs"), solve_team(off, "highs")
+    r_on, r_off = solve(on, "highs"), solve(off, "highs")
     assert r_off.objective >= r_on.objective - 1e-12
     # the same walk twice adds nothing: each element counts once
     from uavsearch.problem import walk_objective
@@ -93,8 +93,8 @@ def test_each_element_counts_once_and_separation_binds():
 def test_sequential_is_feasible_and_no_better_than_the_joint_optimum():
     sc = scattered_instance(3)
     team = build_team(sc, [Platform(), Platform()], 3, starts=[FreeStart(), Relocation(2.0, 2.0)])
-    seq = solve_team(team, "sequential")
-    joint = solve_team(team, "highs", "flow")
+    seq = solve(team, "sequential")
+    joint = solve(team, "highs", "flow")
     assert seq.status.value == "feasible" and team.check(seq.walks) == []
     assert seq.objective <= joint.objective + 1e-12
     assert seq.objective == pytest.approx(team.objective(seq.walks))
@@ -110,7 +110,7 @@ def test_team_formulations_and_refusals():
     with pytest.raises(InputError, match="no team version"):
         build_team_spec(team, "flow-fixed")
     with pytest.raises(InputError, match="solver"):
-        solve_team(team, "no-such-solver")
+        solve(team, "no-such-solver")
     with pytest.raises(InputError, match="1 to"):
         build_team(sc, [], 3)
 
@@ -170,3 +170,30 @@ def test_one_solve_and_one_result_for_one_aircraft_and_for_a_team():
             solve(bad)
     with pytest.raises(InputError, match="^options="):
         solve(build_problem(sc, 3), options={"time_limit": 5})
+
+
+def test_team_capability_is_declared_in_the_registry_and_sequential_is_a_registered_heuristic():
+    """Which backends plan teams is the registry's word (``teams``), not a string test; ``sequential`` is a registered
+    heuristic: on a team of one it flies bnb's walk and still never claims a proof."""
+    from uavsearch.errors import InputError
+    from uavsearch.problem import build_problem
+    from uavsearch.problem.team import team_of
+    from uavsearch.scenario import Platform, scattered_instance
+    from uavsearch.solvers import available_backends, backend_names, get_backend_class, solve
+    from uavsearch.solvers.result import Termination
+
+    assert "sequential" in backend_names() and "sequential" not in available_backends()
+    assert get_backend_class("sequential").heuristic and get_backend_class("bnb").teams
+    sc = scattered_instance(1)
+    p = build_problem(sc, 4)
+    exact, heur = solve(p, "bnb"), solve(p, "sequential")
+    assert heur.status.value == "feasible" and heur.termination == Termination.HEURISTIC and heur.bound is None
+    assert heur.objective == pytest.approx(exact.objective, abs=1e-12) and heur.walks == [heur.walk]
+    # the team of one is the problem itself: same elements, same optimum
+    one = team_of([p])
+    assert solve(one, "bnb").objective == pytest.approx(exact.objective, abs=1e-12)
+    assert solve(one, "enumerate").objective == pytest.approx(exact.objective, abs=1e-12)
+    team = build_team(sc, [Platform(), Platform()], 3)
+    with pytest.raises(InputError, match="team search takes no solver options"):
+        solve(team, "bnb", options=__import__("uavsearch.solvers", fromlist=["SolveOptions"]).SolveOptions(
+            solver_options={"beam_width": 0}))

@@ -9,7 +9,7 @@ from uavsearch.problem import FreeStart, Relocation, StartState
 from uavsearch.problem.team import build_team
 from uavsearch.scenario import Platform, dense_instance
 from uavsearch.solvers.result import SolveOptions
-from uavsearch.solvers.team import solve_team
+from uavsearch.solvers import solve
 from uavsearch.native.team import TeamBranchAndBound
 
 
@@ -41,8 +41,8 @@ def _params():
 @pytest.mark.parametrize("case,platforms,starts,K,separation", _params())
 def test_team_bnb_equals_enumeration(case, platforms, starts, K, separation):
     team = build_team(case.problem().scenario, platforms, K, starts, separation=separation)
-    best = solve_team(team, "enumerate")
-    r = solve_team(team, "bnb")
+    best = solve(team, "enumerate")
+    r = solve(team, "bnb")
     assert r.status.value == best.status.value == "optimal", r.message
     assert r.objective == pytest.approx(best.objective, rel=1e-9, abs=1e-12)
     assert r.bound == pytest.approx(r.objective) and team.check(r.walks) == []
@@ -55,8 +55,8 @@ def test_team_bnb_equals_enumeration(case, platforms, starts, K, separation):
 def test_team_bnb_equals_highs_beyond_enumeration(seed):
     """K = 5 on the paper's dense map: too many combinations to enumerate; the joint flow model on HiGHS agrees."""
     team = build_team(dense_instance(seed), [Platform(), Platform()], 5, dilated=False)
-    r = solve_team(team, "bnb")
-    h = solve_team(team, "highs", "flow")
+    r = solve(team, "bnb")
+    h = solve(team, "highs", "flow")
     assert r.status.value == h.status.value == "optimal"
     assert r.objective == pytest.approx(h.objective, rel=1e-6)
 
@@ -79,11 +79,11 @@ def test_symmetry_and_prices_change_the_search_not_the_optimum():
 
 def test_time_limit_is_never_optimal_and_the_bound_is_a_bound():
     team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
-    r = solve_team(team, "bnb", options=SolveOptions(time_limit=0.5))
+    r = solve(team, "bnb", options=SolveOptions(time_limit=0.5))
     assert r.status.value == "feasible" and r.message == "time limit reached"
     assert team.check(r.walks) == [] and r.objective >= r.extra["sequential_objective"] - 1e-12
     assert r.bound >= r.objective and r.bound <= r.extra["root_bound"] + 1e-12
-    g = solve_team(build_team(dense_instance(0), [Platform(), Platform()], 4, dilated=False), "bnb",
+    g = solve(build_team(dense_instance(0), [Platform(), Platform()], 4, dilated=False), "bnb",
                    options=SolveOptions(rel_gap=0.05))
     assert g.status.value == "feasible" and g.bound >= g.objective * 1.05 - 1e-12
 
@@ -96,7 +96,7 @@ def test_every_search_variant_equals_enumeration(variant):
     for c in [c for c in CASES if c.id.endswith(("-s1", "-s5", "-s8")) and c.start == "free"][:3]:
         sc = c.problem().scenario
         team = build_team(sc, [sc.platform] * 2, 3)
-        best = solve_team(team, "enumerate")
+        best = solve(team, "enumerate")
         s = TeamBranchAndBound(team, **variant)
         finished, _ = s.solve()
         assert finished and s.best_value == pytest.approx(best.objective, rel=1e-9), c.id
@@ -110,12 +110,12 @@ def test_two_workers_plan_a_team_as_one_does():
     for c in [c for c in CASES if c.id.endswith(("-s1", "-s5", "-s8")) and c.start == "free"][:3]:
         sc = c.problem().scenario
         team = build_team(sc, [sc.platform] * 2, 3)
-        best = solve_team(team, "enumerate")
-        r = solve_team(team, "bnb", options=SolveOptions(threads=2))
+        best = solve(team, "enumerate")
+        r = solve(team, "bnb", options=SolveOptions(threads=2))
         assert r.status.value == "optimal" and r.objective == pytest.approx(best.objective, rel=1e-9), c.id
         assert team.check(r.walks) == [] and r.extra["workers"] == 2
     team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
-    r = solve_team(team, "bnb", options=SolveOptions(threads=2, time_limit=1.0))
+    r = solve(team, "bnb", options=SolveOptions(threads=2, time_limit=1.0))
     assert r.status.value == "feasible" and r.objective <= r.bound <= r.extra["root_bound"] + 1e-12
 
 
@@ -138,7 +138,7 @@ def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, sta
     if not _dp_kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
     team = build_team(case.problem().scenario, platforms, K, starts, separation=True)
-    best = solve_team(team, "enumerate")
+    best = solve(team, "enumerate")
     runs = []
     for compiled in (True, False):
         s = TeamBranchAndBound(team, compiled=compiled)
@@ -162,5 +162,5 @@ def test_compiled_last_aircraft_search_on_the_dense_map():
     c, py = TeamBranchAndBound(team, compiled=True), TeamBranchAndBound(team, compiled=False)
     assert c.solve()[0] and py.solve()[0]
     assert c.nodes == py.nodes and c.best_value == pytest.approx(py.best_value, rel=1e-12)
-    r = solve_team(team, "bnb")
+    r = solve(team, "bnb")
     assert team.check(r.walks) == [] and r.objective == pytest.approx(c.best_value, rel=1e-12)

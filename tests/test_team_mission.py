@@ -97,16 +97,16 @@ def test_a_stage_without_a_separated_plan():
     every solver (found in the team experiment, scattered-4, K = 8); the mission plans that stage without it."""
     from uavsearch.problem import StartState
     from uavsearch.problem.team import build_team
-    from uavsearch.solvers.team import solve_team
+    from uavsearch.solvers import solve
 
     sc = generate("scattered", 4)
     st = [StartState(28.0, 27.856406460551018, 60.0), StartState(34.0, 24.392304845413264, 60.0)]
     team = build_team(sc, [sc.platform] * 2, 3, st)
     for solver in ("bnb", "highs", "enumerate"):
-        assert solve_team(team, solver).status.value == "infeasible"
-    seq = solve_team(team, "sequential")
+        assert solve(team, solver).status.value == "infeasible"
+    seq = solve(team, "sequential")
     assert seq.status.value == "no_solution" and "keeps clear" in seq.message
-    assert solve_team(build_team(sc, [sc.platform] * 2, 3, st, separation=False), "bnb").status.value == "optimal"
+    assert solve(build_team(sc, [sc.platform] * 2, 3, st, separation=False), "bnb").status.value == "optimal"
     # the mission's stage from there (each aircraft's last two waypoints give these start states): planned
     # without separation, and logged so, by the joint planner and the sequential one
     from uavsearch.graphs import hex_lattice

@@ -325,14 +325,18 @@ def build_from_args(args):
                              dilated=getattr(args, "reduction", "exact") == "exact")
 
 
-def _formulations(args) -> list[str]:
+def _formulations(args, team: bool = False) -> list[str]:
+    """The formulations of ``--formulation`` (``all``: every one, or for a team every one with a team version)."""
     from .models import DEFAULT_FORMULATION, FORMULATIONS
+    from .models.team import TEAM_FORMULATIONS
 
     name = args.formulation or DEFAULT_FORMULATION
     if name == "all":
-        return list(FORMULATIONS)
+        return list(TEAM_FORMULATIONS if team else FORMULATIONS)
     if name not in FORMULATIONS:
         raise InputError("formulation", name, f"unknown; choose one of {', '.join(FORMULATIONS)}, all")
+    if team and name not in TEAM_FORMULATIONS:
+        raise InputError("formulation", name, f"has no team version; choose {', '.join(TEAM_FORMULATIONS)}")
     return [name]
 
 
@@ -362,22 +366,29 @@ def _solver_options(args) -> dict:
     return out
 
 
-def _solvers(args) -> list[str]:
-    from .solvers import available_backends, backend_names
+def _solvers(args, team: bool = False) -> list[str]:
+    """The backends of ``--solver``: one name, a comma list, or ``all`` (the installed exact ones; for a team, those
+    that plan teams)."""
+    from .solvers import available_backends, backend_names, get_backend_class
 
     if args.solver == "all":
         from .solvers.registry import INSTALL_HINT, missing_backends
 
-        names = available_backends()
+        names = [n for n in available_backends() if not team or get_backend_class(n).teams]
         if not names:
             raise SolverNotAvailable("all", "highspy")
         for m in missing_backends():
             print(f"uavsearch: note: backend {m} is not installed and is skipped ({INSTALL_HINT[m]})",
                   file=sys.stderr)
         return names
-    if args.solver not in backend_names():
-        raise InputError("solver", args.solver, f"unknown; choose one of {', '.join(backend_names())}, all")
-    return [args.solver]
+    names = [s.strip() for s in args.solver.split(",") if s.strip()]
+    for name in names or [args.solver]:
+        if name not in backend_names():
+            raise InputError("solver", name, f"unknown; choose one of {', '.join(backend_names())}, all")
+        if team and not get_backend_class(name).teams:
+            takes = ", ".join(n for n in backend_names() if get_backend_class(n).teams)
+            raise InputError("solver", name, f"plans single aircraft only; for a team use one of {takes}")
+    return names
 
 
 def _team_from_args(args, sc):
@@ -397,105 +408,52 @@ def _team_from_args(args, sc):
     return platforms, starts, sep and separation
 
 
-def cmd_team(args) -> int:
-    """``solve --team FILE`` / ``--aircraft N``: the joint plan of a team, with each solver asked."""
+def _solve_target(args):
+    """``(scenario, problem)``: one aircraft's problem, or the team of ``--team``/``--aircraft``/``--platform`` x N
+    (a single aircraft is a team of one; these options only change what is built)."""
+    if not _is_team(args):
+        return build_from_args(args)
+    from .problem import DEFAULT_TAU
     from .problem.team import build_team
-    from .solvers.team import solve_team
 
-    from .atomic import check_output_path
-
-    if args.plot:
-        check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
-    _check_export(args)
     sc = load_instance(args)
     platforms, starts, separation = _team_from_args(args, sc)
-    from .problem import DEFAULT_TAU
-
+    if args.start != "free":
+        raise InputError("start", args.start, "a team's starts are given per aircraft (--team FILE or "
+                                              "--platform KIND:SPEED:START)")
     tau = DEFAULT_TAU if args.tau is None else args.tau
-    team = build_team(sc, platforms, args.K, starts, tau, dilated=args.reduction == "exact", separation=separation)
-    from .models.team import TEAM_FORMULATIONS
-
-    forms = list(TEAM_FORMULATIONS) if args.formulation == "all" else _formulations(args)
-    solvers = [s.strip() for s in args.solver.split(",") if s.strip()]
-    options = _team_options(args)
-    results = []
-    with _stdout_to_stderr(args.json):
-        for solver in solvers:
-            # the native searches read only the turn rule of the formulation: one run each
-            for form in (forms if solver not in ("bnb", "sequential", "enumerate") else forms[:1]):
-                results.append(solve_team(team, solver, form, options))
-    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None)
-    written = []
-    if best is not None and args.plot:
-        from .field.plots import team_figure
-
-        written.append(team_figure(team, best.walks, args.plot,
-                                   title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
-                                         f"POD {best.objective:.4g}"))
-    if best is not None and args.html:
-        from .field.htmlmap import write_team_html_map
-
-        written.append(write_team_html_map(args.html, sc, walks=best.walks,
-                                      title=f"{sc.name}: team of {len(best.walks)}, K = {args.K}, {best.solver}, "
-                                            f"POD {best.objective:.4g}"))
-    if best is not None and args.export:
-        from .field.missionfile import walk_waypoints, write_team_missions
-
-        for target in args.export:
-            written += write_team_missions(target, [(walk_waypoints(w, m.scenario, args.start_time), m.scenario)
-                                                    for m, w in zip(team.members, best.walks)], args.export_format)
-    if args.json:
-        from .provenance import json_safe, provenance
-
-        print(json.dumps(json_safe({"meta": provenance(options, results, "solve"), "team": team.describe(),
-                                    "results": [r.to_dict() for r in results]}), indent=1, allow_nan=False))
-        for p in written:
-            print(f"wrote {p}", file=sys.stderr)
-        return EXIT_OK
-    d = team.describe()
-    print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
-          f"separation {'on' if d['separation'] else 'off'}")
-    from .solvers.table import results_table
-
-    print(results_table(results))            # one table for one aircraft and for a team
-    if best is not None:
-        print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
-        for j, w in enumerate(best.walks, 1):
-            print(f"aircraft {j} ({team.members[j - 1].scenario.platform.kind}):")
-            print("  " + w.format(sc.geo).replace("\n", "\n  "))
-    for p in written:
-        print(f"wrote {p}")
-    return EXIT_OK
-
-
-def _team_options(args):
-    from .solvers import SolveOptions
-
-    return SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
-                        seed=args.solver_seed, solver_options=_solver_options(args))
+    return sc, build_team(sc, platforms, args.K, starts, tau, dilated=args.reduction == "exact",
+                          separation=separation)
 
 
 def cmd_solve(args) -> int:
+    """``solve``: one stage of one aircraft or of a team, with every solver and formulation asked."""
+    from .atomic import check_output_path
+    from .problem.team import TeamProblem
     from .solvers import SolveOptions
-    from .native.search import greedy_walk
     from .solvers.compare import compare, disagreements
     from .solvers.table import results_table
 
-    from .atomic import check_output_path
-
-    if _is_team(args):
-        return cmd_team(args)
-    forms, solvers = _formulations(args), _solvers(args)
+    team = _is_team(args)
+    forms, solvers = _formulations(args, team), _solvers(args, team)
     if args.plot:
         check_output_path(args.plot, "plot", (".png", ".pdf", ".svg"))
     _check_export(args)
     without = tuple(w.strip() for w in args.without.split(",") if w.strip())
-    sc, problem = build_from_args(args)
+    if team and args.warm_start:
+        raise InputError("warm_start", True, "is a greedy walk of one aircraft; a team's MILP starts from the "
+                                             "sequential plan")
+    sc, problem = _solve_target(args)
+    team = isinstance(problem, TeamProblem)
     if args.export and sc.geo is None:
         from .field.missionfile import require_geo
 
         require_geo(sc)
-    warm = greedy_walk(problem) if args.warm_start else None
+    warm = None
+    if args.warm_start:
+        from .native.search import greedy_walk
+
+        warm = greedy_walk(problem)
     options = SolveOptions(time_limit=args.time_limit, threads=args.threads, rel_gap=args.gap, verbose=args.verbose,
                            warm_start=warm, seed=args.solver_seed, solver_options=_solver_options(args))
     want_root = args.root_lp or args.formulation == "all"
@@ -503,7 +461,7 @@ def cmd_solve(args) -> int:
         results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
                                         progress=not args.json and sys.stderr.isatty(), without=without)
     walk_lps = []                 # (formulations, result): one LP over walks per turn rule the formulations fly
-    if want_root:
+    if want_root and not team:    # the LP over walks is one aircraft's (the team's is its set-packing master)
         from .models.registry import for_formulation
         from .native.walk_lp import walk_lp_bound
 
@@ -514,12 +472,16 @@ def cmd_solve(args) -> int:
                     for turns, fs in by_turns.items()]
     issues = disagreements(results, args.gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
+    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None) if team else \
+        next((r for r in results if r.walk is not None), None)
+    n = len(problem.members) if team else 1
     if args.json:
-        from .provenance import provenance
+        from .provenance import json_safe, provenance
 
         # the instance's own meta first: its keys never override the name and the shape
         out = {"meta": provenance(options, results, "solve"),
                "instance": {**sc.meta, "name": sc.name, "shape": list(sc.shape)}, "problem": problem.describe(),
+               **({"team": problem.describe()} if team else {}),
                "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
         if len(results) == 1:
             out = {**out, **results[0].to_dict()}
@@ -528,27 +490,28 @@ def cmd_solve(args) -> int:
                                "converged": r.converged, "iterations": r.iterations, "columns": r.columns,
                                "seconds": r.seconds, "subgradient_bound": r.subgradient_bound}
                               for fs, turns, r in walk_lps]
-        best = next((r for r in results if r.walk is not None), None)
-        if sc.geo is not None and best is not None:
+        if sc.geo is not None and best is not None and not team:
             from dataclasses import asdict
 
             from .field.missionfile import walk_waypoints
 
             out["waypoints_geo"] = [asdict(w) for w in walk_waypoints(best.walk, sc)]
-        from .provenance import json_safe
-
         print(json.dumps(json_safe(out), indent=2, allow_nan=False))
     else:
         d = problem.describe()
-        print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")
-        print(f"reduced graph: {d['reduced_nodes']} of {d['lattice_nodes']} lattice nodes (tau={d['tau']:g}), "
-              f"{d['elements']} elements, FOV radius {sc.sensor.fov_radius:g}")
+        if team:
+            print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
+                  f"separation {'on' if d['separation'] else 'off'}")
+        else:
+            print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")
+            print(f"reduced graph: {d['reduced_nodes']} of {d['lattice_nodes']} lattice nodes (tau={d['tau']:g}), "
+                  f"{d['elements']} elements, FOV radius {sc.sensor.fov_radius:g}")
         if warm is not None:
             print(f"warm start: greedy walk of {len(warm)} waypoints")
         for form, spec in specs.items():
             print(f"model {form}: {spec.size().format()}")
         print()
-        print(results_table(results))
+        print(results_table(results))            # one table for one aircraft and for a team
         for r in results:
             loaded = (r.extra or {}).get("kernel_seconds")
             if loaded and loaded > 1.0:
@@ -559,48 +522,57 @@ def cmd_solve(args) -> int:
             which = f" of {', '.join(fs)}" if len(walk_lps) > 1 else ""
             print(f"\nLP over walks{which} (the Lagrangian dual of bnb's bound, by column generation): {r.bound:.6g} "
                   f"({state}; {r.iterations} iterations, {r.columns} walks, {r.seconds:.2f} s)")
-        best = next((r for r in results if r.walk is not None), None)
-        if best is not None:
+        if best is not None and team:
+            print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
+            for j, w in enumerate(best.walks, 1):
+                print(f"aircraft {j} ({problem.members[j - 1].scenario.platform.kind}):")
+                print("  " + w.format(sc.geo).replace("\n", "\n  "))
+        elif best is not None:
             print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")
             print(best.walk.format(sc.geo))
             for rule in best.extra.get("broken_rules", []):
                 print(f"  breaks: {rule}")
         for msg in issues:
             print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
+    written: list[str] = []
+    name = "" if best is None else f"{sc.name}: {f'team of {n}, ' if team else ''}K = {args.K}, {best.solver}"
     if args.plot:
-        from .field.plots import walk_figure
+        from .field.plots import team_figure, walk_figure
 
-        best = next((r for r in results if r.walk is not None), None)
         if best is None:
             print("uavsearch: no walk to plot", file=sys.stderr)
+        elif team:
+            written.append(team_figure(problem, best.walks, args.plot, title=f"{name}, POD {best.objective:.4g}"))
         else:
             dropped = f", without {', '.join(without)}" if without else ""
-            path = walk_figure(problem, best.walk, args.plot, broken=best.extra.get("broken_rules"),
-                               title=f"{sc.name}: K = {problem.K}, {best.solver}/{best.formulation}{dropped}, "
-                                     f"POD {best.objective:.4g}")
-            print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+            written.append(walk_figure(problem, best.walk, args.plot, broken=best.extra.get("broken_rules"),
+                                       title=f"{name}/{best.formulation}{dropped}, POD {best.objective:.4g}"))
     if args.export:
-        from .field.missionfile import walk_waypoints, write_mission
+        from .field.missionfile import walk_waypoints, write_mission, write_team_missions
 
-        best = next((r for r in results if r.walk is not None), None)
         if best is None:
             raise InputError("export", ",".join(args.export), "no solver returned a walk to write")
         for target in args.export:
-            path = write_mission(target, walk_waypoints(best.walk, sc, args.start_time), sc, args.export_format)
-            print(f"wrote {path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})",
-                  file=sys.stderr if args.json else sys.stdout)
+            if team:
+                written += write_team_missions(target, [(walk_waypoints(w, m.scenario, args.start_time), m.scenario)
+                                                        for m, w in zip(problem.members, best.walks)],
+                                               args.export_format)
+            else:
+                path = write_mission(target, walk_waypoints(best.walk, sc, args.start_time), sc, args.export_format)
+                written.append(f"{path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})")
     if args.html:
-        from .field.htmlmap import write_html_map
+        from .field.htmlmap import write_html_map, write_team_html_map
 
-        best = next((r for r in results if r.walk is not None), None)
         if best is None:
             raise InputError("html", args.html, "no solver returned a walk to draw")
-        path = write_html_map(args.html, sc, walk=best.walk,
-                              title=f"{sc.name}: K = {problem.K}, {best.solver}, POD {best.objective:.4g}")
-        print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+        title = f"{name}, POD {best.objective:.4g}"
+        written.append(write_team_html_map(args.html, sc, walks=best.walks, title=title) if team
+                       else write_html_map(args.html, sc, walk=best.walk, title=title))
+    for p in written:
+        print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
     proved = any(r.objective is not None and r.status.value == "optimal" for r in results)
     best_value = max((r.objective for r in results if r.objective is not None), default=None)
-    if problem.tau > 0 and problem.reduction_may_cut(best_value):
+    if not team and problem.tau > 0 and problem.reduction_may_cut(best_value):
         # the advice names only what would change the graph: --tau 0 always, --reduction exact when it is not in use
         reduction = getattr(args, "reduction", "exact")
         advice = "--tau 0" if reduction == "exact" else "--tau 0 or --reduction exact"

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-OBJECTIVE = r"\max \sum_{e \in E} w_e\, z_e"
+from .spec import ConstraintFamily
 
 
 @dataclass(frozen=True)
@@ -57,8 +57,6 @@ def equation(name: str, number: str, latex: str, index: str = "", source: str = 
     def wrap(fn: Callable[..., Rows | None]):
         @functools.wraps(fn)
         def build(*args, **kwargs):
-            from .spec import ConstraintFamily
-
             rows = fn(*args, **kwargs)
             if rows is None:
                 return None

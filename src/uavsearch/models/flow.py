@@ -38,7 +38,7 @@ from ..problem.kinematics import NO_HEADING, WalkStructure
 from ..problem.problem import SearchProblem
 from .algebra import Rows, equation
 from .spec import BILPSpec, VariableBlock, inf_array
-from .transforms import merge_identical_rows
+from ..problem.elements import merge_identical_rows
 
 
 @dataclass(frozen=True, eq=False)

@@ -46,7 +46,7 @@ import scipy.sparse as sp
 from ..problem.problem import SearchProblem
 from .algebra import Rows, equation
 from .spec import BILPSpec, ConstraintFamily, VariableBlock, inf_array
-from .transforms import merge_identical_rows
+from ..problem.elements import merge_identical_rows
 
 SECTION = "Sect. 3.6"
 

@@ -31,9 +31,6 @@ class Formulation:
     #: the native kernel groups its build runs (:mod:`uavsearch.native.warmup`): loaded before the build is timed
     kernels: tuple[str, ...] = ()
 
-    def __iter__(self):                 # (build, description), as the registry's values used to be
-        return iter((self.build, self.description))
-
 
 def _flow_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
     keep, info = state_fixing(problem, incumbent)

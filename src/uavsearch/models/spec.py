@@ -31,6 +31,9 @@ import scipy.sparse as sp
 
 from ..errors import InputError
 
+#: the objective (9), as every formulation states it
+OBJECTIVE = r"\max \sum_{e \in E} w_e\, z_e"
+
 
 @dataclass(frozen=True, eq=False)
 class VariableBlock:
@@ -190,8 +193,6 @@ class BILPSpec:
     def to_latex(self) -> str:
         """The whole model in the paper's notation: objective (9) and each family in general form with its
         index set (``family.math``, from the equation's builder), as one ``align*`` environment."""
-        from .algebra import OBJECTIVE
-
         lines = [r"\begin{align*}", rf"  & {OBJECTIVE} && \text{{(9)}} \\", r"  \text{s.t.}"]
         for f in self.families:
             row = f.math.display() if f.math is not None else rf"\text{{{f.description}}}"
@@ -204,8 +205,6 @@ class BILPSpec:
 
     def to_markdown(self) -> str:
         """The same as :meth:`to_latex`, one display formula per family, for a notebook or a README."""
-        from .algebra import OBJECTIVE
-
         out = [f"**{self.formulation}** ({self.size().format()})", "", f"$$ {OBJECTIVE} \\qquad (9) $$"]
         for f in self.families:
             if f.math is None:

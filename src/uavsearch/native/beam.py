@@ -1,4 +1,4 @@
-"""Beam search for bnb's first incumbent (compiled; the issue-10 "better incumbents early").
+"""Beam search for bnb's first incumbent (compiled: good incumbents early).
 
 From the earliest root states, step by step, every walk in the beam is extended by each move the turn rule
 allows, and the ``width`` best extensions are kept, ranked by

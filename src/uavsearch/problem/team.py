@@ -121,7 +121,18 @@ def build_team(scenario, platforms, K: int, starts: list[Start] | None = None, t
 
         c = scenario.particles
         scenario = scenario.replace(particles=ParticleCloud(c.x, c.y, c.weight, group=False))
-    members = tuple(build_problem(scenario.replace(platform=p), K, s, tau, dilated) for p, s in zip(platforms, starts))
+    members = [build_problem(scenario.replace(platform=p), K, s, tau, dilated) for p, s in zip(platforms, starts)]
+    return team_of(members, separation)
+
+
+def team_of(members, separation: bool = True) -> TeamProblem:
+    """The team of the member problems ``members`` (one scenario, one K), their elements shared by source.  A
+    single problem is a team of one, with its own elements (``team_of([problem])``)."""
+    members = tuple(members)
+    if len(members) == 1:
+        m = members[0]
+        return TeamProblem(members, m.elements.cells, m.elements.weights, (np.arange(m.elements.num_elements),),
+                           bool(separation))
     src = np.unique(np.concatenate([m.elements.cells for m in members]))
     maps = tuple(np.searchsorted(src, m.elements.cells) for m in members)
     weights = np.zeros(src.size)

@@ -82,6 +82,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     options = options or SolveOptions()
     if formulation not in FORMULATIONS:
         raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
+    backend = get_backend(solver)
     if not isinstance(problem, (SearchProblem, TeamProblem)):
         raise InputError("problem", type(problem).__name__, "must be a SearchProblem (build_problem) or a team "
                                                             "(build_team)")
@@ -90,8 +91,7 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     if isinstance(problem, TeamProblem):
         from .team import solve_team
 
-        return solve_team(problem, solver, formulation, options)
-    backend = get_backend(solver)
+        return solve_team(problem, solver, formulation, options, spec=spec, spent=spent)
     enforce_supports(backend, options)
     if backend.native:
         return backend.solve_problem(problem, options, formulation)

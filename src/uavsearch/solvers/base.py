@@ -21,6 +21,11 @@ class Backend(ABC):
     package: ClassVar[str]              # what to pip install
     module: ClassVar[str]               # what to import
     native: ClassVar[bool] = False
+    #: plans a team (:class:`~uavsearch.problem.team.TeamProblem`): a spec backend through the joint model, a native
+    #: one by its ``solve_team``
+    teams: ClassVar[bool] = False
+    #: a heuristic: a plan, never a proof (left out of ``--solver all`` and of the conformance suite)
+    heuristic: ClassVar[bool] = False
     supports: ClassVar[frozenset[str]] = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose"})
     description: ClassVar[str] = ""
 
@@ -57,6 +62,7 @@ class Backend(ABC):
 
 
 class SpecBackend(Backend):
+    teams = True
     @abstractmethod
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution: ...
 
@@ -66,6 +72,10 @@ class NativeBackend(Backend):
 
     @abstractmethod
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult: ...
+
+    def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        """A team's plan (only where ``teams`` is declared)."""
+        raise NotImplementedError
 
 
 def register(cls: type[Backend]) -> type[Backend]:

@@ -35,6 +35,13 @@ class BranchAndBoundBackend(NativeBackend):
     name = "bnb"
     package = "uavsearch"
     module = "numpy"
+    teams = True
+
+    def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        """The joint branch and bound of :mod:`uavsearch.native.team`."""
+        from .team import bnb_team
+
+        return bnb_team(team, options, formulation)
 
     @classmethod
     def version(cls) -> str:

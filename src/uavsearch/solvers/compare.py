@@ -66,7 +66,14 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
 
     from ..errors import ModelTooLarge, InputError
 
+    from ..models.team import build_team_spec
+    from ..problem.team import TeamProblem
+
     options = options or SolveOptions()
+    team = isinstance(problem, TeamProblem)
+    if without and team:
+        raise InputError("without", ",".join(without), "drops rows of one aircraft's BILP; a team's model is not "
+                                                          "offered without its families")
     if without and any(get_backend_class(s).native for s in solvers):
         raise InputError("without", ",".join(without), "drops rows of a BILP; choose MILP solvers (highs, scip, "
                                                           "cpsat, cvxpy), not the native ones")
@@ -84,7 +91,7 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
             native = get_backend_class(solver).native
             if not native and form not in specs:
                 t0 = time.perf_counter()
-                specs[form] = build_spec(problem, form)
+                specs[form] = build_team_spec(problem, form) if team else build_spec(problem, form)
                 if without:
                     specs[form] = specs[form].without(*without)
                 build_time[form] = time.perf_counter() - t0

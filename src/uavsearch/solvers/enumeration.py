@@ -164,6 +164,13 @@ class EnumerationBackend(NativeBackend):
     name = "enumerate"
     package = "uavsearch"
     module = "numpy"
+    teams = True
+
+    def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        """Every combination of the members' walks (the team oracle)."""
+        from .team import enumerate_team
+
+        return enumerate_team(team)
 
     @classmethod
     def version(cls) -> str:

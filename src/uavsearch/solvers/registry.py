@@ -20,6 +20,7 @@ BACKENDS: dict[str, str] = {
     "gurobi": "uavsearch.solvers.gurobi:GurobiBackend",
     "bnb": "uavsearch.solvers.bnb:BranchAndBoundBackend",
     "enumerate": "uavsearch.solvers.enumeration:EnumerationBackend",
+    "sequential": "uavsearch.solvers.team:SequentialBackend",
 }
 #: backends outside the ``all`` extra (commercial, or heavy): listed when installed, never required
 OPTIONAL: frozenset[str] = frozenset({"gurobi"})
@@ -27,7 +28,8 @@ OPTIONAL: frozenset[str] = frozenset({"gurobi"})
 INSTALL_HINT = {"highs": 'pip install uavsearch', "scip": 'pip install "uavsearch[scip]"',
                 "cpsat": 'pip install "uavsearch[cpsat]"', "cvxpy": 'pip install "uavsearch[cvxpy]"',
                 "gurobi": 'pip install "uavsearch[gurobi]"',
-                "bnb": "pip install uavsearch", "enumerate": "pip install uavsearch"}
+                "bnb": "pip install uavsearch", "enumerate": "pip install uavsearch",
+                "sequential": "pip install uavsearch"}
 _classes: dict = {}
 
 #: the entry-point group a third-party package registers its backends under, name -> "module:Class", e.g. in its
@@ -104,7 +106,9 @@ def get_backend(name: str):
 
 
 def available_backends(include_oracle: bool = False) -> list[str]:
-    return [n for n, c in backend_classes().items() if c.available() and (include_oracle or n != "enumerate")]
+    """The installed backends that ``--solver all`` runs: exact ones (the heuristics are asked by name)."""
+    return [n for n, c in backend_classes().items()
+            if c.available() and not c.heuristic and (include_oracle or n != "enumerate")]
 
 
 def missing_backends() -> list[str]:

@@ -22,7 +22,9 @@ import time
 
 import numpy as np
 
+from ..defaults import DEFAULT_FORMULATION
 from ..errors import InputError
+from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status, Termination, termination_of
 
 #: refuse an enumeration of more walk combinations than this
@@ -38,40 +40,55 @@ def _result(solver: str, formulation: str | None, status: Status, objective, bou
                        message=message, extra=extra or {}, termination=termination, walks=walks)
 
 
-def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected",
-               options: SolveOptions | None = None) -> SolveResult:
-    options = options or SolveOptions()
-    if solver == "enumerate":
-        return _enumerate_team(team)
-    if solver == "sequential":
-        return sequential(team)
-    if solver == "bnb":
-        return _bnb_team(team, options, formulation)
-    from .registry import get_backend, get_backend_class
+def solve_team(team, solver: str = "highs", formulation: str = DEFAULT_FORMULATION,
+               options: SolveOptions | None = None, spec=None, spent: float = 0.0) -> SolveResult:
+    """A team's stage on ``solver``: what the backend declares in the registry (``teams``) decides how; a native
+    backend plans it itself (``solve_team``), a spec backend solves the joint model (``spec``, when the caller built
+    it already, in ``spent`` seconds).  Called by ``solve``; the time limit bounds the whole solve, as for one
+    aircraft: the model's build and the sequential MIP start come off the solver's own limit."""
+    from ..errors import UavsearchError
+    from .registry import backend_classes, get_backend
 
-    if get_backend_class(solver).native:
-        raise InputError("solver", solver, "plans single aircraft only; for a team use bnb, highs, scip, cpsat, "
-                                           "cvxpy, sequential or enumerate")
+    options = options or SolveOptions()
+    backend = get_backend(solver)
+    if not backend.teams:
+        takes = ", ".join(n for n, c in backend_classes().items() if c.teams)
+        raise InputError("solver", solver, f"plans single aircraft only; for a team use one of {takes}")
+    if backend.native:
+        return backend.solve_team(team, options, formulation)
     from ..models.team import build_team_spec
     from .api import enforce_supports, settle
 
-    backend = get_backend(solver)
     enforce_supports(backend, options)
     t0 = time.perf_counter()
-    spec = build_team_spec(team, formulation)
+    spec = spec if spec is not None else build_team_spec(team, formulation)
     seed_plan = None
     if options.warm_start is None and "warm_start" in backend.supports:
         # the sequential plan as MIP start (as the fixed formulations hand over their incumbent): a joint
         # solve stopped at its limit then returns at least the sequential plan, and says so
-        seed_plan = sequential(team)
+        seed_plan = sequential(team, formulation)
         if seed_plan.walks is not None:
             from dataclasses import replace
 
             options = replace(options, warm_start=seed_plan.walks)
     t_spec = time.perf_counter() - t0
+    if options.time_limit is not None:
+        from dataclasses import replace
+
+        from ..defaults import MIN_SOLVER_SECONDS
+
+        left = options.time_limit - t_spec - max(float(spent), 0.0)
+        options = replace(options, time_limit=max(left, MIN_SOLVER_SECONDS))
     scale = spec.objective_scale()
-    raw = backend.solve_spec(spec.scaled(scale), options)
+    try:
+        raw = backend.solve_spec(spec.scaled(scale), options)
+    except UavsearchError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - report, do not crash, on a solver's own failure (as for one aircraft)
+        return _result(solver, formulation, Status.ERROR, None, None, None, t_spec, 0.0, None,
+                       f"{type(exc).__name__}: {exc}", spec.size())
     bound = None if raw.bound is None else raw.bound / scale
+    solver_objective = None if raw.solver_objective is None else raw.solver_objective / scale
     walks = objective = None
     status, message = raw.status, raw.message
     termination = raw.termination or termination_of(status)
@@ -83,9 +100,9 @@ def solve_team(team, solver: str = "highs", formulation: str = "paper-corrected"
         else:
             objective = team.objective(walks)
     status, termination, bound, _ = settle(status, termination, objective, bound)
-    extra = {}
+    extra = {"solver_objective": solver_objective, **({"objective_scale": scale} if scale != 1.0 else {})}
     if seed_plan is not None and seed_plan.objective is not None:
-        extra = {"mip_start": "sequential", "mip_start_objective": seed_plan.objective,
+        extra |= {"mip_start": "sequential", "mip_start_objective": seed_plan.objective,
                  "warm_start_used": raw.warm_start_used}
     return _result(solver, formulation, status, objective, bound, walks, t_spec + raw.load_seconds,
                    raw.solve_seconds, raw.nodes, message, spec.size(), extra, termination=termination)
@@ -96,7 +113,7 @@ _SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Ter
                     Termination.TIME_LIMIT: "time limit reached"}
 
 
-def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResult:
+def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResult:
     """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
     from ..problem.walk import make_walk
     from .api import enforce_supports
@@ -106,11 +123,14 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResu
     from ..native.warmup import groups_for
 
     enforce_supports(BranchAndBoundBackend(), options)
+    if options.solver_options:
+        raise InputError("solver_option", ",".join(options.solver_options), "the team search takes no solver options "
+                                                                          "(they tune the single-aircraft search)")
     # the kernels are loaded (or compiled) before the clock starts, and reported apart
     kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
     search = TeamBranchAndBound(team, time_limit=options.time_limit, rel_gap=options.rel_gap)
-    seed = sequential(team)
+    seed = sequential(team, formulation)
     if seed.walks is not None:
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
                       for m, w in zip(team.members, seed.walks)])
@@ -139,8 +159,9 @@ def _bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResu
                    t1 - t0, t2 - t1, search.nodes, message, extra=extra, termination=termination)
 
 
-def sequential(team) -> SolveResult:
-    """One aircraft at a time, each optimal (bnb) on the residual map; separation by taking the pairs flown."""
+def sequential(team, formulation: str | None = None) -> SolveResult:
+    """One aircraft at a time, each optimal (bnb) on the residual map; separation by taking the pairs flown.
+    ``formulation`` only names the turn rule (the members already fly it when ``solve`` calls)."""
     from ..problem.team import residual
     from .api import solve
 
@@ -153,7 +174,7 @@ def sequential(team) -> SolveResult:
             # the earlier aircraft's walks block every walk of this one (separation): no sequential plan
             return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"aircraft {len(walks) + 1}: {exc.problem}")
-        r = solve(p, "bnb")
+        r = solve(p, "bnb", formulation or DEFAULT_FORMULATION)
         if r.walk is None:
             return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"an aircraft found no walk: {r.message}")
@@ -166,7 +187,7 @@ def sequential(team) -> SolveResult:
                    termination=Termination.HEURISTIC)
 
 
-def _enumerate_team(team) -> SolveResult:
+def enumerate_team(team) -> SolveResult:
     """Every combination of walks, scored by what the scenario says each waypoint sees (cells or particles)."""
     from ..problem.walk import make_walk
     from .enumeration import _enumerate, _Geometry, walk_count_bound
@@ -244,3 +265,32 @@ def _enumerate_team(team) -> SolveResult:
         walks.append(make_walk(m, [k for k, _ in path], [m.index_of(v) for _, v in path]))
     return _result("enumerate", None, Status.OPTIMAL, best, best, walks, solve_seconds=time.perf_counter() - t0,
                       nodes=count, message=f"{count} combinations")
+
+
+@register
+class SequentialBackend(NativeBackend):
+    """The sequential team heuristic as a registered backend: a plan, never a proof (termination ``heuristic``).
+    A single aircraft is a team of one: its plan is bnb's walk, still reported as a heuristic's."""
+
+    name = "sequential"
+    package = "uavsearch"
+    module = "numpy"
+    teams = True
+    heuristic = True
+    supports = frozenset()
+    description = "one aircraft at a time, each by bnb on the map the earlier ones left (a heuristic: no bound)"
+
+    @classmethod
+    def version(cls) -> str:
+        from .. import __version__
+
+        return f"uavsearch {__version__}"
+
+    def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        return sequential(team, formulation)
+
+    def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
+        from ..problem.team import team_of
+
+        return sequential(team_of([problem]), formulation)      # one walk in ``walks`` is also ``walk``
+
