@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from cases import CASES
 from conftest import MILP_BACKENDS
@@ -197,3 +198,23 @@ def test_team_capability_is_declared_in_the_registry_and_sequential_is_a_registe
     with pytest.raises(InputError, match="team search takes no solver options"):
         solve(team, "bnb", options=__import__("uavsearch.solvers", fromlist=["SolveOptions"]).SolveOptions(
             solver_options={"beam_width": 0}))
+
+
+@pytest.mark.parametrize("formulation", ["paper-corrected", "flow"])
+def test_a_team_of_one_has_the_single_aircrafts_model_and_optimum(formulation):
+    """For one aircraft the team's spec is exactly the single spec (columns, rows, names), and every route agrees."""
+    from uavsearch.models import build_spec
+    from uavsearch.models.team import build_team_spec
+    from uavsearch.problem import build_problem
+    from uavsearch.problem.team import team_of
+    from uavsearch.scenario import scattered_instance
+
+    p = build_problem(scattered_instance(2), 4)
+    single, one = build_spec(p, formulation), build_team_spec(team_of([p]), formulation)
+    assert one.column_names() == single.column_names() and one.row_names() == single.row_names()
+    assert (one.A != single.A).nnz == 0 and np.array_equal(one.objective, single.objective)
+    r1, r2 = solve(p, "highs", formulation), solve(team_of([p]), "highs", formulation)
+    assert r2.status.value == "optimal" and r2.objective == pytest.approx(r1.objective, abs=1e-12)
+    assert r2.walks[0].nodes == r2.walk.nodes and len(r2.walks) == 1
+    b1, b2 = solve(p, "bnb", formulation), solve(team_of([p]), "bnb", formulation)      # the single search itself
+    assert (b2.objective, b2.nodes, b2.walk.nodes) == (b1.objective, b1.nodes, b1.walk.nodes)

@@ -17,7 +17,7 @@ many aircraft see it.  The spec compiles to every MILP backend like a single-air
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -125,6 +125,13 @@ def build_team_spec(team, formulation: str = "paper-corrected") -> TeamSpec:
     if formulation not in TEAM_FORMULATIONS:
         raise InputError("formulation", formulation, f"has no team version; choose {', '.join(TEAM_FORMULATIONS)}")
     specs = tuple(build_spec(m, formulation) for m in team.members)
+    if len(specs) == 1:
+        # a team of one is one aircraft: its model is the single spec itself (the same columns, rows and names)
+        single = specs[0]
+        values = {f.name: getattr(single, f.name) for f in fields(BILPSpec)}
+        return TeamSpec(**{**values, "problem": team, "meta": {**single.meta, "team": True},
+                           "decode_path": lambda x: [single.decode_path(x)],
+                           "encode_walk": lambda paths: single.encode_walk(*paths[0])})
     walk_cols = tuple(_walk_columns(s) for s in specs)
     offsets = tuple(int(v) for v in np.concatenate([[0], np.cumsum(walk_cols)[:-1]]))
     lay = _Layout(specs, offsets, walk_cols, team.num_elements)

@@ -265,10 +265,13 @@ class ElementaryBound:
     ``evaluate(u, x, memory)`` runs one DP; :meth:`dssr` grows the memory set; :meth:`state_values` gives the
     per-state suffix bound ``V[k, v, h]`` (the best label), which a search may use as a cap at any node."""
 
-    def __init__(self, bm, labels: int = LABELS, words: int = WORDS, problem=None) -> None:
+    def __init__(self, bm, labels: int = LABELS, words: int = WORDS, problem=None, ng: int | None = None) -> None:
         if labels < 1 or words < 1:
             raise ValueError("labels and words must be >= 1")
+        if ng is not None and ng < 0:
+            raise ValueError("ng must be None or >= 0")
         self.bm, self.L, self.nw = bm, int(labels), int(words)
+        self.ng = None if ng is None else int(ng)
         K, n, Hs = bm.K, bm.n, bm.Hs
         need = (K + 1) * n * Hs * self.L * (8 * self.nw + 24)
         if need > LABEL_BYTES:
@@ -327,6 +330,18 @@ class ElementaryBound:
                 acc[ok] |= prev[nbr[ok, slot]]
             if not bm.fixed:
                 acc |= prev                                  # hover (already a slot for a rotary wing; harmless)
+        if self.ng is not None:
+            # ng-sets over elements near in space: at step k in v a label remembers only the memory elements that
+            # some node within ``ng`` lattice moves of v sees at step k; the others are forgotten (paid again if a
+            # prefix sees them again: a relaxation, so still a bound), which keeps far fewer distinct memories
+            near = cmask.reshape(bm.K, bm.n, self.nw).copy()
+            for _ in range(self.ng):
+                grown = near.copy()
+                for slot in range(6):                        # the six lattice neighbours (slot 6 is a hover)
+                    ok = valid[:, slot]
+                    grown[:, ok] |= near[:, nbr[ok, slot]]
+                near = grown
+            rel &= near
         return cptr, cbit, cw, cmask, rel.reshape(bm.K * bm.n, self.nw)
 
     def evaluate(self, u: np.ndarray, x: np.ndarray, memory: np.ndarray, k_lo: int, lb: float | None = None) -> float:

@@ -38,7 +38,10 @@ class BranchAndBoundBackend(NativeBackend):
     teams = True
 
     def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
-        """The joint branch and bound of :mod:`uavsearch.native.team`."""
+        """The joint branch and bound of :mod:`uavsearch.native.team`; a team of one is searched by the single
+        search itself (its prices, DP incumbents and beam)."""
+        if len(team.members) == 1:
+            return self.solve_problem(team.members[0], options, formulation)
         from .team import bnb_team
 
         return bnb_team(team, options, formulation)

@@ -167,7 +167,9 @@ class EnumerationBackend(NativeBackend):
     teams = True
 
     def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
-        """Every combination of the members' walks (the team oracle)."""
+        """Every combination of the members' walks (the team oracle); a team of one is enumerated as one aircraft."""
+        if len(team.members) == 1:
+            return self.solve_problem(team.members[0], options, formulation)
         from .team import enumerate_team
 
         return enumerate_team(team)
