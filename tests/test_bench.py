@@ -195,10 +195,10 @@ def test_warm_up_loads_the_native_kernels_before_any_timed_run():
     import sys
 
     code = ("from uavsearch.solvers.bnb import BranchAndBoundBackend\n"
-            "from uavsearch.native import kernels as _bnb_kernel\n"
-            "assert not _bnb_kernel._compiled\n"
+            "from uavsearch.native import jit\n"
+            "assert 'uavsearch.native.kernels' not in jit._loaded\n"
             "BranchAndBoundBackend.warm_up()\n"
-            "assert {'dfs', 'beam'} <= set(_bnb_kernel._compiled)\n")
+            "assert {'dfs', 'beam'} <= set(jit._loaded['uavsearch.native.kernels'][0])\n")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
 
 

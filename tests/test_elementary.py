@@ -64,19 +64,19 @@ def test_prices_and_memory_together_stay_a_bound(problems, oracle):
         assert res.bound >= opt - TOL * max(w.sum(), 1e-300)
 
 
-def test_the_plain_python_kernel_gives_the_compiled_labels(monkeypatch):
+def test_the_plain_python_kernel_gives_the_compiled_labels():
     """One function, two speeds: numba's compiled DP and the same function run as Python agree."""
     case = next(c for c in CASES if c.id.startswith("fixed-wing-scattered-l3-free"))
     p = case.problem()
     bm = StateBound(p)
     st = root_states(p, bm)
     compiled = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
-    monkeypatch.setattr(elementary, "_compiled", {"dp": elementary.memory_dp.py_func if hasattr(
-        elementary.memory_dp, "py_func") else elementary.memory_dp, "roots": elementary.root_labels})
-    for name in ("_wsum", "_insert"):
-        f = getattr(elementary, name)
-        monkeypatch.setattr(elementary, name, getattr(f, "py_func", f))
-    python = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
+    from uavsearch.native import jit
+
+    with jit.plain_python():
+        assert not hasattr(elementary.kernels()[0], "py_func")      # the plain function, not numba's dispatcher
+        python = ElementaryBound(bm, labels=4, words=1).dssr(bm.w, bm.w, st, iterations=3)
+    assert hasattr(elementary.kernels()[0], "py_func") or not jit.HAVE_NUMBA
     assert python.bound == pytest.approx(compiled.bound, rel=1e-12)
     assert np.array_equal(python.memory, compiled.memory)
 

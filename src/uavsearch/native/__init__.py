@@ -13,7 +13,8 @@ Modules:
   bounds of state fixing (:class:`ThroughBounds`), the subgradient step rule (:class:`StepSize`);
 * :mod:`.dp_kernels`: the compiled backward passes of :class:`StateBound` (the numpy ones beside them);
 * :mod:`.elementary`: the element-memory DP, a bound that pays each remembered element once;
-* :mod:`.kernels`: the compiled depth-first search, beam and reward updates (one loader: :func:`kernels.compiled`);
+* :mod:`.kernels`: the compiled depth-first search, beam and reward updates;
+* :mod:`.jit`: the one loader of every compiled kernel (numba, or the plain functions without it);
 * :mod:`.search`: :class:`BranchAndBound` (one aircraft), the greedy walk and bound-based node fixing;
 * :mod:`.team`: :class:`TeamBranchAndBound`; :mod:`.parallel`: the search on several processes;
 * :mod:`.beam`: the beam incumbent; :mod:`.walk_lp`: the LP over walks (column generation).

@@ -21,6 +21,7 @@ import scipy.sparse as sp
 
 from ..problem.kinematics import NO_HEADING, latest_start, next_headings
 from . import dp_kernels
+from .jit import HAVE_NUMBA
 
 NEG = -np.inf
 
@@ -29,7 +30,7 @@ class StateBound:
     """Precomputed operators; :meth:`value_to_go` runs the DP for a vector of uncovered weights."""
 
     def __init__(self, problem, pairwise: bool = True, compiled: bool | None = None) -> None:
-        self.compiled = dp_kernels.HAVE_NUMBA if compiled is None else (compiled and dp_kernels.HAVE_NUMBA)
+        self.compiled = HAVE_NUMBA if compiled is None else (compiled and HAVE_NUMBA)
         self.K, self.n = problem.K, problem.n
         self.fixed = problem.fixed_wing
         self.turns = tuple(next_headings(0, problem.turns))      # the problem's turn rule as offsets h' - h (mod 6)
@@ -266,9 +267,19 @@ class StepSize:
     root bound 4.2-4.5 % above the optimum in 200 steps, against 6.4-7.1 %.
     """
 
+    #: the named step rules: Held, Wolfe and Crowder's (the default), and shrinking after every step in vain (for a
+    #: few steps at a node, and the fixing's root prices)
+    RULES = {"held-wolfe-crowder": {"theta": 2.0, "patience": 5, "shrink": 0.5},
+             "shrink-every-miss": {"theta": 1.0, "patience": 1, "shrink": 0.7}}
+
     def __init__(self, theta: float = 2.0, patience: int = 5, shrink: float = 0.5) -> None:
         self.theta, self.patience, self.shrink = theta, patience, shrink
         self._bad = 0
+
+    @classmethod
+    def rule(cls, name: str) -> StepSize:
+        """A fresh step-length rule by name (:attr:`RULES`)."""
+        return cls(**cls.RULES[name])
 
     def record(self, improved: bool) -> None:
         if improved:
@@ -422,17 +433,17 @@ class ThroughBounds:
         """Subgradient steps on the root bound ``sum(w - lam) + max_root DP_lam`` (Polyak step)."""
         if iterations <= 0:
             return None
-        lam, best_lam, best_b, theta = w.copy(), None, np.inf, 1.0
+        lam, best_lam, best_b, steps = w.copy(), None, np.inf, StepSize.rule("shrink-every-miss")
         for _ in range(iterations):
             V, r, ov = self._dp(lam)
             roots = self._roots(V, r)
             if not roots:
                 break
             b = float((w - lam).sum()) + roots[0][0]
-            if b < best_b - 1e-15 * max(self.total, 1e-300):
+            improved = b < best_b - 1e-15 * max(self.total, 1e-300)
+            if improved:
                 best_b, best_lam = b, lam.copy()
-            else:
-                theta *= 0.7
+            steps.record(improved)
             path = self._trace(V, r, ov, 4, roots)
             if path is None:
                 break
@@ -441,7 +452,7 @@ class ThroughBounds:
             norm = float(g @ g)
             if norm == 0 or b - self.walk_value <= 1e-12 * max(self.total, 1e-300):
                 break
-            lam = np.clip(lam - theta * (b - self.walk_value) / norm * g, 0.0, w)
+            lam = np.clip(lam - steps.length(b, self.walk_value, norm) * g, 0.0, w)
         return best_lam
 
     def tighten_elementary(self, incumbent: float, labels: int, words: int, iterations: int,

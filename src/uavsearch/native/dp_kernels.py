@@ -6,23 +6,16 @@
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 
-# numba is found without being imported: importing it costs about a second, which only the native
-# solver should pay, on its first use (kernel() compiles, or loads from numba's cache).
-HAVE_NUMBA = importlib.util.find_spec("numba") is not None
-_compiled: dict = {}
+from .jit import HAVE_NUMBA, load
+
+__all__ = ["HAVE_NUMBA", "dp_fixed_wing", "dp_rotary_wing", "kernel"]
 
 
 def kernel(name: str):
-    """The compiled kernel ``name`` (``dp_fixed_wing`` or ``dp_rotary_wing``)."""
-    if name not in _compiled:
-        from numba import njit
-
-        _compiled[name] = njit(cache=True)(globals()[name])
-    return _compiled[name]
+    """The compiled kernel ``name`` (``dp_fixed_wing`` or ``dp_rotary_wing``), by the one loader (:mod:`.jit`)."""
+    return load(__name__, globals(), ("dp_fixed_wing", "dp_rotary_wing"))[name]
 
 
 def dp_fixed_wing(r, ov, use_ov, alive_pen, nbr, turns, k_lo, K):

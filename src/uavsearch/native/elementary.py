@@ -55,7 +55,7 @@ import numpy as np
 
 from ..problem.kinematics import NO_HEADING
 from .bounds import prefix_bounds, state_arcs
-from .dp_kernels import HAVE_NUMBA
+from .jit import load
 
 NEG = -np.inf
 
@@ -221,23 +221,10 @@ def root_labels(n, rk, rv, rh, r, cptr, cbit, cw, lab_val, lab_mem, lab_cnt, out
         out_idx[i] = arg
 
 
-_compiled: dict = {}
-
-
 def kernels():
-    """``(memory_dp, root_labels)``, compiled by numba on first use (plain Python without numba)."""
-    if not _compiled:
-        if HAVE_NUMBA:
-            from numba import njit
-
-            g = globals()
-            for helper in ("_wsum", "_insert"):
-                g[helper] = njit(cache=True)(g[helper])
-            _compiled["dp"] = njit(cache=True)(memory_dp)
-            _compiled["roots"] = njit(cache=True)(root_labels)
-        else:
-            _compiled["dp"], _compiled["roots"] = memory_dp, root_labels
-    return _compiled["dp"], _compiled["roots"]
+    """``(memory_dp, root_labels)``, by the one loader (:mod:`.jit`; plain Python without numba)."""
+    table = load(__name__, globals(), ("memory_dp", "root_labels"), ("_wsum", "_insert"))
+    return table["memory_dp"], table["root_labels"]
 
 
 # -- the driver ------------------------------------------------------------------------------------------------

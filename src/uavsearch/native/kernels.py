@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .jit import load
+
 
 def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
         seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
@@ -446,20 +448,11 @@ def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, 
     return val[best]
 
 
-_compiled: dict = {}
 _HELPERS = ("_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
-    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp`, :func:`beam` or ``dp``); numba is imported
-    and the kernels compiled, or loaded from numba's cache, on first use."""
-    if not _compiled:
-        from numba import njit
-
-        g = globals()
-        for helper in _HELPERS:
-            g[helper] = njit(cache=True)(g[helper])
-        for kernel in ("dfs", "update_rewards", "cone_dp", "beam"):
-            _compiled[kernel] = njit(cache=True)(g[kernel])
-        _compiled["dp"] = g["_dp"]
-    return _compiled[name]
+    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp`, :func:`beam` or ``dp``,
+    the full DP), by the one loader (:mod:`.jit`)."""
+    table = load(__name__, globals(), ("dfs", "update_rewards", "cone_dp", "beam"), _HELPERS)
+    return table["_dp" if name == "dp" else name]

@@ -39,9 +39,9 @@ from .parallel import DepthFirstSearch, SearchTimeout
 GREEDY_STARTS = 16
 
 
-#: The step rule of node prices (:class:`StepSize`): a few steps at each node, so theta shrinks after every
-#: step in vain.
-NODE_PRICE_STEPS = {"theta": 1.0, "patience": 1, "shrink": 0.7}
+#: The step rule of node prices (:class:`StepSize`, ``shrink-every-miss``): a few steps at each node, so theta
+#: shrinks after every step in vain.
+NODE_PRICE_STEPS = StepSize.RULES["shrink-every-miss"]
 
 
 

@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from .dp_kernels import HAVE_NUMBA
+from .jit import HAVE_NUMBA
 
 
 def _tiny(kind: str, K: int = 3):
