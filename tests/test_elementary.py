@@ -16,9 +16,9 @@ from uavsearch.errors import InputError
 TOL = 1e-12
 
 
-def _bounds(problem, labels, words, memory=None, prices=None, iterations=8):
+def _bounds(problem, labels, words, memory=None, prices=None, iterations=8, ng=None):
     bm = StateBound(problem)
-    eb = ElementaryBound(bm, labels=labels, words=words)
+    eb = ElementaryBound(bm, labels=labels, words=words, ng=ng)
     x = bm.w if prices is None else prices
     res = eb.dssr(bm.w, x, root_states(problem, bm), iterations=iterations, memory=memory)
     return bm, res
@@ -37,6 +37,24 @@ def test_memory_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracle):
         assert res.bound <= pairwise.bound + TOL * scale
         # the walk behind the best label is a real walk, worth at most the bound
         assert res.walk is None or res.walk_value <= res.bound + TOL * scale
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=() if i % 4 == 1 else pytest.mark.slow)
+                                  for i, c in enumerate(CASES)])
+def test_ng_sets_forget_and_stay_a_bound(case, problems, oracle):
+    """ng-sets forget the memory elements no node near the walk sees: a relaxation of the memory, so still a
+    bound on the optimum, never above the pairwise DP, and never below the whole memory's bound (same capacity,
+    no merges on these sizes)."""
+    p = problems(case)
+    opt = oracle(case.id, p)[0]
+    scale = max(float(p.elements.weights.sum()), 1e-300)
+    _, pairwise = _bounds(p, 8, 1, iterations=1)
+    _, whole = _bounds(p, 4096, 2)
+    for ng in (0, 1, 2, 4):
+        _, res = _bounds(p, 4096, 2, ng=ng)
+        assert opt - TOL * scale <= res.bound <= pairwise.bound + TOL * scale, ng
+        if whole.merges == 0 and res.merges == 0 and np.array_equal(res.memory, whole.memory):
+            assert res.bound >= whole.bound - TOL * scale, ng
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if "scaled" in c.id or c.id.endswith(("-s1", "-s5", "-s7"))],
@@ -88,6 +106,8 @@ def test_bnb_with_the_memory_dp_at_the_root_proves_the_same_optimum():
     assert with_memory.status == plain.status
     assert with_memory.objective == pytest.approx(plain.objective, rel=1e-12)
     assert with_memory.extra["root_bound"] <= plain.extra["root_bound"] + 1e-12
+    ng = solve(p, "bnb", options=SolveOptions(solver_options={"elementary_labels": 64, "elementary_ng": 3}))
+    assert ng.status == plain.status and ng.objective == pytest.approx(plain.objective, rel=1e-12)
     assert with_memory.extra["elementary"]["memory"] > 0
 
 

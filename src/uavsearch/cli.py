@@ -429,10 +429,9 @@ def _solve_target(args):
 def cmd_solve(args) -> int:
     """``solve``: one stage of one aircraft or of a team, with every solver and formulation asked."""
     from .atomic import check_output_path
-    from .problem.team import TeamProblem
+    from .field.outputs import write_plan_outputs
     from .solvers import SolveOptions
-    from .solvers.compare import compare, disagreements
-    from .solvers.table import results_table
+    from .solvers.report import compare_stage
 
     team = _is_team(args)
     forms, solvers = _formulations(args, team), _solvers(args, team)
@@ -444,7 +443,6 @@ def cmd_solve(args) -> int:
         raise InputError("warm_start", True, "is a greedy walk of one aircraft; a team's MILP starts from the "
                                              "sequential plan")
     sc, problem = _solve_target(args)
-    team = isinstance(problem, TeamProblem)
     if args.export and sc.geo is None:
         from .field.missionfile import require_geo
 
@@ -458,128 +456,22 @@ def cmd_solve(args) -> int:
                            warm_start=warm, seed=args.solver_seed, solver_options=_solver_options(args))
     want_root = args.root_lp or args.formulation == "all"
     with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
-        results, specs, roots = compare(problem, solvers, forms, options, root_lp=want_root,
-                                        progress=not args.json and sys.stderr.isatty(), without=without)
-    walk_lps = []                 # (formulations, result): one LP over walks per turn rule the formulations fly
-    if want_root and not team:    # the LP over walks is one aircraft's (the team's is its set-packing master)
-        from .models.registry import for_formulation
-        from .native.walk_lp import walk_lp_bound
-
-        by_turns: dict = {}
-        for form in forms:
-            by_turns.setdefault(for_formulation(problem, form).turns, []).append(form)
-        walk_lps = [(fs, turns, walk_lp_bound(problem.with_turns(turns), time_limit=args.time_limit))
-                    for turns, fs in by_turns.items()]
-    issues = disagreements(results, args.gap) if len(results) > 1 else [
-        f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
-    best = max((r for r in results if r.walks), key=lambda r: r.objective, default=None) if team else \
-        next((r for r in results if r.walk is not None), None)
-    n = len(problem.members) if team else 1
+        report = compare_stage(sc, problem, solvers, forms, options, root_lp=want_root, walk_lp=want_root,
+                               progress=not args.json and sys.stderr.isatty(), without=without, rel_gap=args.gap)
     if args.json:
-        from .provenance import json_safe, provenance
-
-        # the instance's own meta first: its keys never override the name and the shape
-        out = {"meta": provenance(options, results, "solve"),
-               "instance": {**sc.meta, "name": sc.name, "shape": list(sc.shape)}, "problem": problem.describe(),
-               **({"team": problem.describe()} if team else {}),
-               "results": [r.to_dict() for r in results], "agree": not issues, "disagreements": issues}
-        if len(results) == 1:
-            out = {**out, **results[0].to_dict()}
-        if walk_lps:
-            out["walk_lp"] = [{"formulations": fs, "turns": list(turns), "bound": r.bound, "lp_value": r.lp_value,
-                               "converged": r.converged, "iterations": r.iterations, "columns": r.columns,
-                               "seconds": r.seconds, "subgradient_bound": r.subgradient_bound}
-                              for fs, turns, r in walk_lps]
-        if sc.geo is not None and best is not None and not team:
-            from dataclasses import asdict
-
-            from .field.missionfile import walk_waypoints
-
-            out["waypoints_geo"] = [asdict(w) for w in walk_waypoints(best.walk, sc)]
-        print(json.dumps(json_safe(out), indent=2, allow_nan=False))
+        print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
     else:
-        d = problem.describe()
-        if team:
-            print(f"instance {sc.name}, team of {d['aircraft']}, K={d['K']}, {d['elements']} shared elements, "
-                  f"separation {'on' if d['separation'] else 'off'}")
-        else:
-            print(f"instance {sc.name} {sc.shape[1]}x{sc.shape[0]}, {d['platform']}, K={d['K']}, start {d['start']}")
-            print(f"reduced graph: {d['reduced_nodes']} of {d['lattice_nodes']} lattice nodes (tau={d['tau']:g}), "
-                  f"{d['elements']} elements, FOV radius {sc.sensor.fov_radius:g}")
-        if warm is not None:
-            print(f"warm start: greedy walk of {len(warm)} waypoints")
-        for form, spec in specs.items():
-            print(f"model {form}: {spec.size().format()}")
-        print()
-        print(results_table(results))            # one table for one aircraft and for a team
-        for r in results:
-            loaded = (r.extra or {}).get("kernel_seconds")
-            if loaded and loaded > 1.0:
-                print(f"\n{r.solver}: loading its compiled kernels took {loaded:.1f} s in this process (numba compiles "
-                      "them on the first run after an install and caches them), not counted in solve s")
-        for fs, _, r in walk_lps:
-            state = "converged" if r.converged else f"stopped, the master at {r.lp_value:.6g}"
-            which = f" of {', '.join(fs)}" if len(walk_lps) > 1 else ""
-            print(f"\nLP over walks{which} (the Lagrangian dual of bnb's bound, by column generation): {r.bound:.6g} "
-                  f"({state}; {r.iterations} iterations, {r.columns} walks, {r.seconds:.2f} s)")
-        if best is not None and team:
-            print(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
-            for j, w in enumerate(best.walks, 1):
-                print(f"aircraft {j} ({problem.members[j - 1].scenario.platform.kind}):")
-                print("  " + w.format(sc.geo).replace("\n", "\n  "))
-        elif best is not None:
-            print(f"\nwalk ({best.solver}, probability of detection {best.objective:.6g}):")
-            print(best.walk.format(sc.geo))
-            for rule in best.extra.get("broken_rules", []):
-                print(f"  breaks: {rule}")
-        for msg in issues:
-            print(f"DISAGREEMENT: {msg}" if len(results) > 1 else f"FAILED: {msg}", file=sys.stderr)
-    written: list[str] = []
-    name = "" if best is None else f"{sc.name}: {f'team of {n}, ' if team else ''}K = {args.K}, {best.solver}"
-    if args.plot:
-        from .field.plots import team_figure, walk_figure
-
-        if best is None:
-            print("uavsearch: no walk to plot", file=sys.stderr)
-        elif team:
-            written.append(team_figure(problem, best.walks, args.plot, title=f"{name}, POD {best.objective:.4g}"))
-        else:
-            dropped = f", without {', '.join(without)}" if without else ""
-            written.append(walk_figure(problem, best.walk, args.plot, broken=best.extra.get("broken_rules"),
-                                       title=f"{name}/{best.formulation}{dropped}, POD {best.objective:.4g}"))
-    if args.export:
-        from .field.missionfile import walk_waypoints, write_mission, write_team_missions
-
-        if best is None:
-            raise InputError("export", ",".join(args.export), "no solver returned a walk to write")
-        for target in args.export:
-            if team:
-                written += write_team_missions(target, [(walk_waypoints(w, m.scenario, args.start_time), m.scenario)
-                                                        for m, w in zip(problem.members, best.walks)],
-                                               args.export_format)
-            else:
-                path = write_mission(target, walk_waypoints(best.walk, sc, args.start_time), sc, args.export_format)
-                written.append(f"{path} ({len(best.walk)} waypoints, {best.solver}/{best.formulation})")
-    if args.html:
-        from .field.htmlmap import write_html_map, write_team_html_map
-
-        if best is None:
-            raise InputError("html", args.html, "no solver returned a walk to draw")
-        title = f"{name}, POD {best.objective:.4g}"
-        written.append(write_team_html_map(args.html, sc, walks=best.walks, title=title) if team
-                       else write_html_map(args.html, sc, walk=best.walk, title=title))
+        print(report.text())
+        for msg in report.disagreements:
+            print(f"DISAGREEMENT: {msg}" if len(report.results) > 1 else f"FAILED: {msg}", file=sys.stderr)
+    written = write_plan_outputs(report, args.plot, args.export or (), args.export_format, args.html,
+                                 args.start_time, without)
     for p in written:
         print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
-    proved = any(r.objective is not None and r.status.value == "optimal" for r in results)
-    best_value = max((r.objective for r in results if r.objective is not None), default=None)
-    if not team and problem.tau > 0 and problem.reduction_may_cut(best_value):
-        # the advice names only what would change the graph: --tau 0 always, --reduction exact when it is not in use
-        reduction = getattr(args, "reduction", "exact")
-        advice = "--tau 0" if reduction == "exact" else "--tau 0 or --reduction exact"
-        why = "" if proved else " (no solver proved its walk optimal, so the value it is judged by is only a lower bound)"
-        print(f"uavsearch: warning: the reduced graph (tau={problem.tau:g}, reduction {reduction}) may have cut a "
-              f"better walk{why}; re-run with {advice} to be sure", file=sys.stderr)
-    return EXIT_FAIL if issues else EXIT_OK
+    warning = report.reduction_warning(getattr(args, "reduction", "exact"))
+    if warning:
+        print(f"uavsearch: warning: {warning}", file=sys.stderr)
+    return EXIT_FAIL if report.disagreements else EXIT_OK
 
 
 def _check_export(args) -> None:
@@ -772,7 +664,6 @@ def cmd_simulate(args) -> int:
     """``simulate``: a mission of one aircraft or of a team (``--aircraft``/``--team``/``--platform`` x N), with
     each planner asked; one loop (``planning.simulate``), a team of one being one aircraft."""
     from .atomic import check_output_path
-    from .field import plots
     from .planning import make_planner, simulate
     from .problem import DEFAULT_TAU, FreeStart, Relocation, parse_start
 
@@ -821,33 +712,11 @@ def cmd_simulate(args) -> int:
                                     sensor_range=args.sensor_range, platforms=platforms))
     if args.trials is not None:
         return _report_trials(args, sc, results)
-    main_r = results[0]
+    from .field.outputs import write_mission_outputs
+
+    written = write_mission_outputs(sc, results, platforms, args.K, args.plot, args.gif, args.pod_plot, args.html,
+                                    args.export or (), args.export_format, args.start_time)
     who = f"team of {n}, " if team else ""
-    written = []
-    if args.plot:
-        written.append(plots.team_mission_figure(sc, main_r, args.plot, platforms) if team
-                       else plots.snapshots(sc, main_r, args.plot))
-    if args.gif:
-        written.append(plots.animation(sc, main_r, args.gif))
-    if args.pod_plot:
-        written.append(plots.pod_curves(results, args.pod_plot, title=f"{sc.name}, {who}K={args.K}", scenario=sc))
-    if args.html:
-        from .field.htmlmap import write_html_map, write_team_html_map
-
-        title = f"{sc.name}: {main_r.planner}, {who}POS {main_r.pod:.3f}"
-        written.append(write_team_html_map(args.html, sc, result=main_r, title=title) if team
-                       else write_html_map(args.html, sc, result=main_r, title=title))
-    if args.export:
-        from .field.missionfile import mission_waypoints, write_mission, write_team_missions
-
-        scs = [sc.replace(platform=p) for p in platforms] if team else [sc]
-        missions = [(mission_waypoints(main_r.of_aircraft(j), asc, args.start_time), asc) for j, asc in enumerate(scs)]
-        for target in args.export:
-            if team:
-                written += write_team_missions(target, missions, args.export_format)
-            else:
-                path = write_mission(target, missions[0][0], sc, args.export_format)
-                written.append(f"{path} ({len(missions[0][0])} waypoints, {main_r.planner})")
     kinds = ", ".join(p.kind for p in platforms)
     _print_missions(args, results, f"instance {sc.name}, {who + '(' + kinds + ')' if team else kinds}, "
                                    f"{args.steps} steps, mode {args.mode}")

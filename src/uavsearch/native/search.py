@@ -199,7 +199,7 @@ class BranchAndBound(DepthFirstSearch):
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
                  kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
-                 elementary_iterations: int = DSSR_ITERATIONS) -> None:
+                 elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0) -> None:
         self.p = problem
         self.bm = StateBound(problem, pairwise)
         self.K = problem.K
@@ -209,7 +209,9 @@ class BranchAndBound(DepthFirstSearch):
         self.dp_incumbent_depth = dp_incumbent_depth
         self.beam_width = beam_width              # the first incumbent's beam search (:mod:`.beam`); 0: off
         # the element-memory DP (:mod:`.elementary`) on the root states: labels per state (0: off), words of memory
-        self.elementary = (int(elementary_labels), int(elementary_words), int(elementary_iterations))
+        # and DSSR rounds; ``elementary_ng`` >= 1: ng-sets of that many lattice moves (0: the whole memory)
+        self.elementary = (int(elementary_labels), int(elementary_words), int(elementary_iterations),
+                           int(elementary_ng) or None)
         self.elementary_result = None
         self.w = self.bm.w
         # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
@@ -449,9 +451,9 @@ class BranchAndBound(DepthFirstSearch):
         Skipped (the roots as they were) when its labels would not fit in memory."""
         from .elementary import ElementaryBound
 
-        labels, words, iterations = self.elementary
+        labels, words, iterations, ng = self.elementary
         try:
-            eb = ElementaryBound(self.bm, labels=labels, words=words, problem=self.p)
+            eb = ElementaryBound(self.bm, labels=labels, words=words, problem=self.p, ng=ng)
         except MemoryError:
             return roots
         left = None if self.time_limit is None else max(self.time_limit - (time.perf_counter() - self.t0), 0.0) / 2

@@ -58,6 +58,7 @@ class BranchAndBoundBackend(NativeBackend):
         "elementary_labels": lambda f, v: validate.from_text(validate.integer, v, f, 0, 4096),
         "elementary_words": lambda f, v: validate.from_text(validate.integer, v, f, 1, 16),
         "elementary_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 1, 1000),
+        "elementary_ng": lambda f, v: validate.from_text(validate.integer, v, f, 0, 64),
         "beam_width": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
         "lagrangian_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
     }
