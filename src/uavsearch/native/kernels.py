@@ -23,19 +23,34 @@ pointer, done flag, best walk length, improved flag.
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 
 from .jit import load
 
 
-def dfs(K, n, H, fixed, nbr, allowed, turn_next, alive_pen,
-        seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
-        rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val,
-        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone,
-        counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, cone, dist, layer_end,
-        roots_b, roots_k, roots_v, roots_h,
-        lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
-        best, best_k, best_v, stats, rel_gap, eps, budget):
+#: The search's inputs by role, as named tuples (a swapped pair of arrays cannot pass silently):
+#: the moves of the state graph, the operators (who sees what, rewards and overlaps, and their transposes), the
+#: settings of this run, the scratch buffers of the DP and the kept rewards, and the stack the driver owns.
+Moves = namedtuple("Moves", "K n H fixed nbr allowed turn_next alive_pen")
+Operators = namedtuple("Operators", "seen_ptr seen_idx rew_ptr rew_idx rew_val ov_ptr ov_idx ov_val use_ov "
+                                    "rew_t_ptr rew_t_idx rew_t_val ov_t_ptr ov_t_idx ov_t_val")
+Settings = namedtuple("Settings", "w lam use_prices price_depth dp_depth forbid use_forbid keep use_cone rel_gap eps")
+Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu cone dist layer_end")
+Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h lev_n lev_i node_k node_v node_h "
+                            "node_val best best_k best_v stats")
+
+
+def dfs(moves, ops, settings, scratch, stack, budget):
+    """``budget`` more nodes of the search (see the module); every array is read or written in place."""
+    K, n, H, fixed, nbr, allowed, turn_next, alive_pen = moves
+    (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
+     rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
+    w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps = settings
+    counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, cone, dist, layer_end = scratch
+    (roots_b, roots_k, roots_v, roots_h, lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
+     best, best_k, best_v, stats) = stack
     NEGINF = -np.inf
     E = w.shape[0]
     nroots = roots_b.shape[0]

@@ -32,6 +32,7 @@ from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
 from .bounds import NEG, StateBound, StepSize
 from .elementary import DSSR_ITERATIONS, WORDS as ELEMENTARY_WORDS
+from .kernels import Moves, Operators, Scratch, Settings, Stack
 from .parallel import DepthFirstSearch, SearchTimeout
 
 
@@ -63,7 +64,11 @@ class CompiledSearch:
 
         self.kernel = compiled("dfs")
         self.bm = bm
-        self.a = bm.kernel_arrays()
+        self.a = a = bm.kernel_arrays()
+        self.moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"])
+        self.ops = Operators(a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"], a["ov_ptr"],
+                             a["ov_idx"], a["ov_val"], bm.pairwise, a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"],
+                             a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
         self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
         self.r, self.rl = np.empty(K * n), np.empty(K * n)
@@ -88,7 +93,7 @@ class CompiledSearch:
 
     def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
             price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None) -> None:
-        bm, a = self.bm, self.a
+        bm = self.bm
         if not roots:
             return
         roots_b = np.array([c[0] for c in roots], dtype=np.float64)
@@ -109,6 +114,13 @@ class CompiledSearch:
         if not self.use_cone:
             self.cone[:] = np.arange(bm.n)
             self.layer_end[:] = bm.n
+        moves, ops = self.moves, self.ops
+        settings = Settings(w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
+                            float(search.rel_gap), float(search.eps))
+        scratch = Scratch(counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
+                          self.cone, self.dist, self.layer_end)
+        stack = Stack(roots_b, roots_k, roots_v, roots_h, self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i,
+                      nk, nv, nh, self.node_val, best, self.best_k, self.best_v, stats)
         while True:
             if search._expired():
                 pending = [float(roots_b[self.lev_i[0]])] if self.lev_i[0] < len(roots_b) else []
@@ -127,16 +139,7 @@ class CompiledSearch:
             stats[4] = 0
             before = int(stats[0])
             t = time.perf_counter()
-            self.kernel(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
-                        a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"],
-                        a["ov_ptr"], a["ov_idx"], a["ov_val"], bm.pairwise,
-                        a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"],
-                        w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
-                        counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
-                        self.cone, self.dist, self.layer_end,
-                        roots_b, roots_k, roots_v, roots_h,
-                        self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i, nk, nv, nh, self.node_val,
-                        best, self.best_k, self.best_v, stats, search.rel_gap, search.eps, self.budget)
+            self.kernel(moves, ops, settings, scratch, stack, self.budget)
             dt = time.perf_counter() - t
             search.nodes += int(stats[0]) - before
             if stats[4]:
