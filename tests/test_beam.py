@@ -5,7 +5,7 @@ import pytest
 
 from cases import CASES
 from uavsearch.problem import check_walk, make_walk, walk_objective
-from uavsearch.native import dp_kernels as _dp_kernels
+from uavsearch.native import jit as _dp_kernels
 from uavsearch.native.beam import beam_walk
 from uavsearch.native.search import BranchAndBound
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cases import CASES
-from uavsearch.native import dp_kernels as _dp_kernels
+from uavsearch.native import jit as _dp_kernels
 from uavsearch.native.search import BranchAndBound
 from uavsearch.native.bounds import StateBound
 

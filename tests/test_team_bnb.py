@@ -133,7 +133,7 @@ def _compiled_params():
 def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, starts, K):
     """The last aircraft's search compiled (the default) visits the same nodes as the Python one, separation
     (forbidden waypoints) included, and both equal enumeration."""
-    from uavsearch.native import dp_kernels as _dp_kernels
+    from uavsearch.native import jit as _dp_kernels
 
     if not _dp_kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
@@ -154,7 +154,7 @@ def test_compiled_last_aircraft_search_is_the_python_search(case, platforms, sta
 
 def test_compiled_last_aircraft_search_on_the_dense_map():
     """Two fixed wings at K = 6 on the paper's dense map: the same nodes compiled or not, and separation kept."""
-    from uavsearch.native import dp_kernels as _dp_kernels
+    from uavsearch.native import jit as _dp_kernels
 
     if not _dp_kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")

@@ -66,7 +66,7 @@ def test_every_backend_equals_enumeration_on_random_instances(inst):
 def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pairwise):
     """The compiled branch and bound (kept rewards, reachable cone) against the Python loop on random maps,
     drifts, platforms, starts and scales: the same nodes, the same value, equal to enumeration."""
-    from uavsearch.native import dp_kernels as _dp_kernels
+    from uavsearch.native import jit as _dp_kernels
     from uavsearch.native.search import BranchAndBound
 
     if not _dp_kernels.HAVE_NUMBA:

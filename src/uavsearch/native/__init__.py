@@ -11,9 +11,9 @@ Modules:
 
 * :mod:`.bounds`: the pairwise longest-path bound of every state (:class:`StateBound`), the through-state
   bounds of state fixing (:class:`ThroughBounds`), the subgradient step rule (:class:`StepSize`);
-* :mod:`.dp_kernels`: the compiled backward passes of :class:`StateBound` (the numpy ones beside them);
 * :mod:`.elementary`: the element-memory DP, a bound that pays each remembered element once;
-* :mod:`.kernels`: the compiled depth-first search, beam and reward updates;
+* :mod:`.kernels`: the compiled backward pass of :class:`StateBound` (one per platform, on the cone of a node or
+  on every node; the numpy version is in :mod:`.bounds`), the depth-first search, beam and reward updates;
 * :mod:`.jit`: the one loader of every compiled kernel (numba, or the plain functions without it);
 * :mod:`.search`: :class:`BranchAndBound` (one aircraft), the greedy walk and bound-based node fixing;
 * :mod:`.team`: :class:`TeamBranchAndBound`; :mod:`.parallel`: the search on several processes;

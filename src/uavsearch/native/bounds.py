@@ -20,7 +20,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..problem.kinematics import NO_HEADING, latest_start, next_headings
-from . import dp_kernels
 from .jit import HAVE_NUMBA
 
 NEG = -np.inf
@@ -80,6 +79,12 @@ class StateBound:
         self._heads = [next_headings(h, self.turns) for h in range(7)]
         self._mark = np.zeros(self.E, dtype=bool)
         self._kernel_arrays: dict | None = None         # built on first use (kernel_arrays)
+        # what the compiled DP reads: the moves, the aliveness penalties, the turn rule, every node as its cone
+        self._dp_nbr = self.nbr.astype(np.int64)
+        self._dp_alive = np.ascontiguousarray(self.alive_pen, dtype=np.float64)
+        self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(7)], dtype=np.int64)
+        self._all_nodes = np.arange(self.n, dtype=np.int64)
+        self._all_layers = np.full(self.K + 2, self.n, dtype=np.int64)
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
@@ -106,14 +111,15 @@ class StateBound:
     def _backward(self, r, ov, k_from):
         K, n = self.K, self.n
         k_lo = max(k_from - 1, 0)
-        if self.compiled:
-            ov_arr = ov if ov is not None else np.zeros((max(K - 1, 1), n, self.H))
-            if self.fixed:
-                V = dp_kernels.kernel("dp_fixed_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
-                                                        self.turns_arr, k_lo, K)
-            else:
-                V = dp_kernels.kernel("dp_rotary_wing")(r, ov_arr, ov is not None, self.alive_pen, self.nbr,
-                                                         k_lo, K)
+        if self.compiled:           # the numba version of the same pass (native.kernels._dp), on every node
+            from .kernels import compiled
+
+            ov_flat = np.zeros(max(K - 1, 1) * n * self.H) if ov is None else \
+                np.ascontiguousarray(ov, dtype=np.float64).reshape(-1)
+            V = np.full((K + 1, n, self.Hs), NEG)
+            compiled("dp")(V, np.ascontiguousarray(r, dtype=np.float64).reshape(-1), ov_flat, self._dp_alive,
+                           self._dp_nbr, self._turn_next, self.fixed, n, self.H, K, k_lo - 1, self._all_nodes,
+                           self._all_layers)
             return V, r
         V = {K: self.alive_pen[K - 1].copy()}
         for k in range(K - 1, max(k_from - 1, 0) - 1, -1):
@@ -245,15 +251,14 @@ class StateBound:
                 ov_arrays = (np.zeros(1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
                 ov_t_arrays = (np.zeros(self.E + 1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
             self._kernel_arrays = dict(
-                nbr=self.nbr.astype(i64), allowed=self.allowed, turns=self.turns_arr.astype(i64),
-                alive_pen=np.ascontiguousarray(self.alive_pen, dtype=np.float64),
+                nbr=self._dp_nbr, allowed=self.allowed, turns=self.turns_arr.astype(i64), alive_pen=self._dp_alive,
                 seen_ptr=np.concatenate(ptrs), seen_idx=np.concatenate(idxs) if idxs else np.zeros(0, dtype=i64),
                 rew_ptr=rew.indptr.astype(i64), rew_idx=rew.indices.astype(i64), rew_val=rew.data.astype(np.float64),
                 ov_ptr=ov_arrays[0], ov_idx=ov_arrays[1], ov_val=ov_arrays[2],
                 rew_t_ptr=rew_t.indptr.astype(i64), rew_t_idx=rew_t.indices.astype(i64),
                 rew_t_val=rew_t.data.astype(np.float64),
                 ov_t_ptr=ov_t_arrays[0], ov_t_idx=ov_t_arrays[1], ov_t_val=ov_t_arrays[2],
-                turn_next=np.array([[(h + t) % 6 for t in self.turns] for h in range(7)], dtype=i64))
+                turn_next=self._turn_next)
         return self._kernel_arrays
 
 

@@ -268,8 +268,12 @@ def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use
 
 
 def _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
-    """The backward pass of :mod:`uavsearch.native.dp_kernels` on flat ``r`` and ``ov`` (zeros without the
-    pairwise overlap), steps ``K .. k + 1``, only on the cone (``V`` elsewhere is left as it was and never read)."""
+    """The backward pass of the longest-path bound (the numba version of ``StateBound``'s numpy one; one per
+    platform) on flat ``r`` and ``ov`` (zeros without the pairwise overlap), steps ``K .. k + 1``, only on the cone
+    (``V`` elsewhere is left as it was and never read).  ``V[k', v, h]`` is the best gain of steps ``k'+1..K`` from
+    state ``(v, h)`` at step ``k'`` (``h`` = 0..5 heading in, 6 = none yet; a rotary wing has one slot).  With every
+    node as the cone and ``k = -1`` it is the whole DP, step 0 included (a start state: no reward, overlap or
+    aliveness at step 0)."""
     if fixed:
         _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end)
     else:
@@ -293,15 +297,17 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
                 j = nbr[v, h]
                 g = -np.inf
                 if j >= 0:
-                    g = r[rk + j] + V[kk + 1, j, h] - ov[base + h]
+                    g = r[rk + j] + V[kk + 1, j, h]
+                    if kk >= 1:
+                        g -= ov[base + h]
                 G[h] = g
                 best_any = max(best_any, g)
             for hin in range(6):
                 b = G[turn_next[hin, 0]]
                 for ti in range(1, nt):
                     b = max(b, G[turn_next[hin, ti]])
-                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
-            V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
+                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin] if kk >= 1 else b
+            V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6] if kk >= 1 else best_any
 
 
 def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
@@ -317,8 +323,9 @@ def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
             for h in range(H):
                 j = nbr[v, h]
                 if j >= 0:
-                    best = max(best, r[rk + j] + V[kk + 1, j, 0] - ov[base + h])
-            V[kk, v, 0] = best + alive_pen[kk - 1, v, 0]
+                    best = max(best, r[rk + j] + V[kk + 1, j, 0] - ov[base + h] if kk >= 1 else
+                               r[rk + j] + V[kk + 1, j, 0])
+            V[kk, v, 0] = best + alive_pen[kk - 1, v, 0] if kk >= 1 else best
 
 
 def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,

@@ -1,6 +1,6 @@
 """Loading the compiled kernels before anything is timed: numba's on-disk cache, filled once per install.
 
-The kernels of :mod:`.kernels`, :mod:`.dp_kernels` and :mod:`.elementary` are compiled by numba on first use and
+The kernels of :mod:`.kernels` and :mod:`.elementary` are compiled by numba on first use and
 cached on disk (``cache=True``); a fresh install compiles them once (about 40 s of one core on this project's
 2-core test machine), every later process loads them (well under a second).  This module exercises them in
 *groups*, each by a tiny run that touches its kernels and no other group's:
