@@ -165,7 +165,9 @@ class StateBound:
         """The walk the DP of :meth:`value_to_go` (``overlaps=True``) maximises from state ``(v, h)`` at step ``k``:
         ``prefix`` then its ``(step, node)`` waypoints to ``K`` (``None`` if no walk goes on).  Each move earns
         ``r[k, v'] - ov[k-1, v, slot]`` plus the value to go, so the walk's pairwise count equals the DP value
-        (what a subgradient of the priced bound needs)."""
+        (what a subgradient of the priced bound needs).  With ``ov=None`` the overlaps are not subtracted: the
+        search's incumbent heuristic (the compiled search's ``_dp_incumbent`` follows the same rule).  The one
+        "DP to walk" of the package: the bounds, the prices, the team search and the LP over walks ask it."""
         path = list(prefix)
         while k < self.K:
             best, arg = NEG, None

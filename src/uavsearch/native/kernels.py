@@ -330,7 +330,8 @@ def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
 
 def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
                   seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps):
-    """The incumbent heuristic of ``BranchAndBound._dp_path`` from the node to ``K``, and the walk offered."""
+    """The incumbent heuristic (``StateBound.argmax_walk`` with ``ov=None``) from the node to ``K``, and the walk
+    offered."""
     tk = np.empty(K + 1, dtype=np.int64)
     tv = np.empty(K + 1, dtype=np.int64)
     m = _walk_of(node_k, node_v, d, tk, tv)

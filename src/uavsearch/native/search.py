@@ -304,26 +304,6 @@ class BranchAndBound(DepthFirstSearch):
             self._publish(value)
 
     # -- incumbents -----------------------------------------------------------------------------------------
-    def _dp_path(self, V, r, prefix, k, v, h):
-        """The incumbent heuristic of the search: from state (k, v, h) to K, each move the best of ``r + V`` of
-        one DP solve, the move's overlap not subtracted (so not always the DP's maximiser, which
-        ``StateBound.argmax_walk`` is); the compiled search's ``_dp_incumbent`` follows the same rule."""
-        path = list(prefix)
-        while k < self.K:
-            best, arg = NEG, None
-            for v2, h2 in self.bm.moves(v, h):
-                val = V[k + 1][v2, h2 if self.bm.fixed else 0]
-                if val == NEG:
-                    continue
-                val += r[k, v2]
-                if val > best:
-                    best, arg = val, (v2, h2)
-            if arg is None:
-                return None
-            k, (v, h) = k + 1, arg
-            path.append((k, v))
-        return path
-
     def greedy(self, starts=None) -> list[tuple[int, int]] | None:
         """One-step lookahead from each start: the best marginal gain at each step (kinematics kept)."""
         alive = self.bm.alive
@@ -501,7 +481,9 @@ class BranchAndBound(DepthFirstSearch):
         u = self._uncovered()
         V, r = self.bm.value_to_go(u, k + 1)          # plain pairwise bound (lam = u)
         if self.dp_incumbent and len(walk) <= self.dp_incumbent_depth:
-            dp = self._dp_path(V, r, walk, k, v, h)
+            # the incumbent heuristic: the DP followed without the moves' overlaps (``ov=None``), as the compiled
+            # search's ``_dp_incumbent`` does
+            dp = self.bm.argmax_walk(V, r, None, k, v, h, walk)
             if dp is not None:
                 self._offer(dp)
         saved_lam = None
