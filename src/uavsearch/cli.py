@@ -348,22 +348,7 @@ def _stdout_to_stderr(active: bool):
 
 
 def _solver_options(args) -> dict:
-    out = {}
-    for item in getattr(args, "solver_option", []) or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise InputError("solver_option", item, "must be KEY=VALUE")
-        v: object = value
-        for conv in (int, float):
-            try:
-                v = conv(value)
-                break
-            except ValueError:
-                continue
-        if value.lower() in ("true", "false"):
-            v = value.lower() == "true"
-        out[key.strip()] = v
-    return out
+    return validate.key_values("solver_option", getattr(args, "solver_option", None))
 
 
 def _solvers(args, team: bool = False) -> list[str]:
@@ -393,19 +378,9 @@ def _solvers(args, team: bool = False) -> list[str]:
 
 def _team_from_args(args, sc):
     """``(platforms, starts, separation)`` of ``--team FILE``, ``--aircraft N`` or a repeated ``--platform``."""
-    from .problem.team import read_team_file, team_from_specs
+    from .problem.team import team_from_options
 
-    separation = not args.no_separation
-    given = [(o, v) for o, v in (("team", args.team), ("aircraft", args.aircraft),
-                                 ("platform", args.team_platforms)) if v is not None]
-    if len(given) > 1:
-        raise InputError(given[1][0], given[1][1], f"give a team one way: --{given[0][0]} or --{given[1][0]}, not both")
-    if args.team_platforms:
-        return (*team_from_specs(args.team_platforms, sc.platform), separation)
-    if args.aircraft is not None:
-        return [sc.platform] * args.aircraft, None, separation
-    platforms, starts, sep = read_team_file(args.team, sc.platform)
-    return platforms, starts, sep and separation
+    return team_from_options(sc, args.team, args.aircraft, args.team_platforms, not args.no_separation)
 
 
 def _solve_target(args):
@@ -547,62 +522,23 @@ def _check_steps(steps: int) -> None:
         raise InputError("steps", steps, f"the mission length must be an integer in 1..{MAX_COUNT}")
 
 
-def _stored_keys(db: str) -> set[str]:
-    from .bench import ResultStore
-
-    if not os.path.exists(db):
-        return set()
-    store = ResultStore(db)
-    try:
-        return store.keys()
-    finally:
-        store.close()
-
-
 def cmd_sweep(args) -> int:
     from .bench import ResultStore, plan_table1, run_sweep
-    from .bench.sweep import plan_summary
-    from .models import FORMULATIONS
-    from .solvers import backend_names
+    from .bench.sweep import check_budget, plan_text
 
     instances, Ks, seeds = _design(args)
-    forms = _csv(args.formulations, "formulations")
-    for f in forms:
-        if f not in FORMULATIONS:
-            raise InputError("formulations", f, f"unknown; choose among {', '.join(FORMULATIONS)}")
-    solvers = _csv(args.solvers, "solvers")
-    for b in solvers:
-        if b not in backend_names():
-            raise InputError("solvers", b, f"unknown; choose among {', '.join(backend_names())}")
-    if args.time_limit is not None and not args.time_limit > 0:
-        raise InputError("time_limit", args.time_limit, "must be a number of seconds > 0")
-    from .defaults import MAX_SPEED, MIN_SPEED
-
-    speeds = [validate.from_text(validate.number, v, "speeds", MIN_SPEED, MAX_SPEED) for v in _csv(args.speeds, "speeds")] \
-        if args.speeds is not None else [None]
-    plan = plan_table1(instances, seeds, Ks, forms, solvers, time_limit=args.time_limit,
-                       platform=args.platform, speeds=speeds)
+    speeds = _csv(args.speeds, "speeds") if args.speeds is not None else [None]
+    plan = plan_table1(instances, seeds, Ks, _csv(args.formulations, "formulations"), _csv(args.solvers, "solvers"),
+                       time_limit=args.time_limit, platform=args.platform,
+                       speeds=[None if v is None else validate.from_text(validate.number, v, "speeds") for v in speeds])
     if args.budget is not None and not args.budget > 0:
         raise InputError("budget", args.budget, "must be a number of hours > 0")
     workers = args.workers or max(1, os.cpu_count() or 1)
     if args.dry_run:
-        done = _stored_keys(args.db)
-        todo = [r for r in plan if r.key not in done]
-        summary = plan_summary(todo, workers)
-        print(f"sweep plan: {len(plan)} runs, {len(plan) - len(todo)} already in {args.db}, {len(todo)} to run")
-        for cell, (count, secs) in summary["cells"].items():
-            print(f"  {cell:32s} {count:5d} runs, at most {secs / 3600:7.2f} core-hours")
-        print(f"worst case: {summary['worst_core_seconds'] / 3600:.2f} core-hours, "
-              f"{summary['worst_wall_seconds'] / 3600:.2f} h on {workers} worker(s)")
-        if args.budget is not None and summary["worst_wall_seconds"] > args.budget * 3600:
-            print(f"over budget: the worst case exceeds --budget {args.budget:g} h")
+        print(plan_text(plan, args.db, workers, args.budget))
         return EXIT_OK
     if args.budget is not None:
-        done = _stored_keys(args.db)
-        worst = plan_summary([r for r in plan if r.key not in done], workers)["worst_wall_seconds"]
-        if worst > args.budget * 3600:
-            raise InputError("budget", args.budget, f"the plan may take {worst / 3600:.2f} h on {workers} worker(s); "
-                             "lower --seeds/--K/--time-limit or raise --budget")
+        check_budget(plan, args.db, workers, args.budget)
     store = ResultStore(args.db)
     try:
         counts = run_sweep(plan, store, workers=args.workers, scheduler=args.scheduler,
@@ -644,20 +580,12 @@ def cmd_report(args) -> int:
 
 def _print_missions(args, results, header: str) -> None:
     """The missions flown, as JSON (``--json``) or a header and one line per planner."""
+    from .planning.mission import missions_text
+
     if args.json:
-        print(json.dumps([{"planner": r.planner, "pod": r.pod, "steps": r.steps, "detected_at": r.detected_at,
-                           "cumulative_pod": r.cumulative_pod.tolist(), "positions": r.positions if r.aircraft == 1 else r.tracks, "tracks": r.tracks,
-                           "stages": r.stage_log} for r in results], indent=1, default=float))
-        return
-    print(header)
-    width = max([8] + [len(r.planner) for r in results])
-    for r in results:
-        extra = ""
-        if args.mode == "sampled":
-            extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
-                     else ", target not detected")
-        fb = r.fallbacks
-        print(f"{r.planner:{width}s} cumulative POD {r.pod:.4f}{extra}" + (f" ({fb} APF fallback steps)" if fb else ""))
+        print(json.dumps([r.to_dict() for r in results], indent=1, default=float))
+    else:
+        print(missions_text(results, header, args.mode))
 
 
 def cmd_simulate(args) -> int:
@@ -727,26 +655,14 @@ def cmd_simulate(args) -> int:
 
 def _report_trials(args, sc, results) -> int:
     from .field import plots
-    from .planning.trials import run_trials
+    from .planning.trials import run_trials, trials_table
 
     trials = [run_trials(sc, r, args.trials, seed=args.seed, sensor_range=args.sensor_range) for r in results]
     rows = [t.summary() for t in trials]
     if args.trials_plot:
         plots.trials_figure(trials, args.trials_plot, sc, title=f"{sc.name}: {args.trials} sampled targets, K={args.K}")
-    if args.json:
-        print(json.dumps(rows, indent=1))
-        return EXIT_OK
-    unit = "min" if sc.geo is not None else "steps"
-    scale = sc.geo.step_seconds / 60 if sc.geo is not None else 1.0
-    print(f"instance {sc.name}, {sc.platform.kind}, {args.steps} steps, {args.trials} sampled targets (seed {args.seed})")
-    print(f"| planner | found | POS (95 % CI) | expected POS | time to detection ({unit}): mean | quartiles |")
-    print("|---|---:|---|---:|---:|---|")
-    for r in rows:
-        q = "-" if r["ttd_mean"] is None else " / ".join(f"{v * scale:.3g}" for v in r["ttd_quartiles"])
-        mean = "-" if r["ttd_mean"] is None else f"{r['ttd_mean'] * scale:.3g}"
-        print(f"| {r['planner']} | {r['detected']}/{r['trials']} | {r['pos']:.3f} ({r['pos_95ci'][0]:.3f}-"
-              f"{r['pos_95ci'][1]:.3f}) | {r['expected_pos']:.3f} | {mean} | {q} |")
-    if args.trials_plot:
+    print(json.dumps(rows, indent=1) if args.json else trials_table(rows, sc, args.steps, args.seed))
+    if args.trials_plot and not args.json:
         print(f"wrote {args.trials_plot}")
     return EXIT_OK
 

@@ -106,6 +106,27 @@ def from_text(check: Callable[..., Any], text: str, field: str, *args, **kwargs)
     return check(field, value, *args, **kwargs)
 
 
+def key_values(field: str, items) -> dict:
+    """``KEY=VALUE`` texts as a dict, each value read as an int, else a float, else ``true``/``false``, else the
+    text (the backend's own option table then checks it: :func:`options`)."""
+    out: dict = {}
+    for item in items or []:
+        key, sep, value = str(item).partition("=")
+        if not sep or not key.strip():
+            raise InputError(field, item, "must be KEY=VALUE")
+        v: object = value
+        for conv in (int, float):
+            try:
+                v = conv(value)
+                break
+            except ValueError:
+                continue
+        if value.lower() in ("true", "false"):
+            v = value.lower() == "true"
+        out[key.strip()] = v
+    return out
+
+
 def _fmt(x) -> str:
     return str(int(x)) if float(x).is_integer() and abs(x) < 1e12 else f"{x:g}"
 

@@ -63,10 +63,25 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
 
     The default time limit is the paper's available time, ``K x 20 s`` (Table 1).
     A native backend is run once per instance (it ignores the formulation).  ``speeds``: the lattice spacings of
-    a lattice-size design (None: the generator's), each a design dimension like K.
+    a lattice-size design (None: the generator's), each a design dimension like K.  Every value is checked here,
+    once, for Python and the command line alike (an :class:`~uavsearch.errors.InputError` names the field).
     """
-    from ..solvers.registry import get_backend_class
+    from .. import validate
+    from ..defaults import MAX_K, MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
+    from ..models import FORMULATIONS
+    from ..scenario import GENERATORS
+    from ..solvers.registry import backend_names, get_backend_class
 
+    for i in instances:
+        validate.choice("instances", i, GENERATORS)
+    Ks = [validate.integer("K", K, 1, MAX_K) for K in Ks]
+    for f in formulations:
+        validate.choice("formulations", f, FORMULATIONS)
+    for b in backends:
+        validate.choice("solvers", b, backend_names())
+    if time_limit is not None:
+        time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
+    speeds = [None if s is None else validate.number("speeds", s, MIN_SPEED, MAX_SPEED) for s in speeds]
     plan = []
     for inst in instances:
         for K in Ks:
@@ -144,6 +159,47 @@ def _cpu_model() -> str:
     except OSError:
         pass
     return ""
+
+
+def stored_keys(db) -> set[str]:
+    """The keys of the runs already stored in the results database ``db`` (none if it does not exist yet)."""
+    import os
+
+    from .store import ResultStore
+
+    if not os.path.exists(db):
+        return set()
+    store = ResultStore(db)
+    try:
+        return store.keys()
+    finally:
+        store.close()
+
+
+def plan_text(plan: list[RunSpec], db, workers: int, budget: float | None = None) -> str:
+    """What ``sweep --dry-run`` prints: the runs to do, per cell, and the worst case against ``budget`` hours."""
+    done = stored_keys(db)
+    todo = [r for r in plan if r.key not in done]
+    summary = plan_summary(todo, workers)
+    lines = [f"sweep plan: {len(plan)} runs, {len(plan) - len(todo)} already in {db}, {len(todo)} to run"]
+    for cell, (count, secs) in summary["cells"].items():
+        lines.append(f"  {cell:32s} {count:5d} runs, at most {secs / 3600:7.2f} core-hours")
+    lines.append(f"worst case: {summary['worst_core_seconds'] / 3600:.2f} core-hours, "
+                 f"{summary['worst_wall_seconds'] / 3600:.2f} h on {workers} worker(s)")
+    if budget is not None and summary["worst_wall_seconds"] > budget * 3600:
+        lines.append(f"over budget: the worst case exceeds --budget {budget:g} h")
+    return "\n".join(lines)
+
+
+def check_budget(plan: list[RunSpec], db, workers: int, budget: float) -> None:
+    """Refuse a plan whose runs still to do may take longer than ``budget`` hours (every run at its limit)."""
+    from ..errors import InputError
+
+    done = stored_keys(db)
+    worst = plan_summary([r for r in plan if r.key not in done], workers)["worst_wall_seconds"]
+    if worst > budget * 3600:
+        raise InputError("budget", budget, f"the plan may take {worst / 3600:.2f} h on {workers} worker(s); "
+                         "lower --seeds/--K/--time-limit or raise --budget")
 
 
 def plan_summary(plan: list[RunSpec], workers: int) -> dict:

@@ -81,12 +81,35 @@ class MissionResult(PODCurve):
         """Waypoints (of every aircraft) that came from the fallback planner, not from the planner flown."""
         return sum("fallback" in s for src in self.track_sources for s in src)
 
+    def to_dict(self) -> dict:
+        """The ``simulate --json`` object of one planner's mission (``positions``: aircraft 0's track for one
+        aircraft, every track for a team, as before; ``tracks`` always)."""
+        return {"planner": self.planner, "pod": self.pod, "steps": self.steps, "detected_at": self.detected_at,
+                "cumulative_pod": self.cumulative_pod.tolist(),
+                "positions": self.positions if self.aircraft == 1 else self.tracks, "tracks": self.tracks,
+                "stages": self.stage_log}
+
     def of_aircraft(self, j: int) -> MissionResult:
         """Aircraft ``j``'s mission as a one-aircraft result (for its mission file, map or figure)."""
         if self.aircraft == 1:
             return self
         return replace(self, planner=f"{self.planner} aircraft {j + 1}", tracks=[self.tracks[j]],
                        track_sources=[self.track_sources[j]])
+
+
+def missions_text(results: list[MissionResult], header: str, mode: str) -> str:
+    """A header and one line per planner flown: its cumulative POD, detection and APF fallback steps."""
+    lines = [header]
+    width = max([8] + [len(r.planner) for r in results])
+    for r in results:
+        extra = ""
+        if mode == "sampled":
+            extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
+                     else ", target not detected")
+        fb = r.fallbacks
+        lines.append(f"{r.planner:{width}s} cumulative POD {r.pod:.4f}{extra}"
+                     + (f" ({fb} APF fallback steps)" if fb else ""))
+    return "\n".join(lines)
 
 
 class _TeamOfOne:

@@ -82,3 +82,22 @@ def run_trials(scenario, result, trials: int, seed: int = 0, sensor_range: float
         detected[idx[hit]] = t
         alive[idx[hit]] = False
     return TrialsResult(result.planner, trials, len(result.positions), detected, result.cumulative_pod.copy())
+
+
+def trials_table(rows: list[dict], scenario, steps: int, seed: int) -> str:
+    """The trials of each planner (``TrialsResult.summary()`` rows) as a header and a markdown table; times to
+    detection in minutes on the Earth, in steps otherwise."""
+    sc = scenario
+    unit = "min" if sc.geo is not None else "steps"
+    scale = sc.geo.step_seconds / 60 if sc.geo is not None else 1.0
+    trials = rows[0]["trials"] if rows else 0
+    lines = [f"instance {sc.name}, {sc.platform.kind}, {steps} steps, {trials} sampled targets (seed {seed})",
+             f"| planner | found | POS (95 % CI) | expected POS | time to detection ({unit}): mean | quartiles |",
+             "|---|---:|---|---:|---:|---|"]
+    for r in rows:
+        q = "-" if r["ttd_mean"] is None else " / ".join(f"{v * scale:.3g}" for v in r["ttd_quartiles"])
+        mean = "-" if r["ttd_mean"] is None else f"{r['ttd_mean'] * scale:.3g}"
+        lines.append(f"| {r['planner']} | {r['detected']}/{r['trials']} | {r['pos']:.3f} ({r['pos_95ci'][0]:.3f}-"
+                     f"{r['pos_95ci'][1]:.3f}) | {r['expected_pos']:.3f} | {mean} | {q} |")
+    return "\n".join(lines)
+

@@ -229,3 +229,20 @@ def team_from_specs(specs: list[str], default) -> tuple[list, list[Start]]:
         starts.append(parse_start(parts[2]) if len(parts) > 2 else parse_start("free"))
     return platforms, starts
 
+
+def team_from_options(scenario, team_file=None, aircraft: int | None = None, platforms=None,
+                      separation: bool = True):
+    """``(platforms, starts, separation)`` of a team given one way: a team file, ``aircraft`` copies of the
+    scenario's platform (free starts), or ``KIND[:SPEED[:START]]`` specs, one per aircraft; ``separation``
+    False turns it off whatever the file says."""
+    given = [(o, v) for o, v in (("team", team_file), ("aircraft", aircraft), ("platform", platforms))
+             if v is not None]
+    if len(given) > 1:
+        raise InputError(given[1][0], given[1][1], f"give a team one way: --{given[0][0]} or --{given[1][0]}, not both")
+    if platforms:
+        return (*team_from_specs(platforms, scenario.platform), separation)
+    if aircraft is not None:
+        return [scenario.platform] * aircraft, None, separation
+    members, starts, sep = read_team_file(team_file, scenario.platform)
+    return members, starts, sep and separation
+
