@@ -13,7 +13,7 @@ import os
 import sys
 
 from . import validate
-from .defaults import MAX_K, MAX_SENSOR_W, MAX_TIME_LIMIT
+from .defaults import DEFAULT_FORMULATION, MAX_K, MAX_SENSOR_W, MAX_TIME_LIMIT
 from .problem.team import MAX_TEAM
 from .errors import InputError, SolverNotAvailable, UavsearchError
 
@@ -195,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="hours the sweep may take at worst; a plan over it is refused (or flagged by --dry-run)")
     sh = sub.add_parser("show", **_defaults, help="print the model as algebra: an overview, or rows of one family")
     _add_instance_args(sh)
-    sh.add_argument("--formulation", default="paper-corrected", help="the formulation to show")
+    sh.add_argument("--formulation", default=DEFAULT_FORMULATION, help="the formulation to show")
     sh.add_argument("--family", default=None, help="print rows of this constraint family (default: the overview)")
     sh.add_argument("--rows", type=_int("rows", 1, 1_000_000), default=5, help="how many rows of the family")
     sh.add_argument("--first", type=_int("first", 0, None), default=0, help="the first row to print")

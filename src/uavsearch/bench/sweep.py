@@ -8,6 +8,7 @@ so Ctrl-C loses no finished run and a resumed sweep runs none twice.
 
 from __future__ import annotations
 
+from ..defaults import DEFAULT_FORMULATION
 import hashlib
 import json
 import os
@@ -120,7 +121,7 @@ def run_one(spec: RunSpec) -> dict:
         plat = Platform(kind=spec.platform) if spec.speed is None else Platform(kind=spec.platform, speed=spec.speed)
         sc = generate(spec.instance, spec.seed, platform=plat)
         problem = build_problem(sc, spec.K, dilated=spec.reduction == "exact")
-        form = "paper-corrected" if spec.formulation == NATIVE else spec.formulation
+        form = DEFAULT_FORMULATION if spec.formulation == NATIVE else spec.formulation
         r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
         d = {**r.to_dict(), "environment": environment()}
         size = d["model_size"] or {}

@@ -17,6 +17,7 @@ many aircraft see it.  The spec compiles to every MILP backend like a single-air
 
 from __future__ import annotations
 
+from ..defaults import DEFAULT_FORMULATION
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -120,7 +121,7 @@ class TeamSpec(BILPSpec):
         return self.encode_walk([(w.steps, model_path(m, w)) for m, w in zip(self.problem.members, walks)])
 
 
-def build_team_spec(team, formulation: str = "paper-corrected") -> TeamSpec:
+def build_team_spec(team, formulation: str = DEFAULT_FORMULATION) -> TeamSpec:
     """The team's BILP from each member's ``formulation``; decode gives one walk per aircraft."""
     if formulation not in TEAM_FORMULATIONS:
         raise InputError("formulation", formulation, f"has no team version; choose {', '.join(TEAM_FORMULATIONS)}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..defaults import HEADING_SLOTS
 from ..problem.kinematics import NO_HEADING, latest_start, next_headings
 from .jit import HAVE_NUMBA
 
@@ -41,7 +42,7 @@ class StateBound:
             nbr = np.hstack([nbr, np.arange(self.n)[:, None]])  # slot 6: hover
         self.nbr = nbr
         self.H = nbr.shape[1]
-        self.Hs = 7 if self.fixed else 1
+        self.Hs = HEADING_SLOTS if self.fixed else 1
         self.valid = nbr >= 0
         self.nbr0 = np.where(self.valid, nbr, 0)
         # r[k-1, v] = uncovered mass seen from v at step k: one stacked matvec for all steps
@@ -71,18 +72,18 @@ class StateBound:
             self.turn_cols = [np.array([next_headings(h, (t,))[0] for h in range(6)]) for t in self.turns]
         self.turns_arr = np.array(self.turns, dtype=np.int64)
         # allowed[h_in, h_out]: the turn rule as a table (h_in = 6: no heading yet, any direction)
-        self.allowed = np.zeros((7, self.H), dtype=np.bool_)
+        self.allowed = np.zeros((HEADING_SLOTS, self.H), dtype=np.bool_)
         if self.fixed:
-            for h in range(7):
+            for h in range(HEADING_SLOTS):
                 self.allowed[h, next_headings(h, self.turns)] = True
         self._moves: dict = {}
-        self._heads = [next_headings(h, self.turns) for h in range(7)]
+        self._heads = [next_headings(h, self.turns) for h in range(HEADING_SLOTS)]
         self._mark = np.zeros(self.E, dtype=bool)
         self._kernel_arrays: dict | None = None         # built on first use (kernel_arrays)
         # what the compiled DP reads: the moves, the aliveness penalties, the turn rule, every node as its cone
         self._dp_nbr = self.nbr.astype(np.int64)
         self._dp_alive = np.ascontiguousarray(self.alive_pen, dtype=np.float64)
-        self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(7)], dtype=np.int64)
+        self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(HEADING_SLOTS)], dtype=np.int64)
         self._all_nodes = np.arange(self.n, dtype=np.int64)
         self._all_layers = np.full(self.K + 2, self.n, dtype=np.int64)
 
@@ -137,7 +138,7 @@ class StateBound:
         if ov is not None:
             G -= ov
         if self.fixed:
-            Vk = np.empty((self.n, 7))
+            Vk = np.empty((self.n, HEADING_SLOTS))
             c0, c1, *rest = self.turn_cols
             np.maximum(G[:, c0], G[:, c1], out=Vk[:, :6])
             for cols in rest:
@@ -498,11 +499,11 @@ def state_arcs(bm):
     ok = bm.valid.ravel()
     src_node, slot, dst_node = src_node[ok], slot[ok], bm.nbr.ravel()[ok]
     if bm.fixed:
-        allowed = np.zeros((7, 6), dtype=bool)
-        for hin in range(7):
+        allowed = np.zeros((HEADING_SLOTS, 6), dtype=bool)
+        for hin in range(HEADING_SLOTS):
             allowed[hin, next_headings(hin, bm.turns)] = True
-        hin = np.repeat(np.arange(7), src_node.size)
-        src_node, slot, dst_node = np.tile(src_node, 7), np.tile(slot, 7), np.tile(dst_node, 7)
+        hin = np.repeat(np.arange(HEADING_SLOTS), src_node.size)
+        src_node, slot, dst_node = np.tile(src_node, HEADING_SLOTS), np.tile(slot, HEADING_SLOTS), np.tile(dst_node, HEADING_SLOTS)
         keep = allowed[hin, slot]
         src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
         return (src_node * 7 + hin, src_node, slot, dst_node)

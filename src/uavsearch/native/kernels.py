@@ -27,6 +27,7 @@ from collections import namedtuple
 
 import numpy as np
 
+from ..defaults import HEADING_SLOTS
 from .jit import load
 
 
@@ -284,7 +285,7 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
     nt = turn_next.shape[1]
     for t in range(layer_end[K - k]):
         v = cone[t]
-        for hh in range(7):
+        for hh in range(HEADING_SLOTS):
             V[K, v, hh] = alive_pen[K - 1, v, hh]
     G = np.empty(6)
     for kk in range(K - 1, k, -1):

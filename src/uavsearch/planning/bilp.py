@@ -12,6 +12,7 @@ K x 20 s); if it returns no walk, the stage falls back to APF.
 
 from __future__ import annotations
 
+from ..defaults import DEFAULT_FORMULATION
 import math
 
 from ..errors import InputError
@@ -48,7 +49,7 @@ def restart(state: MissionState):
 class BILPPlanner:
     name = "bilp"
 
-    def __init__(self, K: int, solver: str = "bnb", formulation: str = "paper-corrected",
+    def __init__(self, K: int, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
                  seconds_per_step: float = 20.0, tau: float = 1e-4, launch: tuple[float, float] | None = None,
                  dilated: bool = True) -> None:
         if isinstance(K, bool) or not isinstance(K, int) or K < 1:

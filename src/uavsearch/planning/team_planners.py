@@ -20,6 +20,7 @@ Team planners (``team = True``) return, for each aircraft, the next waypoints as
 
 from __future__ import annotations
 
+from ..defaults import DEFAULT_FORMULATION
 from ..errors import InputError
 from .baselines import PatternPlanner
 from .bilp import BILPPlanner, restart, stage_start
@@ -34,7 +35,7 @@ class JointPlanner:
 
     team = True
 
-    def __init__(self, K: int, solver: str = "bnb", formulation: str = "paper-corrected",
+    def __init__(self, K: int, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
                  seconds_per_step: float = 20.0, tau: float = 1e-4, separation: bool = True,
                  dilated: bool = True) -> None:
         if isinstance(K, bool) or not isinstance(K, int) or K < 2:

@@ -34,7 +34,9 @@ import networkx as nx
 import numpy as np
 import scipy.sparse as sp
 
-NO_HEADING = 6
+from ..defaults import HEADING_SLOTS
+
+NO_HEADING = HEADING_SLOTS - 1      # the slot of "no heading yet"
 #: Allowed heading changes, in multiples of 60 degrees (Figs. 1-2, 5-6): the physical fixed wing.
 FIXED_WING_TURNS = (-1, 0, 1)
 #: Printed constraint (14) with a_vv = 0 also lets a fixed wing fly straight back.
@@ -109,7 +111,7 @@ class WalkStructure:
 
     @property
     def headings_per_node(self) -> int:
-        return 7 if self.fixed_wing else 1
+        return HEADING_SLOTS if self.fixed_wing else 1
 
     @property
     def num_states(self) -> int:
@@ -155,7 +157,7 @@ class WalkStructure:
         else:
             rows_l, cols_l = [], []
             node = np.arange(n)
-            for h_in in range(7):
+            for h_in in range(HEADING_SLOTS):
                 for h_out in next_headings(h_in, self.turns):
                     j = nbr[:, h_out]
                     ok = j >= 0
