@@ -232,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--compare", default="", help="also fly these planners, e.g. apf,greedy,sweep,square")
     m.add_argument("--plot", default=None, help="PNG of map snapshots with path and FOV footprints")
     m.add_argument("--gif", default=None, help="animated GIF of the mission")
-    m.add_argument("--pod-plot", default=None, help="PNG of cumulative POD over time, every planner")
+    m.add_argument("--pod-plot", default=None, help="PNG of the cumulative POS (probability of success) over time, every planner")
     m.add_argument("--json", action="store_true", help="print the whole mission as one JSON object")
     m.add_argument("--trials", type=_int("trials", 1, MAX_COUNT), default=None,
                    help="with --mode sampled: draw this many seeded targets and report the time to detection")

@@ -206,20 +206,12 @@ def profile_ratios(rows: list[dict]) -> tuple[list[str], dict[str, list[float]],
     return solvers, ratios, len(shared)
 
 
-_STYLES = ("-", "--", "-.", ":")
-_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*")
+def _style(label: str, i: int = 0) -> dict:
+    """One meaning per colour in every figure (:mod:`uavsearch.field.palette`): the formulation's colour, the
+    backend's line style and marker."""
+    from ..field.palette import solver_style
 
-
-def _style(label: str, i: int) -> dict:
-    """Colour by backend, line style by formulation, a marker each: curves that can be told apart."""
-    import matplotlib.pyplot as plt
-
-    b, _, f = label.partition("/")
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    ci = _BACKEND_ORDER.index(b) if b in _BACKEND_ORDER else 5 + i
-    fi = {"": 0, "paper-corrected": 1, "flow": 2, "flow-fixed": 0, "paper-fixed": 3}.get(f, i)
-    return {"color": colours[ci % len(colours)], "linestyle": _STYLES[fi % len(_STYLES)],
-            "marker": _MARKERS[i % len(_MARKERS)], "markevery": 0.1, "markersize": 4, "linewidth": 1.4}
+    return solver_style(label)
 
 
 def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
@@ -230,7 +222,7 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     import matplotlib.pyplot as plt
 
     solvers, ratios, n_shared = profile_ratios(rows)
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    fig, ax = plt.subplots(figsize=(9.5, 4.8), layout="constrained")
     finite = [x for v in ratios.values() for x in v if math.isfinite(x)]
     tau_max = max(2.0, max(finite) * 1.5) if finite else 10.0
     taus = np.logspace(0, math.log2(tau_max), 400, base=2.0)
@@ -243,19 +235,25 @@ def performance_profile(rows: list[dict], path: str | os.PathLike) -> Path:
     ax.set_ylim(0, 1.02)
     ax.set_xlim(1, tau_max)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2, loc="lower right")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False,
+              title="backend/formulation", title_fontsize=7)           # beside the axes, never on the curves
     ax.set_title(f"Performance profile (Dolan-More), {n_shared} instances every solver ran", fontsize=10)
-    fig.tight_layout()
     return save_figure_atomic(fig, path)
 
 
 def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
-    """One panel per backend: shifted geometric mean time against K; colour per formulation, solid for the
-    dense and dotted for the scattered instances (a mean over both would hide that one type times out)."""
+    """One panel per backend: the mean time against K (the statistic of the paper's Table 1, so its Gurobi line
+    compares like with like; the tables give the shifted geometric means), a run not proved counted at its limit.
+    The formulation's colour (:mod:`uavsearch.field.palette`), solid for the dense and dotted for the scattered
+    instances (a mean over both would hide that one type times out); the time limit drawn over the curves; one
+    legend for the figure, below the panels."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    from ..field.palette import LIMIT_STYLE, PAPER_STYLE, backend_style, formulation_colour
 
     by = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     limits = {}
@@ -263,34 +261,38 @@ def time_vs_K(rows: list[dict], path: str | os.PathLike) -> Path:
         by[r["backend"]][(r["formulation"], r["instance"])][r["K"]].append(run_time(r))
         limits.setdefault(r["K"], r.get("time_limit"))
     backends = sorted(by, key=_label_order)
-    forms = sorted({f for b in by.values() for f, _ in b})
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    forms = sorted({f for b in by.values() for f, _ in b}, key=lambda f: (f != "native", f))
     cols = min(3, len(backends))
     nrows = math.ceil(len(backends) / cols)
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.4 * cols, 3.4 * nrows), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.4 * cols, 3.3 * nrows + 0.9), sharey=True, squeeze=False,
+                             layout="constrained")
     Kp = sorted(PAPER_TABLE1)
+    lim = sorted((k, v) for k, v in limits.items() if v)
     for ax, b in zip(axes.ravel(), backends):
+        marker = backend_style(b)[1]
         for (f, inst), d in sorted(by[b].items()):
             Ks = sorted(d)
-            ax.plot(Ks, [shifted_geomean(d[k], SMALL_SHIFT) for k in Ks], color=colours[forms.index(f) % len(colours)],
-                    linestyle="-" if inst == "dense" else ":", marker=_MARKERS[forms.index(f) % len(_MARKERS)],
-                    markersize=4, label=f"{'bnb' if f == 'native' else f}, {inst}")
-        ax.plot(Kp, [PAPER_TABLE1[k][1] for k in Kp], "k--", marker="s", markersize=3, linewidth=0.8,
-                label="paper: Gurobi avg")
-        lim = sorted((k, v) for k, v in limits.items() if v)
+            ax.plot(Ks, [float(np.mean(d[k])) for k in Ks], color=formulation_colour(f),
+                    linestyle="-" if inst == "dense" else ":", marker=marker, markersize=4, linewidth=1.5)
+        ax.plot(Kp, [PAPER_TABLE1[k][1] for k in Kp], **PAPER_STYLE)
         if lim:
-            ax.plot([k for k, _ in lim], [v for _, v in lim], "-", color="grey", alpha=0.5, linewidth=2,
-                    label="time limit")
+            ax.plot([k for k, _ in lim], [v for _, v in lim], **LIMIT_STYLE)
         ax.set_title(b, fontsize=10)
         ax.set_yscale("log")
         ax.set_xlabel("K")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=5.5)
     for ax in axes.ravel()[len(backends):]:
         ax.set_visible(False)
     for ax in axes[:, 0]:
-        ax.set_ylabel(f"sgm{SMALL_SHIFT:g} time, s (limit if unsolved)")
-    fig.tight_layout()
+        ax.set_ylabel("mean time, s (limit if not proved)")
+    handles = [Line2D([], [], color=formulation_colour(f), lw=2, label="bnb" if f == "native" else f) for f in forms]
+    handles += [Line2D([], [], color="0.3", lw=1.5, ls="-", label="dense"),
+                Line2D([], [], color="0.3", lw=1.5, ls=":", label="scattered"),
+                Line2D([], [], **{k: v for k, v in PAPER_STYLE.items() if k != "zorder"},
+                       label="paper: Gurobi, mean (Table 1)")]
+    if lim:
+        handles.append(Line2D([], [], **{k: v for k, v in LIMIT_STYLE.items() if k != "zorder"}, label="time limit"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6), fontsize=8, frameon=False)
     return save_figure_atomic(fig, path)
 
 

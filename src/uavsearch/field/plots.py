@@ -158,9 +158,11 @@ def pod_curves(results: list, path: str | os.PathLike, title: str = "", scenario
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
     step_s = scenario.geo.step_seconds if scenario is not None and scenario.geo is not None else None
+    from .palette import planner_colour
+
     for r in results:
         t = np.arange(1, r.steps + 1) * (step_s / 60.0 if step_s else 1.0)
-        ax.plot(t, r.cumulative_pod, label=f"{r.planner} (POS {r.pod:.3f})")
+        ax.plot(t, r.cumulative_pod, color=planner_colour(r.planner), lw=1.6, label=f"{r.planner} (POS {r.pod:.3f})")
     ax.set_xlabel("time (min)" if step_s else "time step")
     ax.set_ylabel("cumulative POS (probability of success)")
     ax.grid(alpha=0.3)

@@ -98,7 +98,7 @@ class MissionResult(PODCurve):
 
 
 def missions_text(results: list[MissionResult], header: str, mode: str) -> str:
-    """A header and one line per planner flown: its cumulative POD, detection and APF fallback steps."""
+    """A header and one line per planner flown: its cumulative POS (the paper's cumulative POD), detection and APF fallback steps."""
     lines = [header]
     width = max([8] + [len(r.planner) for r in results])
     for r in results:
@@ -107,7 +107,7 @@ def missions_text(results: list[MissionResult], header: str, mode: str) -> str:
             extra = (f", target detected at step {r.detected_at}" if r.detected_at is not None
                      else ", target not detected")
         fb = r.fallbacks
-        lines.append(f"{r.planner:{width}s} cumulative POD {r.pod:.4f}{extra}"
+        lines.append(f"{r.planner:{width}s} cumulative POS {r.pod:.4f}{extra}"
                      + (f" ({fb} APF fallback steps)" if fb else ""))
     return "\n".join(lines)
 

@@ -102,7 +102,9 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
 
     kinds = sorted({r["instance"] for r in rows})
     fig, axes = plt.subplots(1, len(kinds), figsize=(6.4 * len(kinds), 4.6), squeeze=False, layout="constrained")
-    colours = dict(zip(PLANNERS, ("tab:red", "tab:orange", "tab:blue", "tab:grey", "tab:green")))
+    from ..field.palette import planner_colour
+
+    colours = {p: planner_colour(p) for p in PLANNERS}
     for ax, kind in zip(axes[0], kinds):
         rs = [r for r in rows if r["instance"] == kind]
         Ks = sorted({r["K"] for r in rs})
@@ -110,7 +112,8 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
         for p_i, p in enumerate(PLANNERS):
             data = [[r[f"pod_{p}"] for r in rs if r["K"] == K] for K in Ks]
             pos = np.arange(len(Ks)) + (p_i - (len(PLANNERS) - 1) / 2) * width
-            b = ax.boxplot(data, positions=pos, widths=width * 0.85, patch_artist=True, showfliers=False)
+            b = ax.boxplot(data, positions=pos, widths=width * 0.85, patch_artist=True, showfliers=False,
+                           medianprops={"color": "black", "linewidth": 1.2})
             for patch in b["boxes"]:
                 patch.set_facecolor(colours[p])
                 patch.set_alpha(0.55)
@@ -118,7 +121,7 @@ def figure(rows: list[dict], path: str | os.PathLike) -> Path:
                 ax.plot([], [], "s", color=colours[p], alpha=0.7, label=p)
         ax.set_xticks(range(len(Ks)), [str(k) for k in Ks])
         ax.set_xlabel("lookahead K (steps per stage)")
-        ax.set_ylabel("cumulative probability of detection")
+        ax.set_ylabel("cumulative POS (probability of success)")
         ax.set_title(f"{kind} map, two aircraft ({len(rs)} instances)")
         ax.grid(alpha=0.3, axis="y")
     fig.legend(loc="outside lower center", ncol=len(PLANNERS), fontsize=8, frameon=False)
