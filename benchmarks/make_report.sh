@@ -30,4 +30,4 @@ uavsearch report "${SRC[@]}" -o docs/benchmarks.md --generated-by "bash benchmar
 LSRC=(--csv docs/results/lattice.csv)
 [ -f results/lattice.sqlite ] && LSRC=(--db results/lattice.sqlite --export-csv docs/results/lattice.csv)
 uavsearch report "${LSRC[@]}" -o docs/lattice.md --generated-by "bash benchmarks/make_report.sh (step 4)" \
-    --note "Solve time against lattice size: the paper's maps flown at lattice spacings 4, 3 and 2 target cells (sweep --speeds)."
+    --note "Solve time against lattice size: the paper's maps flown at lattice spacings 4, 3 and 2 target cells (sweep --speeds). Measured while CI's slow test set ran on this 2-core machine (sweep at nice 5, one worker): read the times as upper bounds."
