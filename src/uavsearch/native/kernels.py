@@ -288,7 +288,7 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
         for hh in range(HEADING_SLOTS):
             V[K, v, hh] = alive_pen[K - 1, v, hh]
     G = np.empty(6)
-    for kk in range(K - 1, k, -1):
+    for kk in range(K - 1, max(k, 0), -1):            # steps >= 1: the search's hot loop
         rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
@@ -298,24 +298,36 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
                 j = nbr[v, h]
                 g = -np.inf
                 if j >= 0:
-                    g = r[rk + j] + V[kk + 1, j, h]
-                    if kk >= 1:
-                        g -= ov[base + h]
+                    g = r[rk + j] + V[kk + 1, j, h] - ov[base + h]
                 G[h] = g
                 best_any = max(best_any, g)
             for hin in range(6):
                 b = G[turn_next[hin, 0]]
                 for ti in range(1, nt):
                     b = max(b, G[turn_next[hin, ti]])
-                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin] if kk >= 1 else b
-            V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6] if kk >= 1 else best_any
+                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
+            V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
+    if k < 0:                                            # step 0 of a start state: no overlap, no aliveness
+        for t in range(layer_end[-k]):
+            v = cone[t]
+            best_any = -np.inf
+            for h in range(6):
+                j = nbr[v, h]
+                G[h] = r[j] + V[1, j, h] if j >= 0 else -np.inf
+                best_any = max(best_any, G[h])
+            for hin in range(6):
+                b = G[turn_next[hin, 0]]
+                for ti in range(1, nt):
+                    b = max(b, G[turn_next[hin, ti]])
+                V[0, v, hin] = b
+            V[0, v, 6] = best_any
 
 
 def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
     for t in range(layer_end[K - k]):
         v = cone[t]
         V[K, v, 0] = alive_pen[K - 1, v, 0]
-    for kk in range(K - 1, k, -1):
+    for kk in range(K - 1, max(k, 0), -1):            # steps >= 1: the search's hot loop
         rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
@@ -324,9 +336,17 @@ def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
             for h in range(H):
                 j = nbr[v, h]
                 if j >= 0:
-                    best = max(best, r[rk + j] + V[kk + 1, j, 0] - ov[base + h] if kk >= 1 else
-                               r[rk + j] + V[kk + 1, j, 0])
-            V[kk, v, 0] = best + alive_pen[kk - 1, v, 0] if kk >= 1 else best
+                    best = max(best, r[rk + j] + V[kk + 1, j, 0] - ov[base + h])
+            V[kk, v, 0] = best + alive_pen[kk - 1, v, 0]
+    if k < 0:                                            # step 0 of a start state: no overlap, no aliveness
+        for t in range(layer_end[-k]):
+            v = cone[t]
+            best = -np.inf
+            for h in range(H):
+                j = nbr[v, h]
+                if j >= 0:
+                    best = max(best, r[j] + V[1, j, 0])
+            V[0, v, 0] = best
 
 
 def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
