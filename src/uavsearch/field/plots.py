@@ -1,4 +1,4 @@
-"""Pictures of missions: map snapshots with path and FOV footprints (as Figs. 8-9), a GIF, POD curves."""
+"""Pictures of missions: map snapshots with path and FOV footprints (as Figs. 8-9), a GIF, POS curves."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Flow formulations on the time-expanded line graph (issue: tighter formulations).
+"""Flow formulations on the time-expanded line graph (the tighter formulations of the design).
 
 Variables:
 

@@ -1,4 +1,4 @@
-"""The branch and bound's depth-first search as one compiled loop (numba); :mod:`uavsearch.solvers.bnb` drives it.
+"""The branch and bound's depth-first search as one compiled loop (numba); :class:`~uavsearch.native.search.CompiledSearch` drives it.
 
 The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBound` (its ``_expand_list``,
 ``_node`` and ``_children``), node for node, without Python per node:

@@ -1,4 +1,5 @@
-"""Solvers: backends that compile the BILP spec (HiGHS, SCIP, CP-SAT, CVXPY) and native ones (enumeration)."""
+"""Solvers: backends that compile the BILP spec (HiGHS, SCIP, CP-SAT, CVXPY) and native ones (bnb, enumeration,
+the sequential team heuristic)."""
 
 from .api import solve
 from .base import Backend, NativeBackend, SpecBackend
