@@ -170,3 +170,27 @@ def test_the_library_refuses_what_the_command_line_refuses(tmp_path):
         team_from_specs(["fixed-wing:slow"], Platform())
     with pytest.raises(InputError, match="K"):
         build_problem(open_instance("dense", 0), 201)
+
+
+def test_solver_options_cannot_break_the_promises_the_package_keeps(capsys):
+    """A --solver-option that would override the time limit, the gap, the threads, the seed or the Ctrl-C handling
+    is refused naming the option to use instead; a non-finite value is refused; an ordinary option passes."""
+    from uavsearch.errors import InputError
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import scattered_instance
+    from uavsearch.solvers import SolveOptions, solve
+
+    p = build_problem(scattered_instance(1), 3)
+    for backend, key, value, hint in (("highs", "time_limit", 1e9, "--time-limit"), ("highs", "threads", 8, "--threads"),
+                                      ("scip", "limits/time", 1e9, "--time-limit"), ("cpsat", "catch_sigint_signal",
+                                                                                     True, "Ctrl-C"),
+                                      ("cpsat", "num_workers", 8, "--threads"), ("highs", "MIP_REL_GAP", 0.5, "--gap")):
+        with pytest.raises(InputError, match=f"^solver_option='{key}=.*{hint}"):
+            solve(p, backend, options=SolveOptions(solver_options={key: value}))
+    with pytest.raises(InputError, match="finite"):
+        solve(p, "highs", options=SolveOptions(solver_options={"mip_heuristic_effort": float("nan")}))
+    assert solve(p, "highs", options=SolveOptions(solver_options={"mip_heuristic_effort": 0.1})).status.value == "optimal"
+    assert main(["solve", "--instance", "scattered", "-K", "3", "--solver", "highs", "--solver-option",
+                 "time_limit=1000"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "time_limit=1000" in err[0] and "--time-limit" in err[0]

@@ -25,6 +25,17 @@ def enforce_supports(backend, options: SolveOptions) -> None:
         raise InputError("threads", options.threads, f"{backend.name} runs on one thread; use --threads 1")
     if options.solver_options and "solver_options" not in sup:
         raise InputError("solver_option", ",".join(options.solver_options), f"{backend.name} takes no solver options")
+    import math
+
+    for key, value in options.solver_options.items():
+        protected = backend.protected.get(key) if isinstance(key, str) else None
+        if protected is None and isinstance(key, str):
+            protected = {k.lower(): f for k, f in backend.protected.items()}.get(key.lower())
+        if protected is not None:
+            raise InputError("solver_option", f"{key}={value}", f"is set by uavsearch from --{protected.replace('_', '-')}"
+                             if protected.isidentifier() else f"is kept by uavsearch ({protected})")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError("solver_option", f"{key}={value}", "must be a finite number")
     if options.seed and "seed" not in sup:
         raise InputError("solver_seed", options.seed, f"{backend.name} has no random seed to set")
     if options.time_limit is not None and "time_limit" not in sup:

@@ -27,6 +27,9 @@ class Backend(ABC):
     #: a heuristic: a plan, never a proof (left out of ``--solver all`` and of the conformance suite)
     heuristic: ClassVar[bool] = False
     supports: ClassVar[frozenset[str]] = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose"})
+    #: the solver's own options that the package sets from :class:`SolveOptions` (option -> the field to use): a
+    #: ``--solver-option`` may not change them, or a time limit, a gap or a thread count would stop being kept
+    protected: ClassVar[dict[str, str]] = {}
     description: ClassVar[str] = ""
 
     @classmethod

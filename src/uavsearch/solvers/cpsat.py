@@ -71,6 +71,9 @@ class CpSatBackend(SpecBackend):
     package = "ortools"
     module = "ortools.sat.python.cp_model"
     supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
+    protected = {"max_time_in_seconds": "time_limit", "num_workers": "threads", "num_search_workers": "threads",
+                 "relative_gap_limit": "gap", "random_seed": "solver_seed", "log_search_progress": "verbose",
+                 "catch_sigint_signal": "Ctrl-C (CP-SAT's own handler can deadlock)"}
     description = "OR-Tools CP-SAT (Apache 2.0); objective scaled to integers"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:

@@ -31,6 +31,8 @@ class CvxpyBackend(SpecBackend):
     package = "cvxpy"
     module = "cvxpy"
     supports = frozenset({"time_limit", "threads", "rel_gap", "verbose", "solver_options"})
+    protected = {"time_limit": "time_limit", "threads": "threads", "mip_rel_gap": "gap", "scip_params": "gap",
+                 "verbose": "verbose", "solver": "the MILP solver under CVXPY, chosen by uavsearch"}
     description = "CVXPY modelling layer over HiGHS or SCIP"
 
     def __init__(self, inner: str | None = None) -> None:

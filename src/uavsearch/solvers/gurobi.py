@@ -57,6 +57,8 @@ class GurobiBackend(SpecBackend):
     package = "gurobipy"
     module = "gurobipy"
     supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
+    protected = {"TimeLimit": "time_limit", "Threads": "threads", "MIPGap": "gap", "MIPGapAbs": "gap", "Seed": "solver_seed",
+                 "OutputFlag": "verbose"}
     description = "Gurobi (commercial; pip's gurobipy solves models up to 2000 variables and rows without a licence)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:

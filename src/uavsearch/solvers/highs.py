@@ -41,6 +41,8 @@ class HighsBackend(SpecBackend):
     package = "highspy"
     module = "highspy"
     supports = frozenset({"time_limit", "threads", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
+    protected = {"time_limit": "time_limit", "threads": "threads", "mip_rel_gap": "gap", "mip_abs_gap": "gap",
+                 "random_seed": "solver_seed", "output_flag": "verbose", "presolve_rule_off": "a known HiGHS bug"}
     description = "HiGHS MIP solver (MIT licence)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:

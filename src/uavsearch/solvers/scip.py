@@ -40,6 +40,8 @@ class ScipBackend(SpecBackend):
     package = "pyscipopt"
     module = "pyscipopt"
     supports = frozenset({"time_limit", "rel_gap", "seed", "verbose", "warm_start", "solver_options"})
+    protected = {"limits/time": "time_limit", "timing/clocktype": "time_limit", "limits/gap": "gap",
+                 "limits/absgap": "gap", "randomization/randomseedshift": "solver_seed"}
     description = "SCIP Optimization Suite (Apache 2.0)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
