@@ -302,6 +302,40 @@ class StepSize:
         return self.theta * (bound - target) / norm
 
 
+class NoStep(Exception):
+    """Raised by an ``evaluate`` of :func:`subgradient`: there is nothing to price (no walk from here)."""
+
+
+def subgradient(lam: np.ndarray, upper: np.ndarray, evaluate, steps: StepSize, iterations: int, tol: float,
+                target, stop=None):
+    """The one subgradient method of the package, on Lagrangian prices ``0 <= lam <= upper``.
+
+    ``evaluate(lam)`` returns ``(bound, g, extra)``: the bound at ``lam``, a subgradient (``None``: no step can be
+    taken from here, e.g. no maximiser) and what the caller keeps with the best bound; it raises :class:`NoStep`
+    when there is nothing to price (the method then stops and says so).  Each step is Polyak's toward ``target()`` (the incumbent's value) with
+    ``steps``' length rule, projected on the box; it stops after ``iterations``, at a zero subgradient, without
+    a target (``-inf``), or when ``stop(bound, best bound)`` says so.  An improvement must exceed ``tol``.
+    Returns ``(best bound, its prices, its extra, stopped by NoStep)``."""
+    best_b, best_lam, best_extra = np.inf, lam, None
+    for _ in range(iterations):
+        try:
+            b, g, extra = evaluate(lam)
+        except NoStep:
+            return best_b, best_lam, best_extra, True
+        improved = b < best_b - tol
+        if improved:
+            best_b, best_lam, best_extra = b, lam, extra
+        steps.record(improved)
+        if g is None:
+            break
+        t = target()
+        norm = float(g @ g)
+        if norm == 0 or t == NEG or (stop is not None and stop(b, best_b)):
+            break
+        lam = np.clip(lam - steps.length(b, t, norm) * g, 0.0, upper)
+    return best_b, best_lam, best_extra, False
+
+
 def _scatter_columns(M: sp.csc_matrix, cols: np.ndarray, ncols: int) -> sp.csc_matrix:
     """Place the columns of ``M`` at positions ``cols`` of a wider zero matrix."""
     M = M.tocsc()
@@ -441,27 +475,24 @@ class ThroughBounds:
         """Subgradient steps on the root bound ``sum(w - lam) + max_root DP_lam`` (Polyak step)."""
         if iterations <= 0:
             return None
-        lam, best_lam, best_b, steps = w.copy(), None, np.inf, StepSize.rule("shrink-every-miss")
-        for _ in range(iterations):
+        scale = max(self.total, 1e-300)
+
+        def evaluate(lam):
             V, r, ov = self._dp(lam)
             roots = self._roots(V, r)
             if not roots:
-                break
+                raise NoStep
             b = float((w - lam).sum()) + roots[0][0]
-            improved = b < best_b - 1e-15 * max(self.total, 1e-300)
-            if improved:
-                best_b, best_lam = b, lam.copy()
-            steps.record(improved)
             path = self._trace(V, r, ov, 4, roots)
             if path is None:
-                break
+                return b, None, None
             self._offer(path)
-            g = self.bm.runs(path) - 1.0
-            norm = float(g @ g)
-            if norm == 0 or b - self.walk_value <= 1e-12 * max(self.total, 1e-300):
-                break
-            lam = np.clip(lam - steps.length(b, self.walk_value, norm) * g, 0.0, w)
-        return best_lam
+            return b, self.bm.runs(path) - 1.0, None
+
+        best_b, best_lam, _, _ = subgradient(w.copy(), w, evaluate, StepSize.rule("shrink-every-miss"), iterations,
+                                             1e-15 * scale, lambda: self.walk_value,
+                                             lambda b, _best: b - self.walk_value <= 1e-12 * scale)
+        return best_lam if best_b < np.inf else None
 
     def tighten_elementary(self, incumbent: float, labels: int, words: int, iterations: int,
                            rel_tol: float = 1e-9) -> dict:

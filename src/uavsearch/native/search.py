@@ -30,7 +30,7 @@ import numpy as np
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
-from .bounds import NEG, StateBound, StepSize
+from .bounds import NEG, NoStep, StateBound, StepSize, subgradient
 from .elementary import DSSR_ITERATIONS, WORDS as ELEMENTARY_WORDS
 from .kernels import Moves, Operators, Scratch, Settings, Stack
 from .parallel import DepthFirstSearch, SearchTimeout
@@ -269,29 +269,24 @@ class BranchAndBound(DepthFirstSearch):
 
     def _tighten_root_prices(self, roots_fn) -> None:
         """Subgradient steps on ``lam`` at the root (Polyak step against the incumbent)."""
-        best_bound, best_lam = np.inf, self.lam.copy()
-        steps = StepSize()
-        for _ in range(self.lagrangian_iterations):
-            lam, const = self._priced()
-            V, r, ov = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1, overlaps=True)
+        def evaluate(lam):
+            self.lam = lam
+            lam_u, const = self._priced()
+            V, r, ov = self.bm.value_to_go(lam_u, 0 if self.p.start_nodes is not None else 1, overlaps=True)
             roots = roots_fn(V, r, const, best_only=True)
             if not roots:
-                return
+                raise NoStep
             b, k0, v, h = roots[0]
-            improved = b < best_bound - 10 * self.eps
-            if improved:
-                best_bound, best_lam = b, self.lam.copy()
-            steps.record(improved)
             # the DP's own maximiser: its pairwise count is the subgradient of the priced bound
             path = self.bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else [])
             if path is None:
-                return
+                return b, None, None
             self._offer(path)
-            g = self.bm.runs(path) - (self.lam < self.w * (1 - 1e-12))
-            norm = float(g @ g)
-            if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
-                break
-            self.lam = np.clip(self.lam - steps.length(b, self.best_value, norm) * g, 0.0, self.w)
+            return b, self.bm.runs(path) - (lam < self.w * (1 - 1e-12)), None
+
+        _, best_lam, _, _ = subgradient(self.lam.copy(), self.w, evaluate, StepSize(), self.lagrangian_iterations,
+                                        10 * self.eps, lambda: self.best_value,
+                                        lambda b, _best: b - self.best_value <= 10 * self.eps)
         self.lam = best_lam
 
     def path_value(self, path: list[tuple[int, int]]) -> float:
@@ -511,32 +506,27 @@ class BranchAndBound(DepthFirstSearch):
         ``0 <= lam <= u`` the subtree is worth at most ``value + sum(u - lam)`` plus the longest path priced with
         ``lam``.  Returns the smallest such bound, its prices and ``(V, r, constant)`` for the children."""
         hs = h if self.bm.fixed else 0
-        lam = np.minimum(self.lam, u)
+        lam0 = np.minimum(self.lam, u)
         live = u > 0
-        best_b, best_lam, best_pre = np.inf, lam, None
-        steps = StepSize(**NODE_PRICE_STEPS)
-        for _ in range(self.node_price_iterations):
+
+        def evaluate(lam):
             V, r, ov = self.bm.value_to_go(lam, k + 1, overlaps=True)
             own = V[k][v, hs]
             if own == NEG:
-                return NEG, lam, None
+                raise NoStep
             const = float((u - lam).sum())
-            b = value + const + own
             # the DP's own maximiser from the node: its pairwise count is the subgradient
             rest = self.bm.argmax_walk(V, r, ov, k, v, h)
-            improved = b < best_b - 10 * self.eps
-            if improved:
-                best_b, best_lam, best_pre = b, lam, (V, r, const)
-            steps.record(improved)
-            if rest is None or b <= self._threshold() or self.best_value == NEG:
-                break
+            if rest is None:
+                return value + const + own, None, (V, r, const)
             g = self.bm.runs(rest) - (lam < u * (1 - 1e-12))
             g[~live] = 0.0
-            norm = float(g @ g)
-            if norm == 0:
-                break
-            lam = np.clip(lam - steps.length(b, self.best_value, norm) * g, 0.0, u)
-        return best_b, best_lam, best_pre
+            return value + const + own, g, (V, r, const)
+
+        best_b, best_lam, best_pre, no_walk = subgradient(
+            lam0, u, evaluate, StepSize(**NODE_PRICE_STEPS), self.node_price_iterations, 10 * self.eps,
+            lambda: self.best_value, lambda b, _best: b <= self._threshold())
+        return (NEG, lam0, None) if no_walk and best_pre is None else (best_b, best_lam, best_pre)
 
     def _children(self, path, value, k, v, h, V, r, Vl, rl, const, cap=np.inf):
         priced = Vl is not None

@@ -49,7 +49,7 @@ import time
 import numpy as np
 
 from ..problem.kinematics import NO_HEADING, turn_allowed
-from .bounds import NEG, StepSize
+from .bounds import NEG, NoStep, StepSize, subgradient
 from .parallel import DepthFirstSearch, SearchTimeout
 from .search import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
 
@@ -293,35 +293,29 @@ class TeamBranchAndBound(DepthFirstSearch):
         """Subgradient steps on ``lam`` at the root against the incumbent (Polyak step)."""
         if not self.priced or self.lagrangian_iterations <= 0:
             return
-        best_bound, best_lam, steps = np.inf, self.lam.copy(), StepSize()
-        for _ in range(self.lagrangian_iterations):
-            lam = self.lam
+        def evaluate(lam):
             b = float((self.w - lam).sum())
             g = -(lam < self.w * (1 - 1e-12)).astype(np.float64)
             paths = []
             for m in self.members:
                 vals, V, r, ov = m.root_values(lam[m.idx], overlaps=True)
                 if not vals.size or vals.max() == NEG:
-                    return
+                    raise NoStep
                 i = int(np.argmax(vals))
                 b += float(vals[i])
                 k0, v, h = m.roots[i]
                 # the DP's own maximiser: its pairwise count is the member's part of the subgradient
                 path = m.bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else [])
                 if path is None:
-                    return
+                    raise NoStep
                 paths.append(path)
                 g[m.idx] += m.bm.runs(path)       # idx is one-to-one
             self._offer_if_feasible(paths)
-            improved = b < best_bound - 10 * self.eps
-            if improved:
-                best_bound, best_lam = b, self.lam.copy()
-            steps.record(improved)
-            norm = float(g @ g)
-            if norm == 0 or self.best_value == NEG or b - self.best_value <= 10 * self.eps:
-                break
-            self.lam = np.clip(self.lam - steps.length(b, self.best_value, norm) * g, 0.0, self.w)
-        self.lam = best_lam
+            return b, g, None
+
+        _, self.lam, _, _ = subgradient(self.lam.copy(), self.w, evaluate, StepSize(), self.lagrangian_iterations,
+                                        10 * self.eps, lambda: self.best_value,
+                                        lambda b, _best: b - self.best_value <= 10 * self.eps)
 
     def _offer_if_feasible(self, paths) -> None:
         if self.sep:
@@ -469,17 +463,17 @@ class TeamBranchAndBound(DepthFirstSearch):
         m = self.members[j]
         u = self._uncovered()
         live = u > 0
-        lam = np.minimum(self.lam, u)
-        best_b, best_lam, best_pre, steps = np.inf, lam, None, StepSize(**NODE_PRICE_STEPS)
+        lam0 = np.minimum(self.lam, u)
         hs = h if m.fixed else 0
-        for _ in range(self.node_price_iterations):
+
+        def evaluate(lam):
             g = -(lam < u * (1 - 1e-12)).astype(np.float64)
             V, r, ov = m.bm.value_to_go(lam[m.idx], k + 1, overlaps=True)
             own = V[k][v, hs]
             # the DPs' own maximisers: their pairwise counts make the subgradient
             rest = m.bm.argmax_walk(V, r, ov, k, v, h) if own > NEG else None
             if rest is None:
-                return NEG, lam, None
+                raise NoStep
             tail = float((u - lam).sum())
             g[m.idx] += m.bm.runs(rest)
             plan = [list(p) for p in self.paths[:j]] + [self.paths[j] + rest]
@@ -488,7 +482,7 @@ class TeamBranchAndBound(DepthFirstSearch):
                 vals, Vt, rt, ovt = mm.root_values(lam[mm.idx], overlaps=True)
                 lo = self._min_root(jj, upto=j)
                 if lo >= vals.size or vals[lo:].max() == NEG:
-                    return NEG, lam, None
+                    raise NoStep
                 i = lo + int(np.argmax(vals[lo:]))
                 k0, v0, h0 = mm.roots[i]
                 path = mm.bm.argmax_walk(Vt, rt, ovt, k0, v0, h0, [(k0, v0)] if k0 > 0 else [])
@@ -496,18 +490,14 @@ class TeamBranchAndBound(DepthFirstSearch):
                 g[mm.idx] += mm.bm.runs(path)
                 plan.append(path)
             self._offer_if_feasible(plan)
-            b = value + own + tail
-            improved = b < best_b - 10 * self.eps
-            if improved:
-                # the children's bounds come from this DP: value + r[k, v'] + V[k+1][v', h'] + tail
-                best_b, best_lam, best_pre = b, lam, (V, r, tail)
-            steps.record(improved)
             g[~live] = 0.0
-            norm = float(g @ g)
-            if norm == 0 or self.best_value == NEG or best_b <= self._threshold():
-                break
-            lam = np.clip(lam - steps.length(b, self.best_value, norm) * g, 0.0, u)
-        return best_b, best_lam, best_pre
+            # the children's bounds come from this DP: value + r[k, v'] + V[k+1][v', h'] + tail
+            return value + own + tail, g, (V, r, tail)
+
+        best_b, best_lam, best_pre, no_plan = subgradient(
+            lam0, u, evaluate, StepSize(**NODE_PRICE_STEPS), self.node_price_iterations, 10 * self.eps,
+            lambda: self.best_value, lambda _b, best: best <= self._threshold())
+        return (NEG, lam0, None) if no_plan else (best_b, best_lam, best_pre)
 
     def _expand(self, j: int, value: float, k: int, v: int, h: int, stale, pre=None, cap: float = np.inf) -> None:
         """Bound the children of a node of aircraft ``j`` and search them, best bound first.
