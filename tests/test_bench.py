@@ -211,7 +211,7 @@ def test_lattice_size_is_an_axis_of_the_sweep_and_the_report(tmp_path):
     db = tmp_path / "lat.db"
     # a database written before the lattice columns existed: opened for writing, it gets them
     old = sqlite3.connect(db)
-    old.execute(SCHEMA.replace(",\n    speed REAL, lattice_nodes INTEGER", ""))
+    old.execute(SCHEMA.replace(",\n    " + ", ".join(f"{c} {t}" for c, t in ADDED_COLUMNS.items()), ""))
     old.commit()
     old.close()
     assert main(["sweep", "--db", str(db), "--seeds", "1", "-K", "3", "--instances", "scattered", "--solvers", "bnb",
@@ -234,3 +234,32 @@ def test_lattice_size_is_an_axis_of_the_sweep_and_the_report(tmp_path):
     committed = rows_from_csv(Path(__file__).resolve().parent.parent / "docs" / "results" / "comparison.csv")
     assert committed and all(r["speed"] is None for r in committed)
     assert main(["sweep", "--db", str(db), "--speeds", "0", "--dry-run"]) == 2
+
+
+def test_solver_seeds_are_a_design_dimension_with_their_own_report_section(tmp_path):
+    """``sweep --solver-seeds``: every backend with a seed solves each instance once per seed (bnb, which has none,
+    once); seed 0 keeps the key of a run without the option (a resumed comparison reuses it); the report measures
+    the spread across seeds in its own section and leaves the extra seeds out of the per-K tables."""
+    from uavsearch.bench import plan_table1
+    from uavsearch.bench.store import read_rows
+    from uavsearch.cli import main
+
+    plan = plan_table1(["scattered"], [1], [3], ["flow"], ["highs", "bnb"], time_limit=10, solver_seeds=[0, 1, 2])
+    assert sorted((r.backend, r.solver_seed) for r in plan) == [("bnb", 0), ("highs", 0), ("highs", 1), ("highs", 2)]
+    plain = plan_table1(["scattered"], [1], [3], ["flow"], ["highs"], time_limit=10)
+    assert plain[0].key == next(r.key for r in plan if r.backend == "highs" and r.solver_seed == 0)
+    db = tmp_path / "var.db"
+    assert main(["sweep", "--db", str(db), "--seeds", "1", "-K", "3", "--instances", "scattered", "--solvers",
+                 "highs,bnb", "--formulations", "flow", "--solver-seeds", "0,1,2", "--time-limit", "10",
+                 "--no-progress", "--workers", "1"]) == 0
+    rows = read_rows(db)
+    assert sorted(r["solver_seed"] for r in rows if r["backend"] == "highs") == [0, 1, 2]
+    assert len({round(r["objective"], 12) for r in rows}) == 1          # every seed proves the same optimum
+    out = tmp_path / "rep" / "r.md"
+    assert main(["report", "--db", str(db), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "## Performance variability over solver seeds (3 runs)" in text
+    assert "| highs/flow | 3 | 1 | 3 | 1 / 0 / 0 |" in text
+    assert (out.parent / "img" / "variability.png").stat().st_size > 5_000
+    assert main(["sweep", "--db", str(db), "--solver-seeds", "-1", "--dry-run"]) == 2
+

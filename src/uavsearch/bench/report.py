@@ -458,6 +458,79 @@ def _section(rows: list[dict], img: Path, tag: str, ref: dict) -> tuple[list[str
     return parts, [("Performance profile", prof), ("Time against K", tk)]
 
 
+def _variability_groups(rows: list[dict]) -> dict:
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(solver_label(r), r["instance"], r["seed"], r["K"], r.get("time_limit"), r.get("speed"))].append(r)
+    return groups
+
+
+def variability_rows(rows: list[dict]) -> list[dict]:
+    """The runs of instances solved under two or more solver seeds (a variability design), seed 0 included."""
+    return [r for rs in _variability_groups(rows).values()
+            if len({r.get("solver_seed") or 0 for r in rs}) > 1 for r in rs]
+
+
+def variability_table(rows: list[dict]) -> str:
+    """Per solver and K: proved under every / some / no seed, and the spread of the time across seeds."""
+    per = defaultdict(list)
+    for (lab, _inst, _seed, K, _tl, _sp), rs in _variability_groups(rows).items():
+        per[(lab, K)].append(rs)
+    lines = ["| solver | K | instances | seeds | proved under every seed / some / none | max/min time, median | "
+             "max/min time, largest | CV of time, median |", "|---|---:|---:|---:|---|---:|---:|---:|"]
+    for (lab, K), groups in sorted(per.items(), key=lambda kv: (_label_order(kv[0][0]), kv[0][1])):
+        every = some = none = 0
+        ratios, cvs = [], []
+        for rs in groups:
+            proved = [r["status"] == "optimal" for r in rs]
+            every += all(proved)
+            some += any(proved) and not all(proved)
+            none += not any(proved)
+            if all(proved):
+                t = np.array([run_time(r) for r in rs])
+                ratios.append(float(t.max() / max(t.min(), 1e-9)))
+                cvs.append(float(t.std() / max(t.mean(), 1e-9)))
+        seeds = sorted({len(rs) for rs in groups})
+        lines.append(f"| {lab} | {K} | {len(groups)} | {'/'.join(map(str, seeds))} | {every} / {some} / {none} | "
+                     f"{_f(float(np.median(ratios)) if ratios else None, '.2f')} | "
+                     f"{_f(max(ratios) if ratios else None, '.2f')} | "
+                     f"{_f(float(np.median(cvs)) if cvs else None, '.2f')} |")
+    return "\n".join(lines)
+
+
+def variability_figure(rows: list[dict], path: str | os.PathLike) -> Path:
+    """Each instance's time under every solver seed (a dot per seed, a line from the fastest to the slowest), one
+    row per solver, instances sorted by their median time; the time limit drawn over them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..field.palette import LIMIT_STYLE, solver_style
+
+    per = defaultdict(list)
+    for (lab, inst, seed, K, tl, _sp), rs in _variability_groups(rows).items():
+        per[lab].append((f"{inst[0]}{seed}K{K}", [run_time(r) for r in rs], tl))
+    labels = sorted(per, key=_label_order)
+    fig, axes = plt.subplots(len(labels), 1, figsize=(9.0, 2.4 * len(labels) + 0.4), squeeze=False,
+                             layout="constrained", sharey=True)
+    for ax, lab in zip(axes[:, 0], labels):
+        items = sorted(per[lab], key=lambda it: float(np.median(it[1])))
+        style = solver_style(lab)
+        for x, (_name, ts, _tl) in enumerate(items):
+            ax.plot([x, x], [min(ts), max(ts)], color=style["color"], lw=1.5, alpha=0.6)
+            ax.plot([x] * len(ts), ts, linestyle="", marker=style["marker"], color=style["color"], ms=4)
+        limits = {tl for _n, _t, tl in items if tl}
+        for tl in limits:
+            ax.axhline(tl, **{k: v for k, v in LIMIT_STYLE.items() if k != "zorder"}, zorder=6)
+        ax.set_xticks(range(len(items)), [it[0] for it in items], rotation=90, fontsize=7)
+        ax.set_yscale("log")
+        ax.set_ylabel("build + solve s")
+        ax.set_title(f"{lab}: each instance under every solver seed (dashed: the time limit)", fontsize=9)
+        ax.grid(alpha=0.3, which="both", axis="y")
+    return save_figure_atomic(fig, path)
+
+
 def time_overshoot(rows: list[dict]) -> str:
     by = defaultdict(list)
     for r in rows:
@@ -480,8 +553,9 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
     parts = ["# Benchmarks", "", machine_header(command, rows), ""] + ([note, ""] if note else [])
     groups = defaultdict(list)
     lattice = [r for r in rows if r.get("speed") is not None]      # a lattice-size design: its own section
+    varied = variability_rows(rows)                                # a solver-seed design: its own section too
     for r in rows:
-        if r.get("speed") is None:
+        if r.get("speed") is None and not (r.get("solver_seed") or 0):
             groups[regime(r)].append(r)
     for i, (name, rs) in enumerate(sorted(groups.items(), key=lambda kv: -len(kv[1]))):
         tag = "" if i == 0 else f"-{i + 1}"
@@ -496,6 +570,16 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
                   "spacing in target cells). Each cell: proved / runs, sgm10 of build + solve seconds.", "",
                   lattice_table(lattice), "", f"![Time against lattice size](img/{tl.name})", "",
                   "### Correctness (lattice-size runs)", "", correctness_markdown(lattice, reference_optima(rows)), ""]
+    if varied:
+        fv = variability_figure(varied, img / "variability.png")
+        parts += [f"## Performance variability over solver seeds ({len(varied)} runs)", "",
+                  "The same instance, formulation and limit solved with several random seeds of the solver "
+                  "(`sweep --solver-seeds`), as MIPLIB 2017 measures performance variability. Per solver and K: "
+                  "the instances, how many were proved under every seed, under some or under none, and over the "
+                  "instances proved under every seed the median and the largest max/min ratio of build + solve "
+                  "seconds across seeds and the median coefficient of variation.", "",
+                  variability_table(varied), "", f"![Variability over solver seeds](img/{fv.name})", "",
+                  "### Correctness (variability runs)", "", correctness_markdown(varied, reference_optima(rows)), ""]
     gs = grid_size_plot(bench, img / "time-vs-grid-size.png") if bench else None
     if gs is not None:
         parts += ["## Time against grid size", "", f"![Time against grid size](img/{gs.name})", ""]

@@ -17,8 +17,8 @@ from ..errors import InputError
 
 #: columns added since the first schema, with their types: the platform speed of a lattice-size design (the lattice
 #: spacing in target cells; NULL: the generator's) and the lattice's node count; a database without them gets them
-#: when opened for writing, and reads them as NULL
-ADDED_COLUMNS = {"speed": "REAL", "lattice_nodes": "INTEGER"}
+#: when opened for writing, and reads them as NULL; the solver's random seed of a variability design (NULL: 0)
+ADDED_COLUMNS = {"speed": "REAL", "lattice_nodes": "INTEGER", "solver_seed": "INTEGER"}
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -40,7 +40,7 @@ SQLITE_HEADER = b"SQLite format 3\x00"
 #: columns a row must have filled, and their types (a report reads every row)
 REQUIRED = {"key": str, "instance": str, "seed": int, "K": int, "formulation": str, "backend": str, "status": str}
 NUMERIC = ("time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "nodes", "variables",
-           "constraints", "nonzeros", "speed", "lattice_nodes")
+           "constraints", "nonzeros", *ADDED_COLUMNS)
 
 
 def check_database(path: str | os.PathLike, write: bool) -> Path:
@@ -218,8 +218,10 @@ def rows_from_csv(path: str | os.PathLike) -> list[dict]:
 def _rows_from_csv(path) -> list[dict]:
     import csv
 
-    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores", "lattice_nodes"}
-    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds", "speed"}
+    ints = {"seed", "K", "nodes", "variables", "constraints", "nonzeros", "cores",
+            *(c for c, t in ADDED_COLUMNS.items() if t == "INTEGER")}
+    floats = {"time_limit", "objective", "bound", "gap", "build_seconds", "solve_seconds",
+              *(c for c, t in ADDED_COLUMNS.items() if t == "REAL")}
     out = []
     with open(path, newline="", encoding="utf-8") as fh:
         for rec in csv.DictReader(fh):

@@ -8,7 +8,6 @@ so Ctrl-C loses no finished run and a resumed sweep runs none twice.
 
 from __future__ import annotations
 
-from ..defaults import DEFAULT_FORMULATION
 import hashlib
 import json
 import os
@@ -17,6 +16,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
 
 from .. import __version__
+from ..defaults import DEFAULT_FORMULATION
 from .store import ResultStore
 
 NATIVE = "native"   # the formulation label of a native solver's runs
@@ -40,6 +40,9 @@ class RunSpec:
     #: the platform speed, i.e. the lattice spacing in target cells (a lattice-size design, ``sweep --speeds``);
     #: None: the generator's.  Kept out of the key when None.
     speed: float | None = None
+    #: the solver's random seed (a performance-variability design, ``sweep --solver-seeds``, as MIPLIB 2017
+    #: measures variability over seeds); 0, the default, is kept out of the key
+    solver_seed: int = 0
 
     @property
     def options(self) -> str:
@@ -52,6 +55,8 @@ class RunSpec:
             del fields["reduction"]
         if fields["speed"] is None:
             del fields["speed"]
+        if fields["solver_seed"] == 0:
+            del fields["solver_seed"]
         text = json.dumps({**fields, "options": self.options, "version": __version__}, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()
 
@@ -59,12 +64,13 @@ class RunSpec:
 def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
                 formulations=("paper-corrected", "flow"), backends=("highs", "bnb"),
                 time_limit_per_step: float = 20.0, time_limit: float | None = None,
-                platform: str = "fixed-wing", speeds=(None,)) -> list[RunSpec]:
+                platform: str = "fixed-wing", speeds=(None,), solver_seeds=(0,)) -> list[RunSpec]:
     """The paper's Sect. 5 design: 20 seeded instances per K and type, free start (s_reloc = M).
 
     The default time limit is the paper's available time, ``K x 20 s`` (Table 1).
     A native backend is run once per instance (it ignores the formulation).  ``speeds``: the lattice spacings of
-    a lattice-size design (None: the generator's), each a design dimension like K.  Every value is checked here,
+    a lattice-size design (None: the generator's), each a design dimension like K.  ``solver_seeds``: the
+    solvers' random seeds (a variability design); a backend without a seed runs once.  Every value is checked here,
     once, for Python and the command line alike (an :class:`~uavsearch.errors.InputError` names the field).
     """
     from .. import validate
@@ -83,6 +89,7 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     if time_limit is not None:
         time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
     speeds = [None if s is None else validate.number("speeds", s, MIN_SPEED, MAX_SPEED) for s in speeds]
+    solver_seeds = [validate.integer("solver_seeds", s, 0, 2**31 - 1) for s in solver_seeds]
     plan = []
     for inst in instances:
         for K in Ks:
@@ -90,10 +97,14 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
                 limit = time_limit if time_limit is not None else K * time_limit_per_step
                 for speed in speeds:
                     for b in backends:
-                        forms = [NATIVE] if get_backend_class(b).native else list(formulations)
+                        cls = get_backend_class(b)
+                        forms = [NATIVE] if cls.native else list(formulations)
+                        seeds_b = solver_seeds if "seed" in cls.supports else solver_seeds[:1]
                         for f in forms:
-                            plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform,
-                                                speed=None if speed is None else float(speed)))
+                            for ss in seeds_b:
+                                plan.append(RunSpec(inst, int(seed), int(K), f, b, float(limit), platform,
+                                                    speed=None if speed is None else float(speed),
+                                                    solver_seed=int(ss)))
     return plan
 
 
@@ -122,7 +133,8 @@ def run_one(spec: RunSpec) -> dict:
         sc = generate(spec.instance, spec.seed, platform=plat)
         problem = build_problem(sc, spec.K, dilated=spec.reduction == "exact")
         form = DEFAULT_FORMULATION if spec.formulation == NATIVE else spec.formulation
-        r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap))
+        r = solve(problem, spec.backend, form, SolveOptions(time_limit=spec.time_limit, rel_gap=spec.rel_gap,
+                                                            seed=spec.solver_seed))
         d = {**r.to_dict(), "environment": environment()}
         size = d["model_size"] or {}
         return {**_spec_cols(spec), "status": d["status"], "objective": d["objective"], "bound": d["bound"],
@@ -216,7 +228,8 @@ def plan_summary(plan: list[RunSpec], workers: int) -> dict:
 def _spec_cols(spec: RunSpec) -> dict:
     return {"instance": spec.instance, "seed": spec.seed, "K": spec.K, "platform": spec.platform,
             "start": spec.start, "formulation": spec.formulation, "backend": spec.backend,
-            "time_limit": spec.time_limit, "options": spec.options, "version": __version__, "speed": spec.speed}
+            "time_limit": spec.time_limit, "options": spec.options, "version": __version__, "speed": spec.speed,
+            "solver_seed": spec.solver_seed}
 
 
 def run_sweep(plan: list[RunSpec], store: ResultStore, workers: int | None = None, scheduler: str | None = None,

@@ -257,7 +257,9 @@ def cmd_sweep(args) -> int:
     speeds = _csv(args.speeds, "speeds") if args.speeds is not None else [None]
     plan = plan_table1(instances, seeds, Ks, _csv(args.formulations, "formulations"), _csv(args.solvers, "solvers"),
                        time_limit=args.time_limit, platform=args.platform,
-                       speeds=[None if v is None else validate.from_text(validate.number, v, "speeds") for v in speeds])
+                       speeds=[None if v is None else validate.from_text(validate.number, v, "speeds") for v in speeds],
+                       solver_seeds=[validate.from_text(validate.integer, v, "solver_seeds")
+                                     for v in _csv(args.solver_seeds, "solver_seeds")] if args.solver_seeds else [0])
     if args.budget is not None and not args.budget > 0:
         raise InputError("budget", args.budget, "must be a number of hours > 0")
     workers = args.workers or max(1, os.cpu_count() or 1)

@@ -179,6 +179,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--solvers", default="highs,bnb", help="backends, comma-separated")
     w.add_argument("--time-limit", type=_seconds("time_limit"), default=None, help="seconds per run (default: the paper's K x 20 s)")
     w.add_argument("--platform", choices=["fixed-wing", "rotary-wing"], default="fixed-wing", help="the platform")
+    w.add_argument("--solver-seeds", default=None, metavar="N[,N...]",
+                   help="the solvers' random seeds, comma-separated: a performance-variability design (MIPLIB 2017's "
+                        "practice); backends without a seed run once")
     w.add_argument("--speeds", default=None, metavar="S[,S...]",
                    help="lattice spacings (platform speeds, target cells per step), comma-separated: the lattice-size "
                         "axis (default: the generator's speed, 4)")
