@@ -273,8 +273,10 @@ def trials_figure(trials: list, path: str | os.PathLike, scenario=None, title: s
     fig, (a, b) = plt.subplots(1, 2, figsize=(10.5, 4.0), layout="constrained", width_ratios=[1.5, 1])
     step_s = scenario.geo.step_seconds if scenario is not None and scenario.geo is not None else None
     scale, unit = (step_s / 60.0, "min") if step_s else (1.0, "steps")
-    for i, tr in enumerate(trials):
-        colour = f"C{i}"
+    from .palette import planner_colour
+
+    for tr in trials:
+        colour = planner_colour(tr.planner)
         t = np.arange(1, tr.steps + 1) * scale
         a.step(t, tr.empirical_pos, where="post", color=colour, label=f"{tr.planner}: {tr.found.size}/{tr.trials} found")
         a.plot(t, tr.expected_pos, "--", color=colour, lw=0.9)
@@ -283,7 +285,11 @@ def trials_figure(trials: list, path: str | os.PathLike, scenario=None, title: s
     a.grid(alpha=0.3)
     a.legend(fontsize=8, title="solid: sampled targets, dashed: expected POS", title_fontsize=7)
     data = [tr.found * scale for tr in trials]
-    b.boxplot([d if d.size else np.array([np.nan]) for d in data], showmeans=True)
+    bp = b.boxplot([d if d.size else np.array([np.nan]) for d in data], showmeans=True, patch_artist=True,
+                   medianprops={"color": "black"}, meanprops={"markerfacecolor": "white", "markeredgecolor": "black"})
+    for patch, tr in zip(bp["boxes"], trials):
+        patch.set_facecolor(planner_colour(tr.planner))
+        patch.set_alpha(0.5)
     b.set_xticks(range(1, len(trials) + 1), [tr.planner for tr in trials], fontsize=8)
     b.set_ylabel(f"time to detection ({unit}), targets found")
     b.grid(alpha=0.3, axis="y")
