@@ -20,6 +20,9 @@ if [ "${1:-}" != "--report" ]; then
   # 4. The lattice-size axis: K = 8, seeds 0-2, the same maps at lattice spacings 4, 3 and 2 (about 10 minutes).
   uavsearch sweep --db results/lattice.sqlite --seeds 3 --K 8 --instances dense,scattered --solvers bnb,highs \
       --formulations flow-fixed --speeds 4,3,2 --time-limit 60 --workers 1
+  # 6. Performance variability: flow-fixed on dense seeds 0-2, K = 8 and 10, five solver seeds each (about 15 minutes).
+  uavsearch sweep --db results/variability.sqlite --seeds 3 -K 8,10 --instances dense --formulations flow-fixed \
+      --solvers highs,scip,cpsat --solver-seeds 0,1,2,3,4 --time-limit 20 --workers 2
 fi
 # 3. The report, from the database if there is one, else from the committed CSV export.
 SRC=(--csv "$CSV")
@@ -31,3 +34,8 @@ LSRC=(--csv docs/results/lattice.csv)
 [ -f results/lattice.sqlite ] && LSRC=(--db results/lattice.sqlite --export-csv docs/results/lattice.csv)
 uavsearch report "${LSRC[@]}" -o docs/lattice.md --generated-by "bash benchmarks/make_report.sh (step 4)" \
     --note "Solve time against lattice size: the paper's maps flown at lattice spacings 4, 3 and 2 target cells (sweep --speeds). Measured while CI's slow test set ran on this 2-core machine (sweep at nice 5, one worker): read the times as upper bounds."
+# 7. The variability report, likewise.
+VSRC=(--csv docs/results/variability.csv)
+[ -f results/variability.sqlite ] && VSRC=(--db results/variability.sqlite --export-csv docs/results/variability.csv)
+uavsearch report "${VSRC[@]}" -o docs/variability.md --generated-by "bash benchmarks/make_report.sh (step 6)" \
+    --note "Performance variability over solver seeds (MIPLIB 2017's practice): flow-fixed on dense seeds 0-2, K = 8 and 10, five seeds of each MILP solver, a 20 s limit, two runs at a time on the two cores with nothing else running."

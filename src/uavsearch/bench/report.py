@@ -523,11 +523,12 @@ def variability_figure(rows: list[dict], path: str | os.PathLike) -> Path:
         limits = {tl for _n, _t, tl in items if tl}
         for tl in limits:
             ax.axhline(tl, **{k: v for k, v in LIMIT_STYLE.items() if k != "zorder"}, zorder=6)
-        ax.set_xticks(range(len(items)), [it[0] for it in items], rotation=90, fontsize=7)
+        ax.set_xticks(range(len(items)), [it[0] for it in items], fontsize=7, rotation=90 if len(items) > 20 else 0)
         ax.set_yscale("log")
         ax.set_ylabel("build + solve s")
         ax.set_title(f"{lab}: each instance under every solver seed (dashed: the time limit)", fontsize=9)
         ax.grid(alpha=0.3, which="both", axis="y")
+    axes[-1, 0].set_xlabel("instance (d: dense, s: scattered, then the seed and K), by median time over the seeds")
     return save_figure_atomic(fig, path)
 
 
@@ -557,8 +558,11 @@ def write_report(rows: list[dict], out: str | os.PathLike, command: str, bench: 
     for r in rows:
         if r.get("speed") is None and not (r.get("solver_seed") or 0):
             groups[regime(r)].append(r)
+    # another report beside docs/benchmarks.md (docs/lattice.md, docs/variability.md) names its figures after itself,
+    # so it never draws over the main report's
+    own = "" if out.stem == "benchmarks" else f"-{out.stem}"
     for i, (name, rs) in enumerate(sorted(groups.items(), key=lambda kv: -len(kv[1]))):
-        tag = "" if i == 0 else f"-{i + 1}"
+        tag = own + ("" if i == 0 else f"-{i + 1}")
         text, figs = _section(rs, img, tag, reference_optima(rows))   # bnb's optima from every design
         parts += [f"## Runs with {name} ({len(rs)} runs)", ""] + text
         for title, p in figs:
