@@ -73,6 +73,8 @@ def _main(argv: list[str]) -> int:
     except UavsearchError as exc:
         print(f"uavsearch: error: {exc}", file=sys.stderr)
         return EXIT_FAIL
+    except BrokenPipeError:
+        raise                             # `uavsearch ... | head`: main() ends quietly
     except OSError as exc:
         # the last net under the readers' and writers' own checks: a file the system will not read or write is
         # reported in one line; a name, a permission or a device is the user's input (exit 2), a full disk is not
