@@ -236,18 +236,28 @@ def test_lattice_size_is_an_axis_of_the_sweep_and_the_report(tmp_path):
     assert main(["sweep", "--db", str(db), "--speeds", "0", "--dry-run"]) == 2
 
 
-def test_solver_seeds_are_a_design_dimension_with_their_own_report_section(tmp_path):
+def test_solver_seeds_are_a_design_dimension():
     """``sweep --solver-seeds``: every backend with a seed solves each instance once per seed (bnb, which has none,
-    once); seed 0 keeps the key of a run without the option (a resumed comparison reuses it); the report measures
-    the spread across seeds in its own section and leaves the extra seeds out of the per-K tables."""
+    once); seed 0 keeps the key of a run without the option (a resumed comparison reuses it)."""
     from uavsearch.bench import plan_table1
-    from uavsearch.bench.store import read_rows
-    from uavsearch.cli import main
+    from uavsearch.errors import InputError
 
     plan = plan_table1(["scattered"], [1], [3], ["flow"], ["highs", "bnb"], time_limit=10, solver_seeds=[0, 1, 2])
     assert sorted((r.backend, r.solver_seed) for r in plan) == [("bnb", 0), ("highs", 0), ("highs", 1), ("highs", 2)]
     plain = plan_table1(["scattered"], [1], [3], ["flow"], ["highs"], time_limit=10)
     assert plain[0].key == next(r.key for r in plan if r.backend == "highs" and r.solver_seed == 0)
+    assert len({r.key for r in plan}) == len(plan)
+    with pytest.raises(InputError, match="^solver_seeds="):
+        plan_table1(["scattered"], [1], [3], ["flow"], ["highs"], solver_seeds=[-1])
+
+
+@pytest.mark.slow                      # a sweep and a report (13 s)
+def test_solver_seeds_have_their_own_report_section(tmp_path):
+    """The report measures the spread across seeds in its own section and leaves the extra seeds out of the per-K
+    tables."""
+    from uavsearch.bench.store import read_rows
+    from uavsearch.cli import main
+
     db = tmp_path / "var.db"
     assert main(["sweep", "--db", str(db), "--seeds", "1", "-K", "3", "--instances", "scattered", "--solvers",
                  "highs,bnb", "--formulations", "flow", "--solver-seeds", "0,1,2", "--time-limit", "10",

@@ -200,7 +200,7 @@ def test_team_capability_is_declared_in_the_registry_and_sequential_is_a_registe
             solver_options={"beam_width": 0}))
 
 
-@pytest.mark.parametrize("formulation", ["paper-corrected", "flow"])
+@pytest.mark.parametrize("formulation", ["paper-corrected", pytest.param("flow", marks=pytest.mark.slow)])
 def test_a_team_of_one_has_the_single_aircrafts_model_and_optimum(formulation):
     """For one aircraft the team's spec is exactly the single spec (columns, rows, names), and every route agrees."""
     from uavsearch.models import build_spec
@@ -209,7 +209,7 @@ def test_a_team_of_one_has_the_single_aircrafts_model_and_optimum(formulation):
     from uavsearch.problem.team import team_of
     from uavsearch.scenario import scattered_instance
 
-    p = build_problem(scattered_instance(2), 4)
+    p = build_problem(scattered_instance(2), 3)
     single, one = build_spec(p, formulation), build_team_spec(team_of([p]), formulation)
     assert one.column_names() == single.column_names() and one.row_names() == single.row_names()
     assert (one.A != single.A).nnz == 0 and np.array_equal(one.objective, single.objective)
