@@ -17,12 +17,12 @@ many aircraft see it.  The spec compiles to every MILP backend like a single-air
 
 from __future__ import annotations
 
-from ..defaults import DEFAULT_FORMULATION
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import scipy.sparse as sp
 
+from ..defaults import DEFAULT_FORMULATION
 from ..errors import InputError
 from .algebra import Rows, equation
 from .registry import build_spec

@@ -22,6 +22,7 @@ import scipy.sparse as sp
 from ..defaults import HEADING_SLOTS
 from ..problem.kinematics import NO_HEADING, latest_start, next_headings
 from .jit import HAVE_NUMBA
+from .kernels import compiled as kernel
 
 NEG = -np.inf
 
@@ -113,12 +114,10 @@ class StateBound:
         K, n = self.K, self.n
         k_lo = max(k_from - 1, 0)
         if self.compiled:           # the numba version of the same pass (native.kernels._dp), on every node
-            from .kernels import compiled
-
             ov_flat = np.zeros(max(K - 1, 1) * n * self.H) if ov is None else \
                 np.ascontiguousarray(ov, dtype=np.float64).reshape(-1)
             V = np.full((K + 1, n, self.Hs), NEG)
-            compiled("dp")(V, np.ascontiguousarray(r, dtype=np.float64).reshape(-1), ov_flat, self._dp_alive,
+            kernel("dp")(V, np.ascontiguousarray(r, dtype=np.float64).reshape(-1), ov_flat, self._dp_alive,
                            self._dp_nbr, self._turn_next, self.fixed, n, self.H, K, k_lo - 1, self._all_nodes,
                            self._all_layers)
             return V, r
@@ -312,9 +311,10 @@ def subgradient(lam: np.ndarray, upper: np.ndarray, evaluate, steps: StepSize, i
 
     ``evaluate(lam)`` returns ``(bound, g, extra)``: the bound at ``lam``, a subgradient (``None``: no step can be
     taken from here, e.g. no maximiser) and what the caller keeps with the best bound; it raises :class:`NoStep`
-    when there is nothing to price (the method then stops and says so).  Each step is Polyak's toward ``target()`` (the incumbent's value) with
-    ``steps``' length rule, projected on the box; it stops after ``iterations``, at a zero subgradient, without
-    a target (``-inf``), or when ``stop(bound, best bound)`` says so.  An improvement must exceed ``tol``.
+    when there is nothing to price (the method then stops and says so).  Each step is Polyak's toward
+    ``target()`` (the incumbent's value) with ``steps``' length rule, projected on the box; it stops after
+    ``iterations``, at a zero subgradient, without a target (``-inf``), or when ``stop(bound, best bound)`` says
+    so.  An improvement must exceed ``tol``.
     Returns ``(best bound, its prices, its extra, stopped by NoStep)``."""
     best_b, best_lam, best_extra = np.inf, lam, None
     for _ in range(iterations):
@@ -534,10 +534,10 @@ def state_arcs(bm):
         for hin in range(HEADING_SLOTS):
             allowed[hin, next_headings(hin, bm.turns)] = True
         hin = np.repeat(np.arange(HEADING_SLOTS), src_node.size)
-        src_node, slot, dst_node = np.tile(src_node, HEADING_SLOTS), np.tile(slot, HEADING_SLOTS), np.tile(dst_node, HEADING_SLOTS)
+        src_node, slot, dst_node = (np.tile(a, HEADING_SLOTS) for a in (src_node, slot, dst_node))
         keep = allowed[hin, slot]
         src_node, slot, dst_node, hin = src_node[keep], slot[keep], dst_node[keep], hin[keep]
-        return (src_node * 7 + hin, src_node, slot, dst_node)
+        return (src_node * HEADING_SLOTS + hin, src_node, slot, dst_node)
     return (src_node, src_node, slot, dst_node)
 
 

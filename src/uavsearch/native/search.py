@@ -40,9 +40,9 @@ from .parallel import DepthFirstSearch, SearchTimeout
 GREEDY_STARTS = 16
 
 
-#: The step rule of node prices (:class:`StepSize`, ``shrink-every-miss``): a few steps at each node, so theta
-#: shrinks after every step in vain.
-NODE_PRICE_STEPS = StepSize.RULES["shrink-every-miss"]
+#: The step rule of node prices (:attr:`StepSize.RULES`): a few steps at each node, so theta shrinks after every
+#: step in vain.
+NODE_PRICE_RULE = "shrink-every-miss"
 
 
 
@@ -197,8 +197,8 @@ class KeptRewards:
 
 
 class BranchAndBound(DepthFirstSearch):
-    def __init__(self, problem, pairwise: bool = True, time_limit: float | None = None, rel_gap: float = 0.0, dp_incumbent: bool = True,
-                 lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
+    def __init__(self, problem, pairwise: bool = True, time_limit: float | None = None, rel_gap: float = 0.0,
+                 dp_incumbent: bool = True, lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
                  kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
@@ -524,7 +524,7 @@ class BranchAndBound(DepthFirstSearch):
             return value + const + own, g, (V, r, const)
 
         best_b, best_lam, best_pre, no_walk = subgradient(
-            lam0, u, evaluate, StepSize(**NODE_PRICE_STEPS), self.node_price_iterations, 10 * self.eps,
+            lam0, u, evaluate, StepSize.rule(NODE_PRICE_RULE), self.node_price_iterations, 10 * self.eps,
             lambda: self.best_value, lambda b, _best: b <= self._threshold())
         return (NEG, lam0, None) if no_walk and best_pre is None else (best_b, best_lam, best_pre)
 

@@ -51,7 +51,7 @@ import numpy as np
 from ..problem.kinematics import NO_HEADING, turn_allowed
 from .bounds import NEG, NoStep, StepSize, subgradient
 from .parallel import DepthFirstSearch, SearchTimeout
-from .search import NODE_PRICE_STEPS, BranchAndBound, CompiledSearch, KeptRewards
+from .search import NODE_PRICE_RULE, BranchAndBound, CompiledSearch, KeptRewards
 
 
 def interchangeable(a, b) -> bool:
@@ -495,7 +495,7 @@ class TeamBranchAndBound(DepthFirstSearch):
             return value + own + tail, g, (V, r, tail)
 
         best_b, best_lam, best_pre, no_plan = subgradient(
-            lam0, u, evaluate, StepSize(**NODE_PRICE_STEPS), self.node_price_iterations, 10 * self.eps,
+            lam0, u, evaluate, StepSize.rule(NODE_PRICE_RULE), self.node_price_iterations, 10 * self.eps,
             lambda: self.best_value, lambda _b, best: best <= self._threshold())
         return (NEG, lam0, None) if no_plan else (best_b, best_lam, best_pre)
 

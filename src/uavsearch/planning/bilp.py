@@ -12,9 +12,9 @@ K x 20 s); if it returns no walk, the stage falls back to APF.
 
 from __future__ import annotations
 
-from ..defaults import DEFAULT_FORMULATION
 import math
 
+from ..defaults import DEFAULT_FORMULATION
 from ..errors import InputError
 from ..models import for_formulation
 from ..problem import FreeStart, Relocation, StartState, build_problem, walk_objective

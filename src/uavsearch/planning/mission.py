@@ -151,8 +151,10 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
         raise InputError("platforms", platforms, "a mission needs at least one aircraft")
     if not getattr(planner, "team", False):
         if n > 1:
-            raise InputError("planner", planner.name, f"plans one aircraft; a team of {n} flies joint, sequential, "
-                                                      "independent or parallel-split")
+            from .team_planners import TEAM_PLANNERS
+
+            raise InputError("planner", planner.name, f"plans one aircraft; a team of {n} flies one of "
+                                                      f"{', '.join(TEAM_PLANNERS)}")
         planner = _TeamOfOne(planner)
     fallback = fallback or APFPlanner()
     lattices = [hex_lattice(*scenario.extent, p.spacing) for p in platforms]
@@ -173,8 +175,8 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
         for j, plan in enumerate(plans):
             if not plan:
                 plan, names[j] = fallback.plan(states[j], steps - t), f"{fallback.name} (fallback)"
-            plans[j] = [w if isinstance(w, tuple) else (i + 1, w) for i, w in enumerate(plan)] \
-                if plan and not isinstance(plan[0], tuple) else list(plan)
+            # node ids, one per step, or (steps from now, node) pairs
+            plans[j] = list(plan) if isinstance(plan[0], tuple) else [(i + 1, w) for i, w in enumerate(plan)]
         by_step = [dict(plan) for plan in plans]
         length = max(1, min(max(d) for d in by_step))     # every aircraft replans when the first plan runs out
         t0 = t

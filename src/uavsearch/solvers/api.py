@@ -27,10 +27,9 @@ def enforce_supports(backend, options: SolveOptions) -> None:
         raise InputError("solver_option", ",".join(options.solver_options), f"{backend.name} takes no solver options")
     import math
 
+    kept = {k.lower(): field for k, field in backend.protected.items()}      # solver option names, any case
     for key, value in options.solver_options.items():
-        protected = backend.protected.get(key) if isinstance(key, str) else None
-        if protected is None and isinstance(key, str):
-            protected = {k.lower(): f for k, f in backend.protected.items()}.get(key.lower())
+        protected = kept.get(key.lower()) if isinstance(key, str) else None
         if protected is not None:
             raise InputError("solver_option", f"{key}={value}", f"is set by uavsearch from --{protected.replace('_', '-')}"
                              if protected.isidentifier() else f"is kept by uavsearch ({protected})")

@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import itertools
 import time
+from dataclasses import replace
 
 import numpy as np
 
-from ..defaults import DEFAULT_FORMULATION
+from ..defaults import DEFAULT_FORMULATION, MIN_SOLVER_SECONDS
 from ..errors import InputError
 from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status, Termination, termination_of
@@ -68,15 +69,9 @@ def solve_team(team, solver: str = "highs", formulation: str = DEFAULT_FORMULATI
         # solve stopped at its limit then returns at least the sequential plan, and says so
         seed_plan = sequential(team, formulation)
         if seed_plan.walks is not None:
-            from dataclasses import replace
-
             options = replace(options, warm_start=seed_plan.walks)
     t_spec = time.perf_counter() - t0
     if options.time_limit is not None:
-        from dataclasses import replace
-
-        from ..defaults import MIN_SOLVER_SECONDS
-
         left = options.time_limit - t_spec - max(float(spent), 0.0)
         options = replace(options, time_limit=max(left, MIN_SOLVER_SECONDS))
     scale = spec.objective_scale()
