@@ -218,3 +218,16 @@ def test_a_team_of_one_has_the_single_aircrafts_model_and_optimum(formulation):
     assert r2.walks[0].nodes == r2.walk.nodes and len(r2.walks) == 1
     b1, b2 = solve(p, "bnb", formulation), solve(team_of([p]), "bnb", formulation)      # the single search itself
     assert (b2.objective, b2.nodes, b2.walk.nodes) == (b1.objective, b1.nodes, b1.walk.nodes)
+
+
+def test_team_options_a_team_cannot_use_are_refused_not_ignored(capsys):
+    """--without, --warm-start and --start have no meaning for a team's solve (and --start for a team's mission):
+    each is refused in one line naming the option, exit 2, before any solve."""
+    base = ["--instance", "scattered", "-K", "3", "--aircraft", "2"]
+    for argv, field in ((["solve", *base, "--solver", "highs", "--without", "coverage"], "without"),
+                        (["solve", *base, "--warm-start"], "warm_start"),
+                        (["solve", *base, "--start", "10,10"], "start"),
+                        (["simulate", *base, "--steps", "4", "--start", "10,10"], "start")):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"uavsearch: error: {field}="), (argv, err)
