@@ -55,7 +55,7 @@ PATHS = ["/", "{tmp}/no/such/dir/f.json", "{tmp}/" + "a" * 300, "/dev/null", "/p
 FREE_TEXT = {"--note", "--generated-by", "--scheduler", "--name"}
 #: options that name a file (their values also get PATHS)
 PATHY = ("output", "out", "db", "csv", "export", "plot", "html", "gif", "json", "particles", "team", "instance",
-         "solu", "figure", "trials_plot", "pod_plot", "export_csv", "bench_json", "model", "solution")
+         "solu", "figure", "trials_plot", "pod_plot", "export_csv", "bench_json", "model", "solution", "raster")
 
 
 @dataclass(frozen=True)

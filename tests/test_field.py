@@ -181,8 +181,86 @@ def test_start_time_gives_geojson_and_kml_waypoints_absolute_utc_times(tmp_path,
     pts = [f for f in json.loads(gj.read_text())["features"] if f["geometry"]["type"] == "Point"]
     assert [f["properties"]["utc"] for f in pts][:2] == ["2026-12-17T05:00:20Z", "2026-12-17T05:00:40Z"]
     ns = {"k": "http://www.opengis.net/kml/2.2"}
-    whens = [w.text for w in ET.parse(kml).getroot().iterfind(".//k:TimeStamp/k:when", ns)]
+    whens = [pm.find("k:TimeStamp/k:when", ns).text for pm in ET.parse(kml).getroot().iterfind(".//k:Placemark", ns)
+             if pm.find("k:Point", ns) is not None]
     assert whens == [f["properties"]["utc"] for f in pts]
+    foot = [f["properties"]["utc"] for f in json.loads(gj.read_text())["features"]
+            if f["properties"].get("kind") == "footprint"]
+    assert foot == whens                                # each footprint carries its waypoint's time
     capsys.readouterr()
     assert main(base + ["--export", str(gj), "--start-time", "2026-12-17T06:00:00"]) == 2   # no zone: refused
     assert "start_time" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("suffix", [".geojson", ".kml"])
+def test_footprints_and_searched_area_are_gis_polygons_gdal_reads(tmp_path, suffix):
+    """Each waypoint's field of view (the disc of Definition 3.1) and their union, read back by GDAL (pyogrio),
+    not by the writer: one polygon per waypoint, of the disc's area, centred on its waypoint, and a searched area
+    no larger than the footprints together and no smaller than the largest one."""
+    pyogrio = pytest.importorskip("pyogrio")
+    shapely = pytest.importorskip("shapely")
+    import pyproj
+
+    sc = _scenario(ORIGINS[1])
+    walk = solve(build_problem(sc, 8), "bnb").walk
+    wps = walk_waypoints(walk, sc)
+    path = write_mission(tmp_path / f"m{suffix}", wps, sc)
+    geoms = []
+    for name, _ in pyogrio.list_layers(path):
+        _, _, wkb, _ = pyogrio.raw.read(path, layer=name)
+        geoms += [shapely.from_wkb(g) for g in wkb]
+    polys = [g for g in geoms if g.geom_type == "Polygon"]
+    multi = [g for g in geoms if g.geom_type == "MultiPolygon"]
+    assert len(polys) == len(wps) and len(multi) == 1
+    geod = pyproj.Geod(ellps="WGS84")
+    r_m = sc.sensor.fov_radius * sc.geo.metres_per_unit
+    disc = math.pi * r_m ** 2
+    for w, poly in zip(wps, polys):
+        area, _ = geod.geometry_area_perimeter(poly)
+        assert area == pytest.approx(disc, rel=0.01)     # counter-clockwise (positive) and the disc's size
+        _, _, d = geod.inv(w.lon, w.lat, poly.centroid.x, poly.centroid.y)
+        assert d < 0.01 * r_m                            # centred on its waypoint
+    union, _ = geod.geometry_area_perimeter(multi[0])
+    assert disc * 0.99 <= union <= len(wps) * disc * 1.01
+    assert multi[0].buffer(1e-9).contains(shapely.ops.unary_union(polys).buffer(-1e-7))
+
+
+def test_the_probability_map_is_a_georeferenced_geotiff_gdal_reads(tmp_path, capsys):
+    """A band per step, every cell where the map puts it on the Earth (through GDAL's own transform and CRS), the
+    values of the map the stage plans on (a mission's: its belief after each step), times on the bands."""
+    rasterio = pytest.importorskip("rasterio")
+    import pyproj
+
+    from uavsearch.field.raster import stage_maps
+
+    sc = _scenario(ORIGINS[0], cell_m=80.0)
+    out = tmp_path / "map.tif"
+    base = ["plan", "--instance", "scattered", "--seed", "3", "-K", "4", "--origin", "-33.95,151.35",
+            "--cell-size-m", "80", "--export", str(tmp_path / "m.plan"), "--start-time", "2026-12-17T06:00:00Z"]
+    assert main(base + ["--raster", str(out)]) == 0
+    assert "4 bands" in capsys.readouterr().out
+    maps, steps = stage_maps(build_problem(sc, 4))
+    with rasterio.open(out) as ds:
+        assert (ds.count, ds.height, ds.width) == (4, *sc.shape)
+        assert ds.descriptions == ("step 1", "step 2", "step 3", "step 4")
+        assert ds.tags(2)["utc"] == "2026-12-17T06:00:40Z" and ds.tags()["unit"] == "probability per cell"
+        to_ll = pyproj.Transformer.from_crs(pyproj.CRS.from_wkt(ds.crs.to_wkt()), "EPSG:4326", always_xy=True)
+        for (iy, ix) in [(0, 0), (5, 17), (sc.shape[0] - 1, sc.shape[1] - 1)]:
+            row = sc.shape[0] - 1 - iy                 # row 0 of the raster is the northern row
+            e, n = ds.xy(row, ix)                      # the pixel's centre in the raster's CRS
+            lon, lat = to_ll.transform(e, n)
+            x, y = sc.geo.from_lonlat(lon, lat)
+            assert math.hypot(x - (ix + 0.5) * sc.cell_size, y - (iy + 0.5) * sc.cell_size) < 1e-6
+        for b, m in enumerate(maps, 1):
+            assert np.array_equal(ds.read(b)[::-1], m)
+            assert float(ds.tags(b)["mass"]) == pytest.approx(m.sum(), rel=1e-12)
+    capsys.readouterr()
+    assert main(base + ["--raster", str(tmp_path / "map.png")]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    sim = tmp_path / "mission.tif"
+    assert main(["simulate", "--instance", "scattered", "--seed", "3", "-K", "3", "--steps", "5", "--origin",
+                 "-33.95,151.35", "--cell-size-m", "80", "--raster", str(sim), "--aircraft", "2"]) == 0
+    with rasterio.open(sim) as ds:
+        assert ds.count == 5
+        masses = [float(ds.tags(b)["mass"]) for b in range(1, 6)]
+    assert all(a >= b for a, b in zip(masses, masses[1:])) and masses[-1] < 1  # mass seen is gone from the belief

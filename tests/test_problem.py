@@ -107,6 +107,53 @@ def test_check_walk_flags_back_flight_and_gaps():
     assert p.with_turns(PRINTED_14_TURNS).with_turns(p.turns).turns == p.turns and p.with_turns(p.turns) is p
     gap = make_walk(p, [1, 3], [a, b])
     assert any("consecutive" in e for e in check_walk(p, gap))
+    # the same findings as records a figure marks: the move, its two ends and the equation
+    from uavsearch.problem import rule_breaks
+
+    (rb,) = rule_breaks(p, back)
+    ax_, ay_ = p.lattice.x[p.nodes[a]], p.lattice.y[p.nodes[a]]
+    assert (rb.equation, rb.step, rb.text) == ("14", 2, msg) and np.allclose(rb.points, [(x, y), (ax_, ay_)])
+    jumps = [r for r in rule_breaks(p, jump) if r.equation == "13"]
+    assert len(jumps) == 1 and jumps[0].step == 1 and len(jumps[0].points) == 2
+
+
+def test_a_walk_figure_marks_each_broken_rule_where_it_breaks(tmp_path):
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from uavsearch.field import plots
+    from uavsearch.problem import rule_breaks
+
+    sc = _tiny()
+    p = build_problem(sc, K=3, tau=0.0)
+    nbr = p.structure.neighbours
+    a = next(i for i in range(p.n) if nbr[i, 0] >= 0)
+    b = int(nbr[a, 0])
+    back = make_walk(p, [1, 2, 3], [a, b, a])
+    drawn = {}
+    real_save = plots.save_figure_atomic
+
+    def keep(fig, path, **kw):
+        drawn["fig"] = fig
+        return real_save(fig, path, **kw)
+
+    plots.save_figure_atomic, saved = keep, plots.save_figure_atomic
+    try:
+        out = plots.walk_figure(p, back, tmp_path / "broken.png", broken=rule_breaks(p, back))
+    finally:
+        plots.save_figure_atomic = saved
+    assert out.stat().st_size > 0
+    fig = drawn["fig"]
+    big = fig.axes[0]
+    texts = [t.get_text() for t in big.texts]
+    assert "[1] eq. 14" in texts                        # the mark carries the rule's number and equation
+    (rb,) = rule_breaks(p, back)
+    segs = [ln for ln in big.lines if ln.get_color() == "crimson" and len(ln.get_xdata()) == 2]
+    assert any(np.allclose(np.c_[ln.get_xdata(), ln.get_ydata()], rb.points) for ln in segs)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert "k = 3 - breaks a rule" in titles and "k = 2" in titles   # the panel of the step the move lands on
+    assert "[1] step 2 -> 3" in fig._supxlabel.get_text()
 
 
 def test_paper_scale_preprocessing_is_vectorised():

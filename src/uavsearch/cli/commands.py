@@ -145,7 +145,7 @@ def cmd_solve(args) -> int:
         raise InputError("warm_start", True, "is a greedy walk of one aircraft; a team's MILP starts from the "
                                              "sequential plan")
     sc, problem = _solve_target(args)
-    if args.export and sc.geo is None:
+    if (args.export or args.raster) and sc.geo is None:
         from ..field.missionfile import require_geo
 
         require_geo(sc)
@@ -167,7 +167,7 @@ def cmd_solve(args) -> int:
         for msg in report.disagreements:
             print(f"DISAGREEMENT: {msg}" if len(report.results) > 1 else f"FAILED: {msg}", file=sys.stderr)
     written = write_plan_outputs(report, args.plot, args.export or (), args.export_format, args.html,
-                                 args.start_time, without)
+                                 args.start_time, without, raster=args.raster)
     for p in written:
         print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
     warning = report.reduction_warning(getattr(args, "reduction", "exact"))
@@ -177,11 +177,15 @@ def cmd_solve(args) -> int:
 
 
 def _check_export(args) -> None:
-    """Refuse a bad mission-file or HTML path or format before any work."""
+    """Refuse a bad mission-file, raster or HTML path or format before any work."""
     if getattr(args, "html", None):
         from ..atomic import check_output_path
 
         check_output_path(args.html, "html", (".html", ".htm"))
+    if getattr(args, "raster", None):
+        from ..field.raster import check_raster_path
+
+        check_raster_path(args.raster)
     if getattr(args, "export", None):
         from ..atomic import check_output_path
         from ..field.missionfile import format_of
@@ -365,14 +369,15 @@ def cmd_simulate(args) -> int:
             planner = make_planner(name, K=args.K, solver=args.solver, seconds_per_step=args.seconds_per_step,
                                    tau=tau, launch=launch, dilated=args.reduction == "exact", aircraft=n,
                                    separation=separation)
-            results.append(simulate(sc, planner, args.steps, mode, seed=args.seed, keep_maps=not team,
+            keep = (not team or bool(args.raster)) and not results     # the maps of the mission drawn/written
+            results.append(simulate(sc, planner, args.steps, mode, seed=args.seed, keep_maps=keep,
                                     sensor_range=args.sensor_range, platforms=platforms))
     if args.trials is not None:
         return _report_trials(args, sc, results)
     from ..field.outputs import write_mission_outputs
 
     written = write_mission_outputs(sc, results, platforms, args.K, args.plot, args.gif, args.pod_plot, args.html,
-                                    args.export or (), args.export_format, args.start_time)
+                                    args.export or (), args.export_format, args.start_time, raster=args.raster)
     who = f"team of {n}, " if team else ""
     kinds = ", ".join(p.kind for p in platforms)
     _print_missions(args, results, f"instance {sc.name}, {who + '(' + kinds + ')' if team else kinds}, "

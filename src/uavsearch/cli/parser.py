@@ -88,13 +88,18 @@ def _add_export_args(p: argparse.ArgumentParser, required: bool = False) -> None
                    help="an interactive map of the result (one HTML file, works offline: Leaflet inlined, no tiles)")
     p.add_argument("--export", action="append", default=None, required=required, metavar="FILE",
                    help="write the walk as a mission file: .plan (QGroundControl), .waypoints (QGC WPL 110), "
-                        ".geojson or .kml; repeatable (several files from one solve); needs a position on the "
-                        "Earth (--origin or the instance's geo)")
+                        ".geojson or .kml (these two with the sensor footprints and the searched area); repeatable "
+                        "(several files from one solve); needs a position on the Earth (--origin or the instance's "
+                        "geo)")
     p.add_argument("--start-time", default=None, metavar="ISO8601", type=_start_time,
-                   help="the mission's start (step 0), e.g. 2026-12-17T06:00:00Z: GeoJSON and KML waypoints get "
-                        "absolute UTC times (.plan and .waypoints have no time field)")
+                   help="the mission's start (step 0), e.g. 2026-12-17T06:00:00Z: GeoJSON and KML waypoints and "
+                        "footprints, and the raster's bands, get absolute UTC times (.plan and .waypoints have no "
+                        "time field)")
     p.add_argument("--format", dest="export_format", choices=["plan", "wpl", "geojson", "kml"], default=None,
                    help="mission-file format (default: from the suffix)")
+    p.add_argument("--raster", default=None, metavar="FILE.tif",
+                   help="the probability map at each step as a GeoTIFF, one band per step, georeferenced (GDAL and "
+                        "any GIS read it); needs a position on the Earth")
 
 
 def _add_solver_args(p: argparse.ArgumentParser) -> None:

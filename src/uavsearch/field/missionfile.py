@@ -169,21 +169,49 @@ def wpl_text(wps: list[GeoWaypoint], scenario) -> str:
 
 
 def geojson_text(wps: list[GeoWaypoint], scenario) -> str:
-    """GeoJSON (RFC 7946: WGS 84 longitude, latitude[, altitude]): the path as a LineString and each waypoint
-    as a Point with its step, time and bearing."""
+    """GeoJSON (RFC 7946: WGS 84 longitude, latitude[, altitude]): the path as a LineString, each waypoint as a
+    Point with its step, time and bearing, each waypoint's sensor footprint as a Polygon and the searched area
+    (their union) as a MultiPolygon (:mod:`.footprints`); ``properties.kind`` tells the four apart."""
+    from .footprints import footprints, searched_area
+
     coords = [[w.lon, w.lat, w.alt_m] for w in wps]
     feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
-              "properties": {"name": f"{scenario.name} search path", "waypoints": len(wps),
+              "properties": {"kind": "path", "name": f"{scenario.name} search path", "waypoints": len(wps),
                              "altitude_reference": "home"}}]
     for w in wps:
         props = {k: v for k, v in asdict(w).items() if k not in ("lat", "lon") and not (k == "utc" and v is None)}
         feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [w.lon, w.lat, w.alt_m]},
+                      "properties": {"kind": "waypoint", **props}})
+    for f in footprints(wps, scenario):
+        props = {"kind": "footprint", "seq": f.seq, "step": f.step, "radius_m": f.radius_m,
+                 **({"utc": f.utc} if f.utc is not None else {})}
+        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": _json_rings(f.rings)},
                       "properties": props})
+    area = searched_area(wps, scenario)
+    feats.append({"type": "Feature",
+                  "geometry": {"type": "MultiPolygon", "coordinates": [_json_rings(p) for p in area.polygons]},
+                  "properties": {"kind": "searched area", "name": "searched area (union of the footprints)",
+                                 "area_m2": area.area_m2, "area_km2": area.area_m2 / 1e6, "waypoints": area.waypoints}})
     return json.dumps({"type": "FeatureCollection", "features": feats}, indent=1)
 
 
+def _json_rings(rings) -> list:
+    return [[[round(lon, 10), round(lat, 10)] for lon, lat in ring] for ring in rings]
+
+
+def _kml_polygon(parent, q, rings) -> None:
+    poly = ET.SubElement(parent, q("Polygon"))
+    ET.SubElement(poly, q("tessellate")).text = "1"
+    for n, ring in enumerate(rings):
+        bound = ET.SubElement(poly, q("outerBoundaryIs" if n == 0 else "innerBoundaryIs"))
+        lr = ET.SubElement(bound, q("LinearRing"))
+        ET.SubElement(lr, q("coordinates")).text = " ".join(f"{lon:.10f},{lat:.10f}" for lon, lat in ring)
+
+
 def kml_text(wps: list[GeoWaypoint], scenario) -> str:
-    """KML 2.2: the path as a LineString and one Placemark per waypoint (altitude relative to ground)."""
+    """KML 2.2: the path as a LineString, one Placemark per waypoint (altitude relative to ground), a folder of
+    the sensor footprints (Polygons, with their TimeStamp when the start time is given) and the searched area (a
+    MultiGeometry of Polygons)."""
     ET.register_namespace("", KML_NS)
     q = lambda tag: f"{{{KML_NS}}}{tag}"  # noqa: E731
     kml = ET.Element(q("kml"))
@@ -204,6 +232,25 @@ def kml_text(wps: list[GeoWaypoint], scenario) -> str:
         pt = ET.SubElement(p, q("Point"))
         ET.SubElement(pt, q("altitudeMode")).text = "relativeToGround"
         ET.SubElement(pt, q("coordinates")).text = f"{w.lon:.10f},{w.lat:.10f},{w.alt_m:g}"
+    from .footprints import footprints, searched_area
+
+    folder = ET.SubElement(doc, q("Folder"))
+    ET.SubElement(folder, q("name")).text = "sensor footprints"
+    for f in footprints(wps, scenario):
+        p = ET.SubElement(folder, q("Placemark"))
+        ET.SubElement(p, q("name")).text = f"footprint k={f.step}"
+        ET.SubElement(p, q("description")).text = f"field of view at waypoint {f.seq}, radius {f.radius_m:.4g} m"
+        if f.utc is not None:
+            ET.SubElement(ET.SubElement(p, q("TimeStamp")), q("when")).text = f.utc
+        _kml_polygon(p, q, f.rings)
+    area = searched_area(wps, scenario)
+    p = ET.SubElement(doc, q("Placemark"))
+    ET.SubElement(p, q("name")).text = "searched area"
+    ET.SubElement(p, q("description")).text = (f"union of the {area.waypoints} footprints: "
+                                               f"{area.area_m2 / 1e6:.4g} km2")
+    multi = ET.SubElement(p, q("MultiGeometry"))
+    for rings in area.polygons:
+        _kml_polygon(multi, q, rings)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(kml, encoding="unicode")
 
 

@@ -11,9 +11,10 @@ from ..errors import InputError
 
 
 def write_plan_outputs(report, plot=None, export=(), export_format=None, html=None, start_time=None,
-                       without=()) -> list[str]:
-    """The figure (``plot``), the mission files (``export``: one per aircraft for a team, ``NAME-a1.ext`` ...) and
-    the HTML map of a stage's best plan (:class:`~uavsearch.solvers.report.StageReport`)."""
+                       without=(), raster=None) -> list[str]:
+    """The figure (``plot``), the mission files (``export``: one per aircraft for a team, ``NAME-a1.ext`` ...),
+    the HTML map of a stage's best plan (:class:`~uavsearch.solvers.report.StageReport`) and the GeoTIFF of the
+    maps the stage plans on (``raster``, one band per step)."""
     import sys
 
     sc, problem, best, team = report.scenario, report.problem, report.best, report.team
@@ -28,8 +29,14 @@ def write_plan_outputs(report, plot=None, export=(), export_format=None, html=No
         elif team:
             written.append(str(team_figure(problem, best.walks, plot, title=f"{name}, POD {best.objective:.4g}")))
         else:
+            from ..models.registry import for_formulation
+            from ..problem.walk import rule_breaks
+
             dropped = f", without {', '.join(without)}" if without else ""
-            written.append(str(walk_figure(problem, best.walk, plot, broken=best.extra.get("broken_rules"),
+            # the rules the walk breaks, where it breaks them: under the turn rule of the model it was solved on
+            broken = rule_breaks(for_formulation(problem, best.formulation), best.walk) \
+                if best.extra.get("broken_rules") else None
+            written.append(str(walk_figure(problem, best.walk, plot, broken=broken,
                                            title=f"{name}/{best.formulation}{dropped}, POD {best.objective:.4g}")))
     if export:
         from .missionfile import walk_waypoints, write_mission, write_team_missions
@@ -52,14 +59,20 @@ def write_plan_outputs(report, plot=None, export=(), export_format=None, html=No
         title = f"{name}, POD {best.objective:.4g}"
         written.append(str(write_team_html_map(html, sc, walks=best.walks, title=title) if team
                            else write_html_map(html, sc, walk=best.walk, title=title)))
+    if raster:
+        from .raster import stage_maps, write_probability_raster
+
+        maps, steps = stage_maps(problem.members[0] if team else problem)
+        written.append(f"{write_probability_raster(raster, sc, maps, steps, start_time, 'planned map')} "
+                       f"({len(steps)} bands: the map at steps {steps[0]}-{steps[-1]})")
     return written
 
 
 def write_mission_outputs(scenario, results, platforms, K: int, plot=None, gif=None, pod_plot=None, html=None,
-                          export=(), export_format=None, start_time=None) -> list[str]:
+                          export=(), export_format=None, start_time=None, raster=None) -> list[str]:
     """A mission's figures (``plot``: snapshots, or for a team the map before and after; ``gif``; ``pod_plot``
-    over every planner flown), its mission files (one per aircraft for a team) and its HTML map; of ``results[0]``,
-    the planner flown first."""
+    over every planner flown), its mission files (one per aircraft for a team), its HTML map and the GeoTIFF of its
+    belief after each step (``raster``); of ``results[0]``, the planner flown first."""
     from . import plots
 
     sc, main, team = scenario, results[0], len(platforms) > 1
@@ -89,6 +102,12 @@ def write_mission_outputs(scenario, results, platforms, K: int, plot=None, gif=N
             else:
                 path = write_mission(target, missions[0][0], sc, export_format)
                 written.append(f"{path} ({len(missions[0][0])} waypoints, {main.planner})")
+    if raster:
+        from .raster import mission_maps, write_probability_raster
+
+        maps, steps = mission_maps(main)
+        written.append(f"{write_probability_raster(raster, sc, maps, steps, start_time, 'belief after each step')} "
+                       f"({len(steps)} bands, {main.planner})")
     return written
 
 

@@ -187,14 +187,17 @@ def zoom_box(scenario, maps, points, margin: float) -> tuple[float, float, float
     return (max(0.0, min(xs) - margin), min(w, max(xs) + margin), max(0.0, min(ys) - margin), min(h, max(ys) + margin))
 
 
-def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken: list[str] | None = None,
+def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken: list | None = None,
                 max_panels: int = 12) -> Path:
     """One planning stage: the lattice, the drifted map at each step, the sensor discs and the walk with step numbers.
 
     The left panel is the map at step 1 with every lattice node (grey), the reduced graph's nodes (black), the
     whole walk numbered by step and its FOV discs; the small panels show the map drifted to each step ``k``
-    with the walk so far and the disc of waypoint ``k``.  ``broken`` (the rules a relaxed model's walk breaks,
-    from ``check_walk``) is printed under the title in red.
+    with the walk so far and the disc of waypoint ``k``.  ``broken`` (the rules a changed model's walk breaks:
+    :func:`~uavsearch.problem.walk.rule_breaks` records, or plain sentences) is printed under the panels in red,
+    numbered, and each record's move is marked on the map with its number and equation (a dashed crimson segment
+    from where the move leaves to where it lands, or a ring on the node at fault), in the small panel of the step
+    it lands on too.
     """
     from matplotlib.patches import Circle
 
@@ -230,13 +233,11 @@ def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken:
             if at[wp.node][0] == wp.k:
                 ax.annotate(",".join(map(str, at[wp.node])), (wp.x, wp.y), color="white", fontsize=8, ha="center",
                             va="center", bbox={"boxstyle": "round,pad=0.2", "fc": "crimson", "ec": "none"})
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
-    unit = "cells" if sc.cell_size == 1 else f"units; cell = {sc.cell_size:g}"
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit})")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    marks = [(n, b) for n, b in enumerate(broken or [], 1) if getattr(b, "points", ())]
+    for n, b in marks:
+        _mark_break(ax, n, b, label=n == marks[0][0])
+    decorate_map(ax, sc, box=(x0, x1, y0, y1))         # km east and north of the corner on the Earth, else cells
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.8)       # the north arrow is upper right
     ax.set_title("map at step 1, walk numbered by step" + (" (zoomed)" if (x1 - x0, y1 - y0) != (w, h) else ""),
                  fontsize=9)
     fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02, label="probability per cell")
@@ -252,18 +253,50 @@ def walk_figure(problem, walk, path: str | os.PathLike, title: str = "", broken:
             wp = by_step[k]
             a.add_patch(Circle((wp.x, wp.y), r, fill=False, color="orange", lw=1.2))
             a.plot(wp.x, wp.y, "o", color="crimson", ms=4)
+        here = [(n, b) for n, b in marks if _break_lands(b) == k]
+        for n, b in here:
+            _mark_break(a, n, b, small=True)
         a.set_xlim(x0, x1)
         a.set_ylim(y0, y1)
         a.set_aspect("equal")
         a.set_xticks([])
         a.set_yticks([])
-        a.set_title(f"k = {k}" + ("" if k in by_step else " (no waypoint)"), fontsize=8)
+        a.set_title(f"k = {k}" + ("" if k in by_step else " (no waypoint)") + (" - breaks a rule" if here else ""),
+                    fontsize=8, color="crimson" if here else "black")
     fig.suptitle(title or f"{sc.name}: K = {problem.K}", fontsize=10)
     if broken:
         # one rule per line: each names the step, the coordinates and the equation, too long to share a line
         more = f"\n... and {len(broken) - 4} more" if len(broken) > 4 else ""
-        fig.supxlabel("breaks:\n" + "\n".join(broken[:4]) + more, color="crimson", fontsize=8, ha="center")
+        lines = [f"[{n}] {b}" for n, b in enumerate(broken[:4], 1)]
+        fig.supxlabel("breaks:\n" + "\n".join(lines) + more, color="crimson", fontsize=8, ha="center")
     return save_figure_atomic(fig, path)
+
+
+def _break_lands(b) -> int | None:
+    """The step whose panel shows a broken rule: where its move lands (``step + 1``), or the node's own step."""
+    if b.step is None:
+        return None
+    return b.step + 1 if len(b.points) == 2 else b.step
+
+
+def _mark_break(ax, n: int, b, label: bool = False, small: bool = False) -> None:
+    """Mark broken rule number ``n`` (a :class:`~uavsearch.problem.walk.RuleBreak`) on ``ax``."""
+    style = {"color": "crimson", "zorder": 7}
+    if len(b.points) == 2:
+        (xa, ya), (xb, yb) = b.points
+        ax.plot([xa, xb], [ya, yb], linestyle=(0, (3, 2)), lw=1.4 if small else 2.2,
+                label="broken rule (number, equation)" if label else None, **style)
+        if small:                                   # the big panel keeps the step label on the node readable
+            ax.plot([xb], [yb], marker="X", ms=5, mec="white", mew=0.6, linestyle="none", **style)
+        tx, ty = (xa + xb) / 2, (ya + yb) / 2
+    else:
+        (tx, ty), = b.points
+        ax.plot([tx], [ty], marker="o", ms=8 if small else 14, mfc="none", mew=1.6, linestyle="none",
+                label="broken rule (number, equation)" if label else None, **style)
+    if not small:
+        ax.annotate(f"[{n}] eq. {b.equation}", (tx, ty), xytext=(6, 6), textcoords="offset points", fontsize=7,
+                    color="white", bbox={"boxstyle": "round,pad=0.2", "fc": "crimson", "ec": "none", "alpha": 0.9},
+                    zorder=8)
 
 
 def trials_figure(trials: list, path: str | os.PathLike, scenario=None, title: str = "") -> Path:

@@ -5,11 +5,11 @@ from .kinematics import (FIXED_WING_TURNS, NO_HEADING, PRINTED_14_TURNS, WalkStr
                          latest_start, next_headings, turn_allowed)
 from .problem import DEFAULT_TAU, SearchProblem, build_problem
 from .start import FreeStart, Relocation, Start, StartState, parse_start
-from .walk import Walk, Waypoint, check_walk, make_walk, model_path, walk_objective
+from .walk import RuleBreak, Walk, Waypoint, check_walk, make_walk, model_path, rule_breaks, walk_objective
 
 __all__ = [
     "DEFAULT_TAU", "Elements", "FIXED_WING_TURNS", "FreeStart", "NO_HEADING", "PRINTED_14_TURNS", "Relocation",
-    "SearchProblem", "Start", "StartState", "Walk", "WalkStructure", "Waypoint", "build_elements", "build_problem",
-    "check_walk", "fixed_wing_line_graph", "latest_start", "make_walk", "model_path", "next_headings", "parse_start",
+    "RuleBreak", "SearchProblem", "Start", "StartState", "Walk", "WalkStructure", "Waypoint", "build_elements", "build_problem",
+    "check_walk", "fixed_wing_line_graph", "latest_start", "make_walk", "model_path", "next_headings", "parse_start", "rule_breaks",
     "turn_allowed", "walk_objective",
 ]

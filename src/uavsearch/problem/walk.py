@@ -86,30 +86,56 @@ def model_path(problem, walk: Walk) -> list[int]:
     return [problem.index_of(v) for v in walk.nodes]
 
 
+@dataclass(frozen=True)
+class RuleBreak:
+    """One way a walk breaks the model, as a student reads it: the sentence (``text``: the step, the coordinates,
+    the rule and the paper's equation), the equation (``equation``: "12" to "17"), the move it is in (from step
+    ``step`` to ``step + 1``; the step itself for a node; None for a rule of the whole walk) and its ``points`` in
+    model coordinates (the move's two ends, or the node at fault) for a figure to mark."""
+
+    text: str
+    equation: str
+    step: int | None = None
+    points: tuple[tuple[float, float], ...] = ()
+
+    def __str__(self) -> str:
+        return self.text
+
+
 def check_walk(problem, walk: Walk) -> list[str]:
     """Every way ``walk`` breaks the rules of :mod:`uavsearch.problem.kinematics` under the problem's turn rule
-    (``problem.turns``); empty if feasible."""
-    errs: list[str] = []
+    (``problem.turns``), one sentence each; empty if feasible.  :func:`rule_breaks` gives the same findings with
+    their step and coordinates."""
+    return [b.text for b in rule_breaks(problem, walk)]
+
+
+def rule_breaks(problem, walk: Walk) -> list[RuleBreak]:
+    """:func:`check_walk`'s findings as :class:`RuleBreak` records (what a figure marks)."""
     if len(walk) == 0:
-        return ["the walk is empty"]
+        return [RuleBreak("the walk is empty", "12")]
+    errs: list[RuleBreak] = []
     steps = walk.steps
     if steps != list(range(steps[0], steps[0] + len(steps))):
-        errs.append(f"steps {steps} are not consecutive (eq. 12)")
+        errs.append(RuleBreak(f"steps {steps} are not consecutive (eq. 12)", "12"))
     if steps[-1] != problem.K:
-        errs.append(f"the walk ends at step {steps[-1]}, not K={problem.K} (eq. 12)")
+        last = walk.waypoints[-1]
+        errs.append(RuleBreak(f"the walk ends at step {steps[-1]}, not K={problem.K} (eq. 12)", "12", steps[-1],
+                              ((last.x, last.y),)))
     if problem.K >= 2 and len(walk) < 2:
-        errs.append("fewer than two waypoints (eq. 17)")
+        errs.append(RuleBreak("fewer than two waypoints (eq. 17)", "17"))
     try:
         path = model_path(problem, walk)
     except KeyError as exc:
-        return errs + [f"node {exc.args[0]} is not in the reduced graph"]
+        return errs + [RuleBreak(f"node {exc.args[0]} is not in the reduced graph (eq. 15)", "15")]
     S = problem.structure
     for k, i in zip(steps, path):
         if not (1 <= k <= problem.K) or not problem.reach[k - 1, i]:
-            errs.append(f"node {problem.nodes[i]} is not reachable at step {k} (eq. 15)")
+            x, y = _xy(problem, i)
+            errs.append(RuleBreak(f"step {k}: ({x:.4g}, {y:.4g}) (node {problem.nodes[i]}) is not reachable at "
+                                  f"step {k} (eq. 15)", "15", k, ((x, y),)))
     if problem.start_nodes is not None:
         if steps[0] != 1:
-            errs.append("with a start state the walk must begin at step 1 (eqs. 12, 16)")
+            errs.append(RuleBreak("with a start state the walk must begin at step 1 (eqs. 12, 16)", "16"))
         state, moves = (problem.start_nodes[1], S.start[1] if S.fixed_wing else 0), path
     else:
         state, moves = (path[0], NO_HEADING), path[1:]
@@ -148,29 +174,30 @@ def _came_from(problem, path, n):
     return x0 - sp * (dq + 0.5 * dr), y0 - sp * ROW_HEIGHT * dr
 
 
-def _broken_move(problem, k: int, i: int, j: int, prev, turns) -> str:
+def _broken_move(problem, k: int, i: int, j: int, prev, turns) -> RuleBreak:
     """The move from step ``k`` to ``k + 1`` as a student reads it: the step, the coordinates, the rule and the
     paper's equation it breaks (adjacency, eq. 13; the turn rule of a fixed wing, eq. 14)."""
     import math
 
     (x0, y0), (x1, y1) = _xy(problem, i), _xy(problem, j)
+    ends = ((x0, y0), (x1, y1))
     where = f"step {k} -> {k + 1}: ({x0:.4g}, {y0:.4g}) -> ({x1:.4g}, {y1:.4g})"
     sp = problem.lattice.spacing
     d = math.hypot(x1 - x0, y1 - y0)
     if d > 1.01 * sp:
-        return (f"{where} is {d / sp:.3g} lattice spacings, not to a neighbouring node: breaks adjacency, "
-                "eq. (13)")
+        return RuleBreak(f"{where} is {d / sp:.3g} lattice spacings, not to a neighbouring node: breaks adjacency, "
+                         "eq. (13)", "13", k, ends)
     fixed = problem.structure.fixed_wing
     if d < 0.01 * sp:
-        return f"{where} stays on its node: a fixed wing cannot hover, eq. (14)" if fixed else \
-            f"{where} stays on its node, which these kinematics do not allow, eq. (14)"
+        return RuleBreak(f"{where} stays on its node: a fixed wing cannot hover, eq. (14)" if fixed else
+                         f"{where} stays on its node, which these kinematics do not allow, eq. (14)", "14", k, ends)
     if fixed and prev is not None:
         a = math.degrees(math.atan2(y1 - y0, x1 - x0) - math.atan2(y0 - prev[1], x0 - prev[0]))
         a = (a + 180.0) % 360.0 - 180.0
         allowed = ", ".join(f"{60 * t:+d}" for t in sorted(turns))
-        return (f"{where} turns {abs(a):.0f} degrees; a fixed wing turns by {allowed} degrees per step: breaks "
-                "the turn rule, eq. (14)")
-    return f"{where} breaks the kinematics, eq. (14)"
+        return RuleBreak(f"{where} turns {abs(a):.0f} degrees; a fixed wing turns by {allowed} degrees per step: "
+                         "breaks the turn rule, eq. (14)", "14", k, ends)
+    return RuleBreak(f"{where} breaks the kinematics, eq. (14)", "14", k, ends)
 
 
 def walk_objective(problem, walk: Walk) -> float:

@@ -126,6 +126,17 @@ class GeoReference:
     def _offset(self) -> tuple[float, float]:
         return (0.0, 0.0) if self.origin_xy is None else (float(self.origin_xy[0]), float(self.origin_xy[1]))
 
+    @property
+    def projection(self):
+        """The plane the model lies in, as a pyproj CRS in metres: the local tangent plane (``+proj=aeqd``
+        centred on the corner) or ``crs``.  A raster of the map is georeferenced in it (field/raster.py)."""
+        return self._crs
+
+    @property
+    def corner_m(self) -> tuple[float, float]:
+        """The grid's south-west corner (model point (0, 0)) in :attr:`projection`'s metres."""
+        return self._offset
+
     def to_lonlat(self, x, y):
         """Model coordinates (length units east and north of the corner) -> (lon, lat), degrees."""
         ox, oy = self._offset
