@@ -109,6 +109,19 @@ def _replace(base: list[str], flags: list[str], value: str) -> list[str]:
     return argv + [flags[-1], value]
 
 
+def wait_or_kill(pid: int, deadline: float):
+    """Wait for child ``pid`` until ``deadline`` (``time.perf_counter()``); its wait status, or None after killing
+    it there (a hang)."""
+    while time.perf_counter() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return status
+        time.sleep(0.01)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    return None
+
+
 def run_case(case: Case, timeout: float = 60.0, memory_gib: float = 4.0) -> dict:
     """Run one case in a forked child (the package already imported), with its own folder, a time limit and an
     address-space limit; classify how it ended."""
@@ -143,16 +156,7 @@ def run_case(case: Case, timeout: float = 60.0, memory_gib: float = 4.0) -> dict
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(code if isinstance(code, int) else 70)
-    deadline = t0 + timeout
-    status = None
-    while time.perf_counter() < deadline:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        time.sleep(0.02)
-    else:
-        os.kill(pid, 9)
-        os.waitpid(pid, 0)
+    status = wait_or_kill(pid, t0 + timeout)
     seconds = time.perf_counter() - t0
     stderr = err.read_text(errors="replace") if err.exists() else ""
     code = os.waitstatus_to_exitcode(status) if status is not None else None

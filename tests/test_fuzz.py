@@ -198,3 +198,31 @@ def test_the_command_line_refuses_hostile_values_cleanly(case):
 @pytest.mark.parametrize("case", _slice(4, 1))
 def test_the_command_line_campaign(case):
     _check(case)
+
+
+# -- the Python API (tests/api_campaign.py: every entry point, every parameter, 22 hostile values) --------------
+
+import api_campaign  # noqa: E402
+
+API_CASES = api_campaign.cases()
+
+
+@pytest.fixture(scope="module")
+def api_world():
+    return api_campaign.World()
+
+
+def _check_api(case, world):
+    row = api_campaign.run_case(case, world, timeout=120)
+    assert row["verdict"] not in api_campaign.DEFECTS, row
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id) for c in API_CASES[::40]])
+def test_the_python_api_refuses_hostile_values_cleanly(case, api_world):
+    _check_api(case, api_world)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id) for c in API_CASES[1::3]])
+def test_the_python_api_campaign(case, api_world):
+    _check_api(case, api_world)

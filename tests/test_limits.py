@@ -63,3 +63,36 @@ def test_enumeration_refuses_large_instances_up_front():
     assert walk_count_bound(p) > 5 * MAX_WALKS
     with pytest.raises(InputError, match=r"up to .* walks .* use bnb"):
         solve(p, "enumerate")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solver", ["sequential", "bnb"])
+def test_a_team_solve_keeps_its_time_limit(solver):
+    """The team's native backends stop at the limit (the sequential plan shares it among the aircraft, team bnb
+    gives its first incumbent half and searches in what is left): two aircraft at dense K = 30, which neither
+    finishes in minutes, come back with a checked plan within the limit and the package's 5 s margin."""
+    import time
+
+    from uavsearch.problem.team import build_team
+    from uavsearch.scenario import Platform
+
+    sc = dense_instance(0)
+    team = build_team(sc, [Platform(), Platform()], 30)
+    t0 = time.perf_counter()
+    r = solve(team, solver, options=SolveOptions(time_limit=4.0))
+    wall = time.perf_counter() - t0
+    assert r.walks is not None and team.check(r.walks) == [] and r.status == Status.FEASIBLE
+    assert wall < 4.0 + 5.0, wall
+    if solver == "sequential":
+        assert r.extra["members_at_limit"] >= 1 and "share of the time limit" in r.message
+
+
+def test_a_team_backend_that_cannot_stop_refuses_a_time_limit():
+    from uavsearch.errors import InputError
+    from uavsearch.problem.team import build_team
+    from uavsearch.scenario import Platform, scattered_instance
+
+    team = build_team(scattered_instance(3), [Platform(), Platform()], 2)
+    with pytest.raises(InputError, match="time_limit"):
+        solve(team, "enumerate", options=SolveOptions(time_limit=5.0))
+    assert solve(team, "enumerate").status == Status.OPTIMAL

@@ -88,13 +88,17 @@ def test_unreachable_start_state_is_an_error_not_an_infeasible_model():
         build_problem(sc, K=3, start=StartState(float(lat.x[v]), float(lat.y[v]), 0))
 
 
-def test_check_walk_flags_back_flight_and_gaps():
-    sc = _tiny()
-    p = build_problem(sc, K=3, tau=0.0)
+def _back_flight():
+    """A 3-step problem and the walk a -> b -> a, which flies straight back (a 180-degree turn)."""
+    p = build_problem(_tiny(), K=3, tau=0.0)
     nbr = p.structure.neighbours
     a = next(i for i in range(p.n) if nbr[i, 0] >= 0)
     b = int(nbr[a, 0])
-    back = make_walk(p, [1, 2, 3], [a, b, a])
+    return p, a, b, make_walk(p, [1, 2, 3], [a, b, a])
+
+
+def test_check_walk_flags_back_flight_and_gaps():
+    p, a, b, back = _back_flight()
     # a student reads the step, the coordinates, the rule and the paper's equation
     (msg,) = check_walk(p, back)
     x, y = p.lattice.x[p.nodes[b]], p.lattice.y[p.nodes[b]]
@@ -125,12 +129,7 @@ def test_a_walk_figure_marks_each_broken_rule_where_it_breaks(tmp_path):
     from uavsearch.field import plots
     from uavsearch.problem import rule_breaks
 
-    sc = _tiny()
-    p = build_problem(sc, K=3, tau=0.0)
-    nbr = p.structure.neighbours
-    a = next(i for i in range(p.n) if nbr[i, 0] >= 0)
-    b = int(nbr[a, 0])
-    back = make_walk(p, [1, 2, 3], [a, b, a])
+    p, _, _, back = _back_flight()
     drawn = {}
     real_save = plots.save_figure_atomic
 

@@ -39,10 +39,12 @@ MAX_K = 200
 MAX_CELLS = 4_000_000
 MAX_LATTICE_NODES = 2_000_000
 MAX_STATE_STEPS = 20_000_000
+#: The longest mission ``simulate`` flies (the command line's ``--steps`` and the Python API alike).
+MAX_MISSION_STEPS = 10_000
 
 #: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
 RESULT_SCHEMA_VERSION = "1"
 
-__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES",
+__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
            "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
            "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP"]

@@ -72,6 +72,66 @@ def choice(field: str, value: Any, choices: Iterable[str]) -> str:
     return value
 
 
+def text(field: str, value: Any, *, allow_none: bool = False, max_len: int = 200) -> str | None:
+    """A string (a name, a label) of at most ``max_len`` characters."""
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, str):
+        raise InputError(field, value, "must be a string")
+    if len(value) > max_len:
+        raise InputError(field, value[:40] + "...", f"is longer than {max_len} characters")
+    return value
+
+
+def pair(field: str, value: Any, lo: tuple | None = None, hi: tuple | None = None, *, names: tuple = ("0", "1"),
+         allow_none: bool = False) -> tuple[float, float] | None:
+    """Two finite numbers (a position, a (lat, lon)); ``lo``/``hi``: bounds of each, ``names`` their names in a
+    refusal (``field.name``)."""
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        raise InputError(field, value, "must be a pair of numbers")
+    items = list(value)
+    if len(items) != 2:
+        raise InputError(field, value, f"must be a pair of numbers, not {len(items)}")
+    return tuple(number(f"{field}.{names[i]}", v, None if lo is None else lo[i], None if hi is None else hi[i])
+                 for i, v in enumerate(items))
+
+
+def instance(field: str, value: Any, cls: type | tuple[type, ...], what: str, *, allow_none: bool = False):
+    """An object of ``cls`` (a scenario, a problem, a platform ...); ``what`` names it in the refusal."""
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, cls):
+        shown = value if value is None or isinstance(value, (bool, int, float, complex, str, bytes)) else type(value).__name__
+        raise InputError(field, shown, f"must be {what}")
+    return value
+
+
+def sequence(field: str, value: Any, item: Callable[[str, Any], Any] | None = None, *, min_len: int = 1,
+             max_len: int | None = None, allow_none: bool = False) -> list | None:
+    """A list, tuple or range (not a string, a mapping or a single value) of ``min_len``..``max_len`` items, each
+    checked by ``item(field, value)`` (a refusal names the field and the item at fault)."""
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        raise InputError(field, value, "must be a list")
+    items = list(value)
+    if len(items) < min_len or (max_len is not None and len(items) > max_len):
+        size = f"{min_len} or more" if max_len is None else f"{min_len} to {max_len}"
+        raise InputError(field, value, f"must have {size} items, not {len(items)}")
+    return [item(field, v) for v in items] if item is not None else items          # the item names the field
+
+
+def path(field: str, value: Any):
+    """A file name: a string or an ``os.PathLike`` (not empty)."""
+    import os
+
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
+        raise InputError(field, value, "must be a file name")
+    return value
+
+
 def options(field: str, given: Mapping[str, Any], schema: Mapping[str, Callable[[str, Any], Any]]) -> dict:
     """Check a ``{name: value}`` mapping of solver options against ``schema`` (name -> check taking
     ``(field, value)``); an unknown name is refused with the names that exist."""

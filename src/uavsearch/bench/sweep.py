@@ -79,17 +79,19 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     from ..scenario import GENERATORS
     from ..solvers.registry import backend_names, get_backend_class
 
-    for i in instances:
-        validate.choice("instances", i, GENERATORS)
-    Ks = [validate.integer("K", K, 1, MAX_K) for K in Ks]
-    for f in formulations:
-        validate.choice("formulations", f, FORMULATIONS)
-    for b in backends:
-        validate.choice("solvers", b, backend_names())
-    if time_limit is not None:
-        time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
-    speeds = [None if s is None else validate.number("speeds", s, MIN_SPEED, MAX_SPEED) for s in speeds]
-    solver_seeds = [validate.integer("solver_seeds", s, 0, 2**31 - 1) for s in solver_seeds]
+    from ..scenario.platform import PLATFORM_KINDS
+
+    instances = validate.sequence("instances", instances, lambda f, v: validate.choice(f, v, GENERATORS))
+    seeds = validate.sequence("seeds", seeds, lambda f, v: validate.integer(f, v, 0, 2**31 - 1))
+    Ks = validate.sequence("K", Ks, lambda f, v: validate.integer(f, v, 1, MAX_K))
+    formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
+    backends = validate.sequence("solvers", backends, lambda f, v: validate.choice(f, v, backend_names()))
+    time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)
+    time_limit_per_step = validate.number("time_limit_per_step", time_limit_per_step, 0, MAX_TIME_LIMIT, lo_open=True)
+    platform = validate.choice("platform", platform, PLATFORM_KINDS)
+    speeds = validate.sequence("speeds", speeds, lambda f, v: None if v is None else validate.number(f, v, MIN_SPEED,
+                                                                                                     MAX_SPEED))
+    solver_seeds = validate.sequence("solver_seeds", solver_seeds, lambda f, v: validate.integer(f, v, 0, 2**31 - 1))
     plan = []
     for inst in instances:
         for K in Ks:

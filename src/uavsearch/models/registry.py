@@ -107,7 +107,7 @@ _load_plugins()
 
 
 def get_formulation(name: str) -> Formulation:
-    if name not in FORMULATIONS:
+    if not isinstance(name, str) or name not in FORMULATIONS:
         raise InputError("formulation", name, f"unknown; choose one of {', '.join(FORMULATIONS)}")
     return FORMULATIONS[name]
 
@@ -123,6 +123,9 @@ def for_formulation(problem, name: str):
 
 def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto") -> BILPSpec:
     """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound."""
+    from .. import validate
+
+    validate.instance("problem", problem, SearchProblem, "a SearchProblem (build_problem)")
     f = get_formulation(formulation)
     problem = for_formulation(problem, formulation)
     if f.needs_incumbent:

@@ -29,6 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from .. import validate
 from ..errors import InputError
 
 #: the objective (9), as every formulation states it
@@ -165,10 +166,10 @@ class BILPSpec:
 
     def show(self, family: str, rows=slice(0, 5)) -> str:
         """Rows of one family as equations with variable names, e.g. ``spec.show("adjacency", slice(0, 3))``."""
-        fam = next((f for f in self.families if f.name == family), None)
+        fam = next((f for f in self.families if isinstance(family, str) and f.name == family), None)
         if fam is None:
             raise InputError("family", family, f"unknown; families are {', '.join(f.name for f in self.families)}")
-        idx = range(fam.rows)[rows] if isinstance(rows, slice) else [int(r) for r in rows]
+        idx = _row_indices(rows, fam.rows)
         A = fam.A.tocsr()
         out = []
         for i in idx:
@@ -309,7 +310,7 @@ class BILPSpec:
         """
         known = {f.name for f in self.families}
         for n in names:
-            if n not in known:
+            if not isinstance(n, str) or n not in known:
                 raise InputError("family", n, f"unknown; families are {', '.join(sorted(known))}")
         return self._with_families([f for f in self.families if f.name not in names], f"without {', '.join(names)}")
 
@@ -333,6 +334,7 @@ class BILPSpec:
 
     def scaled(self, s: float) -> BILPSpec:
         """The same model with objective (and the objective cutoff row) multiplied by ``s``."""
+        s = validate.number("scale", s, 0, lo_open=True)
         if s == 1.0:
             return self
         fams = tuple(replace(f, A=(f.A * s).tocsr(), lower=f.lower * s, upper=f.upper * s)
@@ -384,13 +386,15 @@ class BILPSpec:
 
         from ..atomic import check_output_path
 
-        target = Path(path)
+        target = Path(validate.path("path", path))
         check_output_path(target)
         suffixes = [s.lower() for s in target.suffixes]
         gz = bool(suffixes) and suffixes[-1] == ".gz"
         if fmt is None:
             inner = suffixes[-2] if gz and len(suffixes) >= 2 else (suffixes[-1] if suffixes else "")
             fmt = inner.lstrip(".")
+        if not isinstance(fmt, str):
+            raise InputError("format", fmt, "must be mps or lp")
         fmt = fmt.lower()
         if fmt not in ("mps", "lp"):
             raise InputError("format", fmt, "must be mps or lp (from --format or the suffix .mps, .lp, .mps.gz, .lp.gz)")
@@ -430,3 +434,16 @@ _SAFE = re.compile(r"[^A-Za-z0-9_.]")
 
 def inf_array(n: int, sign: float = 1.0) -> np.ndarray:
     return np.full(n, sign * math.inf)
+
+
+def _row_indices(rows, n: int) -> list[int]:
+    """The rows ``show`` prints: a slice, one row number, or a list of them, each within ``0..n-1``."""
+    if isinstance(rows, slice):
+        for part in (rows.start, rows.stop, rows.step):
+            validate.integer("rows", part, allow_none=True)
+        if rows.step == 0:
+            raise InputError("rows", rows, "a slice's step must not be 0")
+        return list(range(n)[rows])
+    items = [rows] if validate._is_number(rows) or isinstance(rows, bool) else validate.sequence("rows", rows, min_len=0)
+    return [validate.integer(f"rows[{i}]", r, -n, n - 1) % n if n else validate.integer("rows", r, 0, -1)
+            for i, r in enumerate(items)]

@@ -14,8 +14,21 @@ def make_planner(name: str, K: int = 10, solver: str = "bnb", seconds_per_step: 
                  separation: bool = True):
     """The planner ``name`` for one aircraft (:data:`PLANNERS`) or, with ``aircraft > 1``, for a team
     (:data:`TEAM_PLANNERS`; ``bilp`` is the joint plan, ``parallel`` the sweep split into strips)."""
+    from .. import validate
+    from ..defaults import MAX_K, MAX_TIME_LIMIT
     from ..errors import InputError
+    from ..problem.team import MAX_TEAM
+    from ..solvers.registry import get_backend_class
 
+    name = validate.text("planner", name)
+    K = validate.integer("K", K, 1, MAX_K)
+    get_backend_class(solver)                       # a registered backend (installed or not: asked when flown)
+    seconds_per_step = validate.number("seconds_per_step", seconds_per_step, 0, MAX_TIME_LIMIT, lo_open=True)
+    tau = validate.number("tau", tau, 0, 1, hi_open=True)
+    launch = validate.pair("launch", launch, names=("x", "y"), allow_none=True)
+    dilated = validate.boolean("dilated", dilated)
+    aircraft = validate.integer("aircraft", aircraft, 1, MAX_TEAM)
+    separation = validate.boolean("separation", separation)
     if aircraft > 1:
         if name in ("bilp", "joint"):
             return JointPlanner(K, solver=solver, seconds_per_step=seconds_per_step, tau=tau, separation=separation,

@@ -141,11 +141,20 @@ def simulate(scenario: Scenario, planner, steps: int, mode: str = "expected", se
     ``sensor_range`` truncates the feedback sensor (default: the FOV radius; ``inf`` for the bare
     ``1 - exp(-W/d)``).
     """
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
-        raise InputError("steps", steps, "the mission length must be an integer >= 1")
-    if mode not in MODES:
-        raise InputError("mode", mode, f"must be one of {', '.join(MODES)}")
-    platforms = [scenario.platform] if platforms is None else list(platforms)
+    from .. import validate
+    from ..defaults import MAX_MISSION_STEPS
+    from ..scenario import Platform, Scenario
+
+    validate.instance("scenario", scenario, Scenario, "a Scenario")
+    if not (callable(getattr(planner, "plan", None)) and isinstance(getattr(planner, "name", None), str)):
+        raise InputError("planner", type(planner).__name__, "must be a planner (make_planner(...))")
+    steps = validate.integer("steps", steps, 1, MAX_MISSION_STEPS)
+    mode = validate.choice("mode", mode, MODES)
+    seed = validate.integer("seed", seed, 0)
+    keep_maps = validate.boolean("keep_maps", keep_maps)
+    sensor_range = validate.number("sensor_range", sensor_range, 0, lo_open=True, finite=False, allow_none=True)
+    platforms = [scenario.platform] if platforms is None else validate.sequence(
+        "platforms", platforms, lambda f, v: validate.instance(f, v, Platform, "a Platform"), min_len=0)
     n = len(platforms)
     if n == 0:
         raise InputError("platforms", platforms, "a mission needs at least one aircraft")

@@ -43,6 +43,15 @@ FIXED_WING_TURNS = (-1, 0, 1)
 PRINTED_14_TURNS = (-1, 0, 1, 3)
 
 
+def check_turns(turns, field: str = "turns") -> tuple[int, ...]:
+    """A turn rule given by a caller: distinct heading changes in multiples of 60 degrees (-3..3; 3 and -3 are
+    both the 180-degree turn), at least one, as a sorted tuple."""
+    from .. import validate
+
+    items = validate.sequence(field, turns, lambda f, v: validate.integer(f, v, -3, 3), max_len=7)
+    return tuple(sorted(set(items)))
+
+
 def next_headings(heading: int | None, turns: tuple[int, ...] = FIXED_WING_TURNS) -> list[int]:
     """The turn rule: headings a fixed wing may take after flying ``heading`` (0..5).
 

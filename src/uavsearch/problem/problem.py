@@ -163,12 +163,20 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
     import time
 
     t0 = time.perf_counter()
+    from .. import validate
+    from ..scenario import Scenario
+    from .kinematics import check_turns
+
+    validate.instance("scenario", scenario, Scenario, "a Scenario")
     start = FreeStart() if start is None else start
     if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
         raise InputError("K", K, "the lookahead must be an integer >= 1")
     K = int(K)
-    if not (isinstance(tau, (int, float)) and math.isfinite(tau) and tau >= 0):
+    if isinstance(tau, bool) or not validate._is_number(tau) or not (math.isfinite(tau) and tau >= 0):
         raise InputError("tau", tau, "the reduced-graph threshold must be a finite number >= 0")
+    tau = float(tau)
+    dilated = validate.boolean("dilated", dilated)
+    turns = check_turns(turns)
     from .size import check_size
 
     check_size(scenario, K)

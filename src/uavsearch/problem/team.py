@@ -107,12 +107,16 @@ class TeamProblem:
 def build_team(scenario, platforms, K: int, starts: list[Start] | None = None, tau: float = DEFAULT_TAU,
                dilated: bool = True, separation: bool = True) -> TeamProblem:
     """The team's problem: one member problem per platform (with its start), elements shared."""
+    from ..scenario import Platform, Scenario
+
+    validate.instance("scenario", scenario, Scenario, "a Scenario")
     separation = validate.boolean("team.separation", separation)
     dilated = validate.boolean("dilated", dilated)
-    platforms = list(platforms)
+    platforms = validate.sequence("team.platforms", platforms,
+                                  lambda f, v: validate.instance(f, v, Platform, "a Platform"), min_len=0)
     if not 1 <= len(platforms) <= MAX_TEAM:
         raise InputError("team", len(platforms), f"a team has 1 to {MAX_TEAM} aircraft")
-    starts = [FreeStart()] * len(platforms) if starts is None else list(starts)
+    starts = [FreeStart()] * len(platforms) if starts is None else validate.sequence("team.starts", starts, min_len=0)
     if len(starts) != len(platforms):
         raise InputError("team.starts", len(starts), f"needs one start per aircraft ({len(platforms)})")
     if scenario.particles is not None and scenario.particles.group:

@@ -33,15 +33,15 @@ def dense_instance(seed: int, platform: Platform | None = None, sensor: Sensor |
     >>> sc.shape, round(float(sc.prior.sum()), 12)
     ((100, 100), 1.0)
     """
+    (ny, nx), platform, sensor, mean = _checked(shape, platform, sensor, mean)
     rng = np.random.default_rng(_seed(seed))
     var_x, var_y = rng.uniform(40.0, 75.0, size=2)
-    ny, nx = shape
     ex = ndtr((np.arange(nx + 1) - mean[0]) / np.sqrt(var_x))
     ey = ndtr((np.arange(ny + 1) - mean[1]) / np.sqrt(var_y))
     prior = np.outer(np.diff(ey), np.diff(ex))
     prior /= prior.sum()
     return Scenario(
-        prior=prior, drift=Drift(1, 0), sensor=sensor or Sensor.paper(), platform=platform or Platform(),
+        prior=prior, drift=Drift(1, 0), sensor=sensor, platform=platform,
         name=f"dense-{seed}", meta={"generator": "dense", "seed": seed, "sigma2": [float(var_x), float(var_y)]},
     )
 
@@ -54,15 +54,15 @@ def scattered_instance(seed: int, platform: Platform | None = None, sensor: Sens
     >>> sc.shape, bool(np.isclose(sc.prior.sum(), 1.0))
     ((28, 36), True)
     """
+    (ny, nx), platform, sensor, _ = _checked(shape, platform, sensor)
     rng = np.random.default_rng(_seed(seed))
     xi = rng.uniform(0.1, 0.5)
-    ny, nx = shape
     positive = rng.random((ny, nx)) < xi
     while not positive.any():  # vanishingly rare; keeps the map a probability
         positive = rng.random((ny, nx)) < xi
     prior = positive / positive.sum()
     return Scenario(
-        prior=prior, drift=Drift(1, 0), sensor=sensor or Sensor.paper(), platform=platform or Platform(),
+        prior=prior, drift=Drift(1, 0), sensor=sensor, platform=platform,
         name=f"scattered-{seed}", meta={"generator": "scattered", "seed": seed, "xi": float(xi)},
     )
 
@@ -80,3 +80,19 @@ def _seed(seed: int) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError("seed", seed, "must be a non-negative integer")
     return int(seed)
+
+
+def _checked(shape, platform, sensor, mean=None):
+    """A generator's arguments at the boundary: the grid's ``(ny, nx)`` (bounded by ``MAX_CELLS``), the platform
+    and the sensor (None: the paper's), the dense map's mean."""
+    from .. import validate
+    from ..defaults import MAX_CELLS
+
+    ny, nx = validate.sequence("shape", shape, lambda f, v: validate.integer(f, v, 1, MAX_CELLS), min_len=2, max_len=2)
+    if ny * nx > MAX_CELLS:
+        raise InputError("shape", shape, f"has {ny * nx} cells; at most {MAX_CELLS}")
+    validate.instance("platform", platform, Platform, "a Platform or None", allow_none=True)
+    validate.instance("sensor", sensor, Sensor, "a Sensor or None", allow_none=True)
+    if mean is not None:
+        mean = validate.pair("mean", mean, names=("x", "y"))
+    return (ny, nx), (Platform() if platform is None else platform), (Sensor.paper() if sensor is None else sensor), mean

@@ -26,7 +26,6 @@ waypoints (``pyproj.Geod``, WGS 84), so the grid convergence of a UTM zone is ac
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -40,13 +39,12 @@ MAX_STEP_SECONDS = 86400.0
 
 
 def _finite(value: Any, name: str, lo: float | None = None, hi: float | None = None, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(name, value, "must be a finite number")
-    if positive and value <= 0:
-        raise InputError(name, value, "must be > 0")
-    if (lo is not None and value < lo) or (hi is not None and value > hi):
-        raise InputError(name, value, f"must lie in [{lo:g}, {hi:g}]")
-    return float(value)
+    """A finite number (NumPy's too, not a bool) in ``[lo, hi]``; ``positive``: > 0 (validate.number)."""
+    from .. import validate
+
+    if positive and (lo is None or lo <= 0):
+        return validate.number(name, value, 0.0, hi, lo_open=True)
+    return validate.number(name, value, lo, hi)
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,21 +60,21 @@ class GeoReference:
     home: tuple[float, float] | None = field(default=None)   # (lat, lon) of the launch point (default: the corner)
 
     def __post_init__(self) -> None:
+        from .. import validate
+
         if self.crs is not None and not isinstance(self.crs, str):
             raise InputError("geo.crs", self.crs, "must be a string such as 'EPSG:32632'")
         if (self.origin is None) == (self.crs is None):
             raise InputError("geo", "origin/crs", "give either geo.origin (lat, lon) or geo.crs with geo.origin_xy")
         if self.origin is not None:
-            lat, lon = self.origin
-            _finite(lat, "geo.origin.lat", -90.0, 90.0)
-            _finite(lon, "geo.origin.lon", -180.0, 180.0)
+            lat, lon = validate.pair("geo.origin", self.origin, (-90.0, -180.0), (90.0, 180.0), names=("lat", "lon"))
+            object.__setattr__(self, "origin", (lat, lon))
             if abs(lat) > 89.0:
                 raise InputError("geo.origin.lat", lat, "is too close to a pole for a local tangent plane")
         else:
             if self.origin_xy is None:
                 raise InputError("geo.origin_xy", None, "is required with geo.crs (the corner's easting, northing)")
-            for v, n in zip(self.origin_xy, ("geo.origin_xy.x", "geo.origin_xy.y")):
-                _finite(v, n)
+            object.__setattr__(self, "origin_xy", validate.pair("geo.origin_xy", self.origin_xy, names=("x", "y")))
             import pyproj
 
             try:
@@ -87,12 +85,12 @@ class GeoReference:
                 raise InputError("geo.crs", self.crs, "must be a projected CRS in metres (e.g. a UTM zone)")
         # bounded: a model unit above 100 km or a step above a day is a typo, and the local projection of a map
         # that large wraps round the globe (a 1e7 m cell put waypoint 1 at 29.3N 131.3E)
-        _finite(self.metres_per_unit, "geo.cell_size_m", 1e-6, MAX_METRES_PER_UNIT, positive=True)
-        _finite(self.step_seconds, "geo.step_seconds", 1e-3, MAX_STEP_SECONDS, positive=True)
-        _finite(self.altitude_m, "geo.altitude_m", 0.0, 20000.0)
-        if self.home is not None:
-            _finite(self.home[0], "geo.home.lat", -90.0, 90.0)
-            _finite(self.home[1], "geo.home.lon", -180.0, 180.0)
+        for name, field_, lo, hi in (("metres_per_unit", "geo.cell_size_m", 1e-6, MAX_METRES_PER_UNIT),
+                                     ("step_seconds", "geo.step_seconds", 1e-3, MAX_STEP_SECONDS),
+                                     ("altitude_m", "geo.altitude_m", 0.0, 20000.0)):
+            object.__setattr__(self, name, validate.number(field_, getattr(self, name), lo, hi))
+        object.__setattr__(self, "home", validate.pair("geo.home", self.home, (-90.0, -180.0), (90.0, 180.0),
+                                                       names=("lat", "lon"), allow_none=True))
 
     # -- projections ------------------------------------------------------------------------------------
     @cached_property

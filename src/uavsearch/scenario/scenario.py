@@ -78,6 +78,11 @@ class Scenario:
         for name, kind in (("drift", Drift), ("sensor", Sensor), ("platform", Platform)):
             if not isinstance(getattr(self, name), kind):
                 raise InputError(name, getattr(self, name), f"must be a {kind.__name__}")
+        validate.text("name", self.name)
+        if not isinstance(self.meta, dict):
+            raise InputError("meta", type(self.meta).__name__, "must be a dict")
+        validate.instance("geo", self.geo, GeoReference, "a GeoReference or None", allow_none=True)
+        validate.instance("particles", self.particles, ParticleCloud, "a ParticleCloud or None", allow_none=True)
         if self.particles is not None:
             at0 = self.particles.histogram(0, self.prior.shape, self.cell_size)
             if not np.allclose(at0, self.prior, rtol=1e-9, atol=1e-15):

@@ -6,7 +6,8 @@ import time
 from dataclasses import replace
 
 from ..errors import InputError, UavsearchError
-from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, for_formulation
+from .. import validate
+from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, for_formulation, get_formulation
 from ..problem.walk import check_walk, make_walk, walk_objective
 from ..defaults import MIN_SOLVER_SECONDS
 from .registry import get_backend
@@ -90,9 +91,9 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
     if options is not None and not isinstance(options, SolveOptions):
         raise InputError("options", type(options).__name__, "must be a SolveOptions (e.g. SolveOptions(time_limit=5))")
     options = options or SolveOptions()
-    if formulation not in FORMULATIONS:
-        raise InputError("formulation", formulation, f"unknown; choose one of {', '.join(FORMULATIONS)}")
+    get_formulation(formulation)
     backend = get_backend(solver)
+    spent = validate.number("spent", spent, 0)
     if not isinstance(problem, (SearchProblem, TeamProblem)):
         raise InputError("problem", type(problem).__name__, "must be a SearchProblem (build_problem) or a team "
                                                             "(build_team)")

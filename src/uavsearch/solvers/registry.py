@@ -85,7 +85,7 @@ def backend_names() -> list[str]:
 def get_backend_class(name: str):
     """The class of the named backend (importing its module, not its solver package)."""
     _load_plugins()
-    if name not in BACKENDS:
+    if not isinstance(name, str) or name not in BACKENDS:
         raise InputError("solver", name, f"unknown; choose one of {', '.join(BACKENDS)}")
     if name not in _classes:
         module, cls = BACKENDS[name].split(":")

@@ -83,6 +83,13 @@ class SolveOptions:
         set_(self, "verbose", validate.boolean("verbose", self.verbose))
         if not isinstance(self.solver_options, dict):
             raise InputError("solver_options", self.solver_options, "must be a dict of option -> value")
+        from ..problem.walk import Walk
+
+        if isinstance(self.warm_start, (list, tuple)):          # a team's: one walk per aircraft
+            validate.sequence("warm_start", self.warm_start, lambda f, v: validate.instance(f, v, Walk, "a Walk"))
+        else:
+            validate.instance("warm_start", self.warm_start, Walk, "a Walk (a solve's result.walk) or None",
+                              allow_none=True)
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:

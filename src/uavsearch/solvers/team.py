@@ -55,19 +55,21 @@ def solve_team(team, solver: str = "highs", formulation: str = DEFAULT_FORMULATI
     if not backend.teams:
         takes = ", ".join(n for n, c in backend_classes().items() if c.teams)
         raise InputError("solver", solver, f"plans single aircraft only; for a team use one of {takes}")
+    from .api import enforce_supports, settle
+
+    enforce_supports(backend, options)     # every backend: an option it cannot act on is refused, not ignored
     if backend.native:
         return backend.solve_team(team, options, formulation)
     from ..models.team import build_team_spec
-    from .api import enforce_supports, settle
 
-    enforce_supports(backend, options)
     t0 = time.perf_counter()
     spec = spec if spec is not None else build_team_spec(team, formulation)
     seed_plan = None
     if options.warm_start is None and "warm_start" in backend.supports:
         # the sequential plan as MIP start (as the fixed formulations hand over their incumbent): a joint
         # solve stopped at its limit then returns at least the sequential plan, and says so
-        seed_plan = sequential(team, formulation)
+        seed_plan = sequential(team, formulation, None if options.time_limit is None
+                               else max(0.5 * options.time_limit - max(float(spent), 0.0), MIN_SOLVER_SECONDS))
         if seed_plan.walks is not None:
             options = replace(options, warm_start=seed_plan.walks)
     t_spec = time.perf_counter() - t0
@@ -125,11 +127,14 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
     search = TeamBranchAndBound(team, time_limit=options.time_limit, rel_gap=options.rel_gap)
-    seed = sequential(team, formulation)
+    # the first incumbent within half the limit; the search has what is left (the limit bounds the whole solve)
+    seed = sequential(team, formulation, None if options.time_limit is None else 0.5 * options.time_limit)
     if seed.walks is not None:
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
                       for m, w in zip(team.members, seed.walks)])
     t1 = time.perf_counter()
+    if options.time_limit is not None:
+        search.time_limit = max(options.time_limit - (t1 - t0), MIN_SOLVER_SECONDS)
     finished, bound = search.solve(options.threads)
     t2 = time.perf_counter()
     walks = None
@@ -154,22 +159,30 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
                    t1 - t0, t2 - t1, search.nodes, message, extra=extra, termination=termination)
 
 
-def sequential(team, formulation: str | None = None) -> SolveResult:
+def sequential(team, formulation: str | None = None, time_limit: float | None = None) -> SolveResult:
     """One aircraft at a time, each optimal (bnb) on the residual map; separation by taking the pairs flown.
-    ``formulation`` only names the turn rule (the members already fly it when ``solve`` calls)."""
+    ``formulation`` only names the turn rule (the members already fly it when ``solve`` calls).  ``time_limit``
+    bounds the whole plan: each aircraft's bnb gets an equal share of what is left, and one stopped at its share
+    flies its best walk (the plan says how many did, in ``extra["members_at_limit"]``)."""
     from ..problem.team import residual
     from .api import solve
 
     t0 = time.perf_counter()
     walks, covered, taken = [], np.empty(0, dtype=np.int64), []
-    for m in team.members:
+    at_limit = 0
+    for j, m in enumerate(team.members):
         try:
             p = residual(m, covered, taken if team.separation and team.same_lattice else [])
         except InputError as exc:
             # the earlier aircraft's walks block every walk of this one (separation): no sequential plan
             return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"aircraft {len(walks) + 1}: {exc.problem}")
-        r = solve(p, "bnb", formulation or DEFAULT_FORMULATION)
+        share = None
+        if time_limit is not None:
+            left = time_limit - (time.perf_counter() - t0)
+            share = max(left / (len(team.members) - j), MIN_SOLVER_SECONDS)
+        r = solve(p, "bnb", formulation or DEFAULT_FORMULATION, SolveOptions(time_limit=share))
+        at_limit += r.termination == Termination.TIME_LIMIT
         if r.walk is None:
             return _result("sequential", None, Status.NO_SOLUTION, None, None, None, 0.0,
                               time.perf_counter() - t0, message=f"an aircraft found no walk: {r.message}")
@@ -177,9 +190,10 @@ def sequential(team, formulation: str | None = None) -> SolveResult:
         seen = team.covered(walks)
         covered = team.sources[seen]
         taken += [(w.k, w.node) for w in r.walk.waypoints]
+    note = f"; {at_limit} of {len(walks)} aircraft stopped at their share of the time limit" if at_limit else ""
     return _result("sequential", None, Status.FEASIBLE, team.objective(walks), None, walks, 0.0,
-                      time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)",
-                   termination=Termination.HEURISTIC)
+                   time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)" + note,
+                   termination=Termination.HEURISTIC, extra={"members_at_limit": at_limit} if time_limit else None)
 
 
 def enumerate_team(team) -> SolveResult:
@@ -272,7 +286,7 @@ class SequentialBackend(NativeBackend):
     module = "numpy"
     teams = True
     heuristic = True
-    supports = frozenset()
+    supports = frozenset({"time_limit"})
     description = "one aircraft at a time, each by bnb on the map the earlier ones left (a heuristic: no bound)"
 
     @classmethod
@@ -282,10 +296,12 @@ class SequentialBackend(NativeBackend):
         return f"uavsearch {__version__}"
 
     def solve_team(self, team, options: SolveOptions, formulation: str | None = None) -> SolveResult:
-        return sequential(team, formulation)
+        return sequential(team, formulation, options.time_limit)
 
     def solve_problem(self, problem, options: SolveOptions, formulation: str | None = None) -> SolveResult:
         from ..problem.team import team_of
+        from .api import enforce_supports
 
-        return sequential(team_of([problem]), formulation)      # one walk in ``walks`` is also ``walk``
+        enforce_supports(self, options)
+        return sequential(team_of([problem]), formulation, options.time_limit)   # one walk in ``walks`` is ``walk``
 
