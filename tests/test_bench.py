@@ -273,3 +273,19 @@ def test_solver_seeds_have_their_own_report_section(tmp_path):
     assert (out.parent / "img" / "variability.png").stat().st_size > 5_000
     assert main(["sweep", "--db", str(db), "--solver-seeds", "-1", "--dry-run"]) == 2
 
+
+
+def test_the_benchmark_constraints_are_the_versions_the_comparison_records():
+    """benchmarks/constraints.txt pins what every row of the committed comparison was measured with."""
+    import csv
+    import json
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    pins = dict(line.split("==") for line in (root / "benchmarks/constraints.txt").read_text().splitlines()
+                if line.strip() and not line.startswith("#"))
+    with open(root / "docs/results/comparison.csv", newline="") as fh:
+        recorded = {row["versions"] for row in csv.DictReader(fh)}
+    assert len(recorded) == 1                     # one set of versions behind the whole comparison
+    versions = {k.lower(): v for k, v in json.loads(recorded.pop()).items()}
+    assert pins == versions

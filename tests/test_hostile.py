@@ -194,3 +194,49 @@ def test_solver_options_cannot_break_the_promises_the_package_keeps(capsys):
                  "time_limit=1000"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "time_limit=1000" in err[0] and "--time-limit" in err[0]
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted")     # the stand-in save renders no frame
+def test_a_gif_on_a_full_disk_leaves_nothing_behind(tmp_path, capsys, monkeypatch):
+    """The disk fills while the GIF is written: one line naming the file, exit 2, and no part GIF or temporary
+    file in the folder (the GIF is written whole or not at all)."""
+    pytest.importorskip("matplotlib")
+    import errno
+
+    from matplotlib import animation
+
+    def full(self, filename, *args, **kwargs):
+        Path(filename).write_bytes(b"GIF89a" + b"\0" * 100)       # part of a file, then the disk is full
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(animation.Animation, "save", full)
+    gif = tmp_path / "mission.gif"
+    code = main(["simulate", "--instance", "scattered", "--seed", "3", "-K", "2", "--steps", "3", "--planner",
+                 "greedy", "--gif", str(gif)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "gif=" in err and "No space left" in err
+    assert list(tmp_path.iterdir()) == []
+    import gc
+
+    gc.collect()                  # the animation that rendered nothing warns when collected: here, not later
+
+
+@pytest.mark.parametrize("content", [b'{"type": "FeatureCollection", "features": []}', b"\xff\xfe\x00garbage",
+                                     b'{"runs": [1, 2]}', b"[]", b"{"])
+def test_an_experiment_reads_only_its_own_results_file(tmp_path, capsys, content):
+    """``experiment --out`` resumes from a file it wrote; another program's JSON, a broken file or a device is
+    refused in one line and left as it was."""
+    out = tmp_path / "other.json"
+    out.write_bytes(content)
+    code = main(["experiment", "--out", str(out), "--instances", "scattered", "-K", "2", "--seeds", "1",
+                 "--steps", "2", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "output=" in err and "not a uavsearch experiment file" in err
+    assert out.read_bytes() == content
+
+
+def test_an_experiment_refuses_a_device_as_its_results_file(capsys):
+    code = main(["experiment", "--out", "/dev/zero", "--instances", "scattered", "-K", "2", "--seeds", "1",
+                 "--steps", "2", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "/dev/zero" in err

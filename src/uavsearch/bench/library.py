@@ -57,11 +57,16 @@ def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=r
     computed), for a record of the values without the model files."""
     from tqdm import tqdm
 
-    from ..models import build_spec
+    from .. import validate
+    from ..defaults import MAX_TIME_LIMIT
+    from ..models import FORMULATIONS, build_spec
     from ..problem import build_problem
-    from ..scenario import generate
+    from ..scenario import check_design, generate
     from ..solvers import SolveOptions, Status, solve
 
+    instances, Ks, seeds = check_design(instances, Ks, seeds)
+    formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
+    time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[LibraryEntry] = []

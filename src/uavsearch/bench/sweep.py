@@ -74,16 +74,14 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     once, for Python and the command line alike (an :class:`~uavsearch.errors.InputError` names the field).
     """
     from .. import validate
-    from ..defaults import MAX_K, MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
+    from ..defaults import MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
     from ..models import FORMULATIONS
-    from ..scenario import GENERATORS
+    from ..scenario import check_design
     from ..solvers.registry import backend_names, get_backend_class
 
     from ..scenario.platform import PLATFORM_KINDS
 
-    instances = validate.sequence("instances", instances, lambda f, v: validate.choice(f, v, GENERATORS))
-    seeds = validate.sequence("seeds", seeds, lambda f, v: validate.integer(f, v, 0, 2**31 - 1))
-    Ks = validate.sequence("K", Ks, lambda f, v: validate.integer(f, v, 1, MAX_K))
+    instances, Ks, seeds = check_design(instances, Ks, seeds)
     formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
     backends = validate.sequence("solvers", backends, lambda f, v: validate.choice(f, v, backend_names()))
     time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 
 from .. import validate
-from ..defaults import MAX_K
 from ..errors import InputError, SolverNotAvailable
 from .parser import EXIT_FAIL, EXIT_OK, MAX_COUNT
 
@@ -232,25 +230,14 @@ def _csv(text: str, field: str, cast=str) -> list:
     return items
 
 
-def _design(args) -> tuple[list[str], list[int], range]:
-    """``(instance types, lookaheads, seeds)`` of a multi-instance command (sweep, library, experiment), checked."""
-    from ..scenario import GENERATORS
+def _design(args) -> tuple[list[str], list[int], list[int]]:
+    """``(instance types, lookaheads, seeds)`` of a multi-instance command (sweep, library, experiment): parsed
+    here, checked by the library (``scenario.check_design``), once."""
+    from ..scenario import check_design
 
-    instances = _csv(args.instances, "instances")
-    for i in instances:
-        if i not in GENERATORS:
-            raise InputError("instances", i, f"must be among {', '.join(GENERATORS)}")
-    Ks = _csv(args.K, "K", int)
-    if min(Ks) < 1 or max(Ks) > MAX_K:
-        raise InputError("K", args.K, f"every lookahead must lie in 1..{MAX_K}")
     if not 1 <= args.seeds <= MAX_COUNT:
-        raise InputError("seeds", args.seeds, f"must lie in 1..{MAX_COUNT}")
-    return instances, Ks, range(args.seeds)
-
-
-def _check_steps(steps: int) -> None:
-    if not 1 <= steps <= MAX_COUNT:
-        raise InputError("steps", steps, f"the mission length must be an integer in 1..{MAX_COUNT}")
+        raise InputError("seeds", args.seeds, f"must lie in 1..{MAX_COUNT}")     # a count here, a list below
+    return check_design(_csv(args.instances, "instances"), _csv(args.K, "K", int), range(args.seeds))
 
 
 def cmd_sweep(args) -> int:
@@ -406,20 +393,19 @@ def cmd_experiment(args) -> int:
 
     from ..atomic import check_output_path
 
-    instances, Ks, seeds = _design(args)
-    _check_steps(args.steps)
+    from ..planning.experiment import check_experiment
 
+    instances, Ks, seeds = _design(args)
+    check_experiment(instances, Ks, seeds, args.steps, args.solver, args.seconds_per_step)   # before any file
     check_output_path(args.out, "output", (".json",))
     if args.figure:
         check_output_path(args.figure, "figure", (".png", ".pdf", ".svg"))
-    if not (math.isfinite(args.seconds_per_step) and args.seconds_per_step > 0):
-        raise InputError("seconds_per_step", args.seconds_per_step, "must be a number of seconds > 0")
     if args.aircraft is not None:
+        from .. import validate
         from ..planning import team_experiment
         from ..problem.team import MAX_TEAM
 
-        if not 2 <= args.aircraft <= MAX_TEAM:
-            raise InputError("aircraft", args.aircraft, f"a team experiment flies 2 to {MAX_TEAM} aircraft")
+        validate.integer("aircraft", args.aircraft, 2, MAX_TEAM)
         rows = team_experiment.run_team_experiment(args.out, instances, Ks, seeds, args.steps, args.aircraft,
                                                    args.seconds_per_step, progress=not args.no_progress)
         print(team_experiment.summary_table(rows))

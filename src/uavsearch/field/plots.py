@@ -140,12 +140,12 @@ def animation(scenario, result, path: str | os.PathLike, every: int = 1) -> Path
         ax.legend(handles=handles, loc="upper left", fontsize=6, facecolor="0.3", labelcolor="white", framealpha=0.8)
 
     anim = FuncAnimation(fig, update, frames=frames)
-    path = Path(path)
-    tmp = path.with_name(path.stem + ".tmp.gif")
-    anim.save(tmp, writer=PillowWriter(fps=6))
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    from ..atomic import write_atomic
+
+    try:               # whole or not at all: a full disk leaves neither a part GIF nor a temporary file
+        return write_atomic(path, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=6)), field="gif")
+    finally:
+        plt.close(fig)
 
 
 def pod_curves(results: list, path: str | os.PathLike, title: str = "", scenario=None) -> Path:

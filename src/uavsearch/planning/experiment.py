@@ -34,10 +34,28 @@ class ResumableRuns:
 
     def __init__(self, out, options: dict, instances, Ks, seeds, header: dict | None = None) -> None:
         self.out, self.options, self.header = Path(out), options, dict(header or {})
-        self.all = json.loads(self.out.read_text())["runs"] if self.out.exists() else []
+        self.all = self._read() if self.out.exists() else []
         self.plan = [(i, K, s) for i in instances for K in Ks for s in seeds]
         done = {self._key(r) for r in self.all}
         self.todo = [p for p in self.plan if self._key(self._row(*p)) not in done]
+
+    def _read(self) -> list[dict]:
+        """The runs already in ``out``: only a file this class wrote is read (a device, another program's JSON or a
+        broken file is refused, naming it, and never overwritten)."""
+        from .. import validate
+        from ..errors import InputError
+
+        p = validate.input_file("output", self.out, "uavsearch experiment file (JSON)")
+        refuse = "is not a uavsearch experiment file ({}); give a new file name"
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise InputError("output", str(p), refuse.format(type(exc).__name__)) from None
+        runs = data.get("runs") if isinstance(data, dict) else None
+        if not isinstance(runs, list) or not all(isinstance(r, dict) and {"instance", "K", "seed"} <= r.keys()
+                                                 for r in runs):
+            raise InputError("output", str(p), refuse.format("no list of runs"))
+        return runs
 
     def _row(self, instance, K, seed) -> dict:
         return {"instance": instance, "K": K, "seed": seed, **self.options}
@@ -55,6 +73,21 @@ class ResumableRuns:
         return [r for r in self.all if self._key(r) in wanted]
 
 
+def check_experiment(instances, Ks, seeds, steps, solver, seconds_per_step):
+    """An experiment's design and mission, checked once (the command line and Python alike): the instance design
+    (:func:`~uavsearch.scenario.check_design`), the mission length, the solver and the stage budget per step."""
+    from .. import validate
+    from ..defaults import MAX_MISSION_STEPS, MAX_TIME_LIMIT
+    from ..scenario import check_design
+    from ..solvers.registry import get_backend_class
+
+    instances, Ks, seeds = check_design(instances, Ks, seeds)
+    steps = validate.integer("steps", steps, 1, MAX_MISSION_STEPS)
+    get_backend_class(solver)
+    seconds_per_step = validate.number("seconds_per_step", seconds_per_step, 0, MAX_TIME_LIMIT, lo_open=True)
+    return instances, Ks, seeds, steps, seconds_per_step
+
+
 def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=(6, 8, 10, 12, 14),
                    seeds=range(20), steps: int = DEFAULT_STEPS, solver: str = "bnb", seconds_per_step: float = 20.0,
                    progress: bool = True) -> list[dict]:
@@ -62,6 +95,8 @@ def run_experiment(out: str | os.PathLike, instances=("dense", "scattered"), Ks=
 
     from .. import __version__
 
+    instances, Ks, seeds, steps, seconds_per_step = check_experiment(instances, Ks, seeds, steps, solver,
+                                                                     seconds_per_step)
     options = {"steps": steps, "solver": solver, "seconds_per_step": seconds_per_step, "version": __version__}
     runs = ResumableRuns(out, options, instances, Ks, seeds, header={"steps": steps, "solver": solver})
     bar = tqdm(total=len(runs.plan), initial=len(runs.plan) - len(runs.todo), disable=not progress, unit="instance",

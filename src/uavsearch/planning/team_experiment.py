@@ -46,8 +46,13 @@ def run_team_experiment(out: str | os.PathLike, instances=("dense", "scattered")
                         progress: bool = True) -> list[dict]:
     from tqdm import tqdm
 
-    from .. import __version__
+    from .. import __version__, validate
+    from ..problem.team import MAX_TEAM
+    from .experiment import check_experiment
 
+    instances, Ks, seeds, steps, seconds_per_step = check_experiment(instances, Ks, seeds, steps, "bnb",
+                                                                     seconds_per_step)
+    aircraft = validate.integer("aircraft", aircraft, 2, MAX_TEAM)
     options = {"steps": steps, "aircraft": aircraft, "seconds_per_step": seconds_per_step, "version": __version__}
     store = ResumableRuns(out, options, instances, Ks, seeds, header={"options": options})
     bar = tqdm(total=len(store.plan), initial=len(store.plan) - len(store.todo), disable=not progress,

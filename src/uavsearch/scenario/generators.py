@@ -76,6 +76,19 @@ def generate(kind: str, seed: int, **kwargs) -> Scenario:
     raise InputError("instance", kind, f"unknown generator; choose one of {', '.join(GENERATORS)} or a file path")
 
 
+def check_design(instances, Ks, seeds) -> tuple[list[str], list[int], list[int]]:
+    """A design of generated instances (the sweep's, the library's, the experiments'): the generator types, the
+    lookaheads (1..``MAX_K``) and the seeds (each a list; ``seeds=range(20)``), checked once for every entry point
+    and the command line alike."""
+    from .. import validate
+    from ..defaults import MAX_K
+
+    instances = validate.sequence("instances", instances, lambda f, v: validate.choice(f, v, GENERATORS))
+    Ks = validate.sequence("K", Ks, lambda f, v: validate.integer(f, v, 1, MAX_K))
+    seeds = validate.sequence("seeds", seeds, lambda f, v: validate.integer(f, v, 0, 2**31 - 1))
+    return instances, Ks, seeds
+
+
 def _seed(seed: int) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError("seed", seed, "must be a non-negative integer")
