@@ -240,3 +240,16 @@ def test_an_experiment_refuses_a_device_as_its_results_file(capsys):
                  "--steps", "2", "--no-progress"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "/dev/zero" in err
+
+
+@pytest.mark.parametrize("solver,option", [("scip", "limits/nodes=-5"), ("scip", "not/a/parameter=1"),
+                                           ("cvxpy", "no_such_option=1"), ("highs", "presolve=maybe"),
+                                           ("cpsat", "linearization_level=abc")])
+def test_a_solver_option_the_solver_refuses_is_one_line_before_the_solve(solver, option, capfd):
+    """Refused by the solver's own option check before any solve: exit 2, one line naming the option (SCIP's own
+    C error line is kept off the terminal; CVXPY's HiGHS options are checked by HiGHS first)."""
+    pytest.importorskip({"scip": "pyscipopt", "cvxpy": "cvxpy", "highs": "highspy", "cpsat": "ortools"}[solver])
+    code = main(["solve", "--instance", "scattered", "--seed", "3", "-K", "3", "--solver", solver, "--formulation",
+                 "flow", "--solver-option", option])
+    out, err = capfd.readouterr()
+    assert code == 2 and err.count("\n") == 1 and f"solver_option='{option}'" in err, err

@@ -38,6 +38,21 @@ def redirect_stdout(active: bool = True, to_stderr: bool = False):
         os.close(saved)
 
 
+@contextlib.contextmanager
+def quiet_stderr():
+    """C-level stderr (file descriptor 2, whatever Python's ``sys.stderr`` is) to ``/dev/null``: SCIP prints its own
+    error lines before it raises on a bad parameter."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def quiet_stdout(active: bool = True):
     return redirect_stdout(active)
 

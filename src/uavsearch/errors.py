@@ -19,8 +19,9 @@ class InputError(UavsearchError, ValueError):
     def __init__(self, field: str, value: Any, problem: str) -> None:
         self.field = field
         self.value = value
-        self.problem = problem
-        super().__init__(f"{field}={_short(value)}: {problem}")
+        # one line, whatever a library's own message carried (pybind11 puts its argument list on lines of its own)
+        self.problem = " ".join(str(problem).split()) if "\n" in str(problem) else problem
+        super().__init__(f"{field}={_short(value)}: {self.problem}")
 
 
 class SolverNotAvailable(UavsearchError):

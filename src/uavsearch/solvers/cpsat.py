@@ -127,7 +127,10 @@ class CpSatBackend(SpecBackend):
         for key, value in {**spec.meta.get("cpsat_parameters", {}), **options.solver_options}.items():
             try:
                 setattr(p, key, value)
-            except (AttributeError, TypeError, ValueError) as exc:
+            except TypeError:
+                raise InputError("solver_option", f"{key}={value}", f"CP-SAT's {key} takes a value of type "
+                                 f"{type(getattr(p, key)).__name__}") from None
+            except (AttributeError, ValueError) as exc:
                 raise InputError("solver_option", f"{key}={value}", f"CP-SAT does not accept it ({exc})") from None
         # OR-Tools' own Ctrl-C handler logs from inside the signal handler; a Ctrl-C that lands while CP-SAT is in
         # malloc deadlocks the process for good (seen: main thread blocked in malloc's arena lock under

@@ -89,6 +89,17 @@ class CvxpyBackend(SpecBackend):
         if inner == "HIGHS":
             # the process's scheduler reset, and the same HiGHS presolve bug as in the highs backend
             opts.update(cvxpy_highs_options(int(options.threads)))
+        if inner == "HIGHS" and options.solver_options:
+            # checked by HiGHS itself before the solve, as the highs backend does (CVXPY would fail mid-solve)
+            import highspy
+
+            from .._highs import new_highs
+
+            probe = new_highs()
+            for key, value in options.solver_options.items():
+                if probe.setOptionValue(key, value) != highspy.HighsStatus.kOk:
+                    raise InputError("solver_option", f"{key}={value}", "HiGHS (under CVXPY) does not accept this "
+                                                                       "option or value")
         opts.update(options.solver_options)
         t1 = time.perf_counter()
         try:

@@ -130,9 +130,12 @@ def _solve_here(spec, options: SolveOptions) -> RawSolution:
         # wall-clock time (SCIP counts CPU time by default, which a loaded machine stretches in wall time)
         m.setParam("timing/clocktype", 2)
         m.setParam("limits/time", max(1e-3, float(options.time_limit) - (time.perf_counter() - t0)))
+    from .._highs import quiet_stderr
+
     for key, value in options.solver_options.items():
         try:
-            m.setParam(key, value)
+            with quiet_stderr():              # SCIP's own "[scip_param.c] ERROR" line: the refusal says it once
+                m.setParam(key, value)
         except (KeyError, LookupError, ValueError, TypeError) as exc:
             raise InputError("solver_option", f"{key}={value}", f"SCIP does not accept it ({exc})") from None
     warm_used = None
