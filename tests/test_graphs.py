@@ -106,3 +106,21 @@ def test_walk_structure_moves_equal_the_networkx_graphs(rotary):
         if u is not None:  # a state whose previous node lies outside G has no line-graph node
             moves.add(((u, int(ids[v])), (int(ids[v]), int(ids[w]))))
     assert moves == set(LG.edges)
+
+
+def test_a_footprint_wider_than_the_grid_sees_the_grid_and_no_more():
+    """The box of cell offsets is clipped to the grid: a FOV radius far beyond it gives the matrix a brute-force
+    distance test gives (every cell from every node), without building a box of the radius's size."""
+    import numpy as np
+
+    from uavsearch.graphs import hex_lattice
+    from uavsearch.graphs.footprint import fov_matrix
+    from uavsearch.scenario import Sensor
+
+    ny, nx = 7, 9
+    lat = hex_lattice(nx * 1.0, ny * 1.0, 2.0)
+    for r in (3.0, 11.0, 200.0):
+        F = fov_matrix(lat.xy, (ny, nx), 1.0, Sensor.from_fov_radius(r)).toarray()
+        cy, cx = np.divmod(np.arange(ny * nx), nx)
+        d = np.hypot(cx[:, None] + 0.5 - lat.xy[None, :, 0], cy[:, None] + 0.5 - lat.xy[None, :, 1])
+        assert np.array_equal(F, Sensor.from_fov_radius(r).in_fov(d).astype(float))

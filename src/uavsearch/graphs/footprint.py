@@ -21,8 +21,10 @@ def fov_matrix(xy: np.ndarray, shape: tuple[int, int], cell_size: float, sensor)
     ny, nx = shape
     radius = sensor.fov_radius
     reach = int(math.ceil(radius / cell_size)) + 1
-    off = np.arange(-reach, reach + 1)
-    ox, oy = np.meshgrid(off, off)
+    # a disc wider than the grid sees no more than the grid: the box of offsets is clipped to it (a FOV radius of
+    # 200 cells on a 36 x 28 grid built 160k offsets per node, 620 MB, for the same matrix)
+    ox, oy = np.meshgrid(np.arange(-min(reach, nx + 1), min(reach, nx + 1) + 1),
+                         np.arange(-min(reach, ny + 1), min(reach, ny + 1) + 1))
     ox, oy = ox.ravel(), oy.ravel()
     base_x = np.floor(xy[:, 0] / cell_size).astype(np.int64)
     base_y = np.floor(xy[:, 1] / cell_size).astype(np.int64)

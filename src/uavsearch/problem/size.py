@@ -25,7 +25,7 @@ def check_size(scenario, K: int) -> None:
     if nodes > MAX_LATTICE_NODES or not math.isfinite(nodes):
         raise InputError("platform.speed", scenario.platform.speed, f"gives a lattice of about {nodes:,.0f} nodes; "
                                                                     "too fine")
-    cells_per_fov = math.pi * (r / scenario.cell_size) ** 2
+    cells_per_fov = min(math.pi * (r / scenario.cell_size) ** 2, float(ny * nx))    # a footprint sees the grid at most
     if cells_per_fov * min(nodes, ny * nx) > 2e9:
         raise InputError("sensor.fov_radius", r, f"covers about {cells_per_fov:,.0f} cells per footprint; too large")
     states = nodes * (HEADING_SLOTS if scenario.platform.is_fixed_wing else 1) * K
