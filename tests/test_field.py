@@ -264,3 +264,20 @@ def test_the_probability_map_is_a_georeferenced_geotiff_gdal_reads(tmp_path, cap
         assert ds.count == 5
         masses = [float(ds.tags(b)["mass"]) for b in range(1, 6)]
     assert all(a >= b for a, b in zip(masses, masses[1:])) and masses[-1] < 1  # mass seen is gone from the belief
+
+
+def test_a_wpl_file_is_what_pymavlink_reads(tmp_path):
+    """MAVLink's own Python loader (pymavlink's ``MAVWPLoader``, not our reader) reads the WPL file: home first in
+    the absolute frame, then every waypoint as a NAV_WAYPOINT in the relative-altitude frame, where we put it."""
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    sc = _scenario(ORIGINS[0])
+    wps = walk_waypoints(solve(build_problem(sc, 6), "bnb").walk, sc)
+    path = write_mission(tmp_path / "m.waypoints", wps, sc)
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(path)) == len(wps) + 1
+    home = loader.wp(0)
+    assert (home.frame, home.command) == (0, 16)
+    for w in wps:
+        item = loader.wp(w.seq)
+        assert (item.seq, item.frame, item.command) == (w.seq, 3, 16)
+        assert abs(item.x - w.lat) < 1e-9 and abs(item.y - w.lon) < 1e-9 and item.z == pytest.approx(w.alt_m)
