@@ -132,3 +132,26 @@ def test_library_solutions_validate_and_a_perturbed_one_is_rejected(tmp_path, ca
     assert any("integral" in v for v in check_solution(model, frac).violations)
     capsys.readouterr()
     assert main(["validate", str(model), str(tmp_path / "missing.sol")]) == 2
+
+
+def test_lattice_size_is_an_axis_of_the_library(tmp_path, capsys):
+    """``--speeds``: the same maps on other lattice spacings, named ``-sp<S>``, each with its lattice size in the
+    index, each value proved and checked by the validator against its own model."""
+    import csv
+
+    from uavsearch.cli import main
+
+    assert main(["library", "-o", str(tmp_path), "--instances", "scattered", "--seeds", "1", "-K", "3",
+                 "--formulations", "flow", "--speeds", "4,2", "--no-progress"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "index.csv", newline="")))
+    assert [r["name"] for r in rows] == ["uav-scattered-s0-K3-sp4-flow", "uav-scattered-s0-K3-sp2-flow"]
+    assert [r["spacing"] for r in rows] == ["4", "2"] and all(r["status"] == "easy" for r in rows)
+    assert int(rows[1]["lattice_nodes"]) > 3 * int(rows[0]["lattice_nodes"])     # half the spacing: ~4x the nodes
+    assert "spacing=2;lattice_nodes=" in rows[1]["tags"]
+    for r in rows:
+        name = r["name"]
+        assert main(["validate", str(tmp_path / f"{name}.mps.gz"), str(tmp_path / f"{name}.sol"), "--solu",
+                     str(tmp_path / "uavsearch.solu")]) == 0
+    capsys.readouterr()
+    assert main(["library", "-o", str(tmp_path / "x"), "--speeds", "0", "--seeds", "1", "-K", "3"]) == 2
+    assert "speeds=" in capsys.readouterr().err

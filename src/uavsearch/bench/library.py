@@ -44,41 +44,50 @@ class LibraryEntry:
     binaries: int = 0
     platform: str = "fixed-wing"
     grid: str = ""
+    speed: float | None = None          # the lattice spacing in target cells (None: the generator's)
+    lattice_nodes: int = 0
 
 
-def instance_name(instance: str, seed: int, K: int, formulation: str) -> str:
-    return f"uav-{instance}-s{seed}-K{K}-{formulation}"
+def instance_name(instance: str, seed: int, K: int, formulation: str, speed: float | None = None) -> str:
+    """``uav-dense-s0-K6-flow``; on another lattice spacing ``uav-dense-s0-K6-sp3-flow``."""
+    lattice = "" if speed is None else f"-sp{speed:g}"
+    return f"uav-{instance}-s{seed}-K{K}{lattice}-{formulation}"
 
 
 def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
                   formulations=("paper-corrected", "flow"), time_limit: float = 60.0,
-                  progress: bool = True, models: bool = True) -> list[LibraryEntry]:
+                  progress: bool = True, models: bool = True, speeds=(None,)) -> list[LibraryEntry]:
     """Write the library; ``models=False`` writes only ``uavsearch.solu`` and ``index.csv`` (sizes still
-    computed), for a record of the values without the model files."""
+    computed), for a record of the values without the model files.  ``speeds``: the lattice spacings (platform
+    speeds in target cells per step) of a lattice-size axis, each on the same maps (None: the generator's 4; the
+    other spacings add ``-sp<S>`` to the name)."""
     from tqdm import tqdm
 
     from .. import validate
-    from ..defaults import MAX_TIME_LIMIT
+    from ..defaults import MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
     from ..models import FORMULATIONS, build_spec
     from ..problem import build_problem
-    from ..scenario import check_design, generate
+    from ..scenario import Platform, check_design, generate
     from ..solvers import SolveOptions, Status, solve
 
     instances, Ks, seeds = check_design(instances, Ks, seeds)
     formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
     time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
+    speeds = validate.sequence("speeds", speeds, lambda f, v: None if v is None else validate.number(f, v, MIN_SPEED,
+                                                                                                     MAX_SPEED))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[LibraryEntry] = []
-    jobs = [(i, s, K) for i in instances for K in Ks for s in seeds]
-    for inst, seed, K in tqdm(jobs, disable=not progress, unit="instance", desc="library"):
-        problem = build_problem(generate(inst, seed), K, dilated=False)   # the paper's reduced graph (Table 1)
+    jobs = [(i, s, K, sp) for i in instances for K in Ks for s in seeds for sp in speeds]
+    for inst, seed, K, speed in tqdm(jobs, disable=not progress, unit="instance", desc="library"):
+        sc = generate(inst, seed) if speed is None else generate(inst, seed, platform=Platform(speed=speed))
+        problem = build_problem(sc, K, dilated=False)                      # the paper's reduced graph (Table 1)
         r = solve(problem, "bnb", options=SolveOptions(time_limit=time_limit))
         if r.objective is None:
             raise RuntimeError(f"bnb found no walk for {inst} seed {seed} K={K}")
         proved = r.status == Status.OPTIMAL
         for form in formulations:
-            name = instance_name(inst, seed, K, form)
+            name = instance_name(inst, seed, K, form, speed)
             spec = build_spec(problem, form)
             path = out / f"{name}.mps.gz"
             if models:
@@ -89,7 +98,8 @@ def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=r
             size = spec.size()
             entries.append(LibraryEntry(name, inst, seed, K, form, path.name, size.variables, size.constraints,
                                         size.nonzeros, float(r.objective), proved, size.binaries,
-                                        problem.scenario.platform.kind, "x".join(map(str, problem.scenario.shape))))
+                                        problem.scenario.platform.kind, "x".join(map(str, problem.scenario.shape)),
+                                        speed, int(problem.lattice.num_nodes)))
     write_text_atomic(out / "uavsearch.solu", solu_text(entries))
     write_text_atomic(out / "index.csv", index_text(entries, time_limit))
     write_text_atomic(out / "LICENSE.txt", LICENCE)
@@ -111,12 +121,15 @@ def index_text(entries: list[LibraryEntry], time_limit: float) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(["name", "file", "rows", "columns", "nonzeros", "binaries", "integers", "continuous", "objective",
-                "status", "sense", "tags", "instance", "seed", "K", "formulation", "platform", "grid", "licence"])
+                "status", "sense", "tags", "instance", "seed", "K", "formulation", "platform", "grid", "spacing",
+                "lattice_nodes", "licence"])
     for e in entries:
-        tags = f"K={e.K};type={e.instance};formulation={e.formulation};platform={e.platform};grid={e.grid}"
+        spacing = 4.0 if e.speed is None else e.speed                # the generators' platform flies 4 cells a step
+        tags = (f"K={e.K};type={e.instance};formulation={e.formulation};platform={e.platform};grid={e.grid};"
+                f"spacing={spacing:g};lattice_nodes={e.lattice_nodes}")
         w.writerow([e.name, e.path, e.constraints, e.variables, e.nonzeros, e.binaries, 0,
                     e.variables - e.binaries, repr(e.value), "easy" if e.proved else "open", "max", tags,
-                    e.instance, e.seed, e.K, e.formulation, e.platform, e.grid, "MIT"])
+                    e.instance, e.seed, e.K, e.formulation, e.platform, e.grid, f"{spacing:g}", e.lattice_nodes, "MIT"])
     return buf.getvalue()
 
 

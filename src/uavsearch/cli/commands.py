@@ -240,15 +240,20 @@ def _design(args) -> tuple[list[str], list[int], list[int]]:
     return check_design(_csv(args.instances, "instances"), _csv(args.K, "K", int), range(args.seeds))
 
 
+def _speeds(args) -> list:
+    """``--speeds 4,3,2`` as numbers (checked by the library); none given: the generator's speed."""
+    if args.speeds is None:
+        return [None]
+    return [validate.from_text(validate.number, v, "speeds") for v in _csv(args.speeds, "speeds")]
+
+
 def cmd_sweep(args) -> int:
     from ..bench import ResultStore, plan_table1, run_sweep
     from ..bench.sweep import check_budget, plan_text
 
     instances, Ks, seeds = _design(args)
-    speeds = _csv(args.speeds, "speeds") if args.speeds is not None else [None]
     plan = plan_table1(instances, seeds, Ks, _csv(args.formulations, "formulations"), _csv(args.solvers, "solvers"),
-                       time_limit=args.time_limit, platform=args.platform,
-                       speeds=[None if v is None else validate.from_text(validate.number, v, "speeds") for v in speeds],
+                       time_limit=args.time_limit, platform=args.platform, speeds=_speeds(args),
                        solver_seeds=[validate.from_text(validate.integer, v, "solver_seeds")
                                      for v in _csv(args.solver_seeds, "solver_seeds")] if args.solver_seeds else [0])
     if args.budget is not None and not args.budget > 0:
@@ -447,7 +452,7 @@ def cmd_library(args) -> int:
 
     out = check_output_folder(args.output)
     entries = write_library(out, instances, seeds, Ks, forms, args.time_limit,
-                            progress=not args.no_progress, models=not args.solu_only)
+                            progress=not args.no_progress, models=not args.solu_only, speeds=_speeds(args))
     proved = sum(e.proved for e in entries)
     print(f"library: {len(entries)} files in {out} ({proved} with =opt=, {len(entries) - proved} with =best=); "
           f"values in {out / 'uavsearch.solu'}, sizes in {out / 'index.csv'}")

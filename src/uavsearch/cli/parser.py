@@ -212,6 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("-K", "--lookahead", "--K", dest="K", default="6,8,10,12,14", help="comma-separated lookaheads")
     lb.add_argument("--time-limit", type=_seconds("time_limit"), default=60.0,
                     help="seconds bnb may take to prove each optimum (=opt=); an unproved incumbent is =best=")
+    lb.add_argument("--speeds", default=None, metavar="S[,S...]",
+                    help="lattice spacings (platform speeds, target cells per step), comma-separated: the lattice-size "
+                         "axis, each on the same maps, named ...-spS-... (default: the generator's speed, 4)")
     lb.add_argument("--solu-only", action="store_true", help="write only uavsearch.solu and index.csv, no model files")
     lb.add_argument("--no-progress", action="store_true", help="no progress bar")
     rp = sub.add_parser("report", **_defaults, help="tables and plots from a results database and/or pytest-benchmark JSON")
