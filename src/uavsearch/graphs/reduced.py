@@ -41,6 +41,31 @@ def dilate(lattice: HexLattice, nodes: np.ndarray, steps: int) -> np.ndarray:
     return np.flatnonzero(member)
 
 
+def dilate_in_time(lattice: HexLattice, seen: np.ndarray) -> np.ndarray:
+    """``useful[k, v]``: node ``v`` lies within ``|k - j|`` lattice moves of a node that ``seen[j]`` marks, for some
+    step ``j`` -- the (step, node) pairs of every walk that passes a marked (step, node) pair, since a walk moves at
+    most one lattice move a step.  Two sweeps of one-move growth (forward in time and backward), ``O(K n)``.
+
+    >>> from uavsearch.graphs import hex_lattice
+    >>> lat = hex_lattice(40.0, 8.0, 4.0)
+    >>> seen = np.zeros((3, lat.num_nodes), dtype=bool); seen[1, 0] = True
+    >>> u = dilate_in_time(lat, seen)
+    >>> bool(u[1, 0]), int(u[1].sum()), int(u[0].sum()) == int(u[2].sum()) == int(dilate(lat, [0], 1).size)
+    (True, 1, True)
+    """
+    seen = np.asarray(seen, dtype=bool)
+    nbr = lattice.neighbours()
+    valid = nbr >= 0
+    safe = np.where(valid, nbr, 0)
+    useful = seen.copy()
+    for order in (range(seen.shape[0]), range(seen.shape[0] - 1, -1, -1)):
+        cur = np.zeros(seen.shape[1], dtype=bool)
+        for k in order:
+            cur = seen[k] | cur | (cur[safe] & valid).any(axis=1)
+            useful[k] |= cur
+    return useful
+
+
 def platform_graph(lattice: HexLattice, nodes: np.ndarray, rotary: bool) -> nx.DiGraph:
     """Directed graph on ``nodes``: an arc to each lattice neighbour in ``nodes``.
 

@@ -19,17 +19,18 @@ from ..errors import InputError
 from ..graphs.footprint import fov_matrix, node_rewards
 from ..graphs.lattice import DIRECTIONS, HexLattice, hex_lattice
 from ..graphs.reachability import reachability_matrix, relocation_steps
-from ..graphs.reduced import adjacency_matrix, dilate, platform_graph, reduced_node_set
+from ..graphs.reduced import adjacency_matrix, dilate_in_time, platform_graph, reduced_node_set
 from ..scenario.scenario import Scenario
 from .elements import Elements, build_elements, particle_elements
 from .kinematics import FIXED_WING_TURNS, WalkStructure
 from .start import FreeStart, Relocation, Start, StartState
 
 #: Default reduced-graph threshold, relative to the map's total mass: a node "sees mass" if its FOV
-#: holds at least ``tau * total mass`` at some step of the horizon.  The kept set is then grown by
-#: ``K - 1`` lattice moves (``dilate``), so every walk through a node that sees mass survives: the
-#: reduction is exact whenever the optimum is at least ``K * tau * total mass`` (any walk worth more
-#: passes a node that sees mass, and all its nodes lie within ``K - 1`` moves of it); below that,
+#: holds at least ``tau * total mass`` at some step of the horizon.  The exact reduction then keeps the
+#: (step k, node v) pairs within ``|k - j|`` lattice moves of a node that sees mass at step j
+#: (``dilate_in_time``), so every walk through a node that sees mass survives: the reduction is exact
+#: whenever the optimum is at least ``K * tau * total mass`` (any walk worth more passes a node that sees
+#: mass at some step j, and its waypoint at step k lies within ``|k - j|`` moves of it); below that,
 #: ``SearchProblem.reduction_may_cut`` says so.  ``tau = 0`` keeps the whole lattice.
 DEFAULT_TAU = 1e-4
 
@@ -218,12 +219,16 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         maps = np.stack([scenario.map_at(time_offset + k) for k in range(1, K + 1)])
         rewards = node_rewards(fov_all, maps)
     mass = float(scenario.prior.sum())
+    useful = None                  # (K, lattice nodes): the (step, node) pairs the exact reduction keeps
     if tau == 0:
         kept = np.arange(lattice.num_nodes)
     else:
         kept = reduced_node_set(rewards, tau * mass)
         if dilated and kept.size:
-            kept = dilate(lattice, kept, K - 1)
+            # exact: every waypoint of a walk that sees mass >= tau somewhere is within |k - j| moves of where
+            # (step j) it sees it, so only those (step, node) pairs are kept, and the nodes of any of them
+            useful = dilate_in_time(lattice, rewards >= tau * mass)
+            kept = np.flatnonzero(useful.any(axis=0))
     t1 = time.perf_counter()
     extra = [v for v in (start_nodes or ()) if v >= 0]
     nodes = np.unique(np.concatenate([kept, np.asarray(extra, dtype=np.int64)])).astype(np.int64)
@@ -232,6 +237,9 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
 
     # k' is taken over the whole lattice (the platform may relocate anywhere), R on the model nodes.
     reach = reach_all[:, nodes]
+    plain_reach = reach
+    if useful is not None:
+        reach = reach & useful[:, nodes]
     graph = platform_graph(lattice, nodes, rotary=not plat.is_fixed_wing)
 
     lookup = np.full(lattice.num_nodes + 1, -1, dtype=np.int64)  # last slot maps lattice -1 to -1
@@ -245,6 +253,11 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         struct_start = (model_start[1], start.heading_index if plat.is_fixed_wing else 0)
     structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start,
                               turns=tuple(int(t) for t in turns))
+    if not structure.has_walk and reach is not plain_reach:
+        # no walk from this start sees mass >= tau: any walk is as good, so the pairs stay as reachability has them
+        reach = plain_reach
+        structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start,
+                                  turns=tuple(int(t) for t in turns))
     if not structure.has_walk:
         raise InputError(
             "start", start.describe(),
