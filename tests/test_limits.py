@@ -96,3 +96,45 @@ def test_a_team_backend_that_cannot_stop_refuses_a_time_limit():
     with pytest.raises(InputError, match="time_limit"):
         solve(team, "enumerate", options=SolveOptions(time_limit=5.0))
     assert solve(team, "enumerate").status == Status.OPTIMAL
+
+
+def test_a_solver_stopped_from_outside_keeps_the_incumbent_it_streamed(monkeypatch):
+    """With a limit, HiGHS runs in a child that streams its incumbents and bounds (solvers/child.py). A child
+    stuck past the limit (here: one that reports an incumbent and a bound, then hangs, as HiGHS in presolve would)
+    is stopped from outside at the limit plus the grace, and the result is that incumbent, marked the solver's and
+    time-limited, with the bound it reported, and says it was stopped from outside."""
+    import time
+
+    from uavsearch.native.parallel import can_fork
+    from uavsearch.native.search import greedy_walk
+    from uavsearch.scenario import scattered_instance
+    from uavsearch.solvers import child, highs
+    from uavsearch.solvers.result import Primal, Termination
+
+    if not can_fork():
+        pytest.skip("no fork here")
+    p = build_problem(scattered_instance(3), K=4)
+    walk = greedy_walk(p)
+
+    def stuck(spec, options, report=None):
+        report("incumbent", spec.encode(walk).astype(float), 0.9)       # in the solver's (scaled) units
+        report("bound", None)
+        time.sleep(60)
+
+    monkeypatch.setattr(highs, "_solve_here", stuck)
+    monkeypatch.setattr(child, "grace", lambda limit: 1.0)
+    t0 = time.perf_counter()
+    r = solve(p, "highs", "flow", SolveOptions(time_limit=0.5))
+    assert time.perf_counter() - t0 < 10
+    assert r.status == Status.FEASIBLE and r.termination == Termination.TIME_LIMIT and r.primal == Primal.INCUMBENT
+    assert r.walk == walk and r.extra["stopped_from_outside"] and "stopped from outside" in r.message
+    assert r.bound == pytest.approx(0.9 / r.extra.get("objective_scale", 1.0)) and r.bound >= r.objective
+
+
+def test_a_refusal_inside_the_child_reaches_the_caller_as_itself():
+    from uavsearch.errors import InputError
+    from uavsearch.scenario import scattered_instance
+
+    p = build_problem(scattered_instance(3), K=3)
+    with pytest.raises(InputError, match="^solver_option=.*HiGHS does not accept"):
+        solve(p, "highs", "flow", SolveOptions(time_limit=5, solver_options={"presolve": "maybe"}))

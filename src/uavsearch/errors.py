@@ -23,6 +23,10 @@ class InputError(UavsearchError, ValueError):
         self.problem = " ".join(str(problem).split()) if "\n" in str(problem) else problem
         super().__init__(f"{field}={_short(value)}: {self.problem}")
 
+    def __reduce__(self):
+        # picklable with its fields (a solve in a child process raises it in the parent), the value as shown
+        return type(self), (self.field, _short(self.value), self.problem)
+
 
 class SolverNotAvailable(UavsearchError):
     """A backend was asked for whose Python package is not installed."""

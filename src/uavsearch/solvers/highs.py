@@ -46,49 +46,82 @@ class HighsBackend(SpecBackend):
     description = "HiGHS MIP solver (MIT licence)"
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
-        import highspy
+        from ..native.parallel import can_fork
 
-        t0 = time.perf_counter()
-        h = new_highs(options.verbose, threads=int(options.threads))
-        h.setOptionValue("mip_rel_gap", float(options.rel_gap))
-        h.setOptionValue("mip_abs_gap", 1e-10)
-        h.setOptionValue("random_seed", int(options.seed))
-        h.setOptionValue("presolve_rule_off", PRESOLVE_ENUMERATION_OFF)
-        if spec.meta.get("degenerate_lp"):
-            h.setOptionValue("mip_lp_solver", "ipm")
+        if options.time_limit is None or not can_fork():
+            return _solve_here(spec, options)
+        # HiGHS looks at the clock only between presolve rules: with a limit it runs in a child stopped from
+        # outside at the limit plus a grace, streaming its incumbents and bounds so that none is lost (.child)
+        from .child import solve_in_child
+
+        return solve_in_child("HiGHS", _solve_here, spec, options)
+
+
+def _stream(h, report) -> None:
+    """Send HiGHS's improving incumbents and its dual bound to the parent as the MIP finds them."""
+
+    def finite(v):
+        v = float(v)
+        return v if np.isfinite(v) else None
+
+    def improving(e):
+        d = e.data_out
+        report("incumbent", np.array(d.mip_solution, dtype=float), finite(d.mip_dual_bound))
+
+    def interrupt(e):
+        report("bound", finite(e.data_out.mip_dual_bound))
+
+    h.cbMipImprovingSolution.subscribe(improving)
+    h.cbMipInterrupt.subscribe(interrupt)
+
+
+def _solve_here(spec, options: SolveOptions, report=None) -> RawSolution:
+    """The solve in this process; ``report`` (a child's reporter) is sent the incumbents and bounds as found."""
+    import highspy
+
+    t0 = time.perf_counter()
+    h = new_highs(options.verbose, threads=int(options.threads))
+    h.setOptionValue("mip_rel_gap", float(options.rel_gap))
+    h.setOptionValue("mip_abs_gap", 1e-10)
+    h.setOptionValue("random_seed", int(options.seed))
+    h.setOptionValue("presolve_rule_off", PRESOLVE_ENUMERATION_OFF)
+    if spec.meta.get("degenerate_lp"):
+        h.setOptionValue("mip_lp_solver", "ipm")
+    if options.time_limit is not None:
+        h.setOptionValue("time_limit", float(options.time_limit))
+    for key, value in options.solver_options.items():
+        if h.setOptionValue(key, value) != highspy.HighsStatus.kOk:
+            raise InputError("solver_option", f"{key}={value}", "HiGHS does not accept this option or value")
+    h.passModel(spec.to_highs_lp())
+    warm_used = None
+    if options.warm_start is not None:
+        sol = highspy.HighsSolution()
+        sol.col_value = list(spec.encode(options.warm_start))
+        sol.value_valid = True
+        warm_used = h.setSolution(sol) == highspy.HighsStatus.kOk
+    if report is not None:
+        _stream(h, report)
+    t1 = time.perf_counter()
+    run_highs(h)
+    message = ""
+    if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible and _known_feasible(spec):
+        message = "HiGHS presolve claimed infeasibility of a feasible model; re-solved with presolve off. "
+        h.setOptionValue("presolve", "off")
         if options.time_limit is not None:
-            h.setOptionValue("time_limit", float(options.time_limit))
-        for key, value in options.solver_options.items():
-            if h.setOptionValue(key, value) != highspy.HighsStatus.kOk:
-                raise InputError("solver_option", f"{key}={value}", "HiGHS does not accept this option or value")
-        h.passModel(spec.to_highs_lp())
-        warm_used = None
-        if options.warm_start is not None:
-            sol = highspy.HighsSolution()
-            sol.col_value = list(spec.encode(options.warm_start))
-            sol.value_valid = True
-            warm_used = h.setSolution(sol) == highspy.HighsStatus.kOk
-        t1 = time.perf_counter()
+            h.setOptionValue("time_limit", max(1e-3, float(options.time_limit) - (time.perf_counter() - t1)))
+        h.clearSolver()
         run_highs(h)
-        message = ""
-        if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible and _known_feasible(spec):
-            message = "HiGHS presolve claimed infeasibility of a feasible model; re-solved with presolve off. "
-            h.setOptionValue("presolve", "off")
-            if options.time_limit is not None:
-                h.setOptionValue("time_limit", max(1e-3, float(options.time_limit) - (time.perf_counter() - t1)))
-            h.clearSolver()
-            run_highs(h)
-        t2 = time.perf_counter()
-        ms = h.getModelStatus()
-        info = h.getInfo()
-        has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
-        x = np.array(h.getSolution().col_value) if has_x else None
-        termination = HIGHS_TERMINATION.get(h.modelStatusToString(ms), Termination.ERROR)
-        status = status_of(termination, has_x)
-        bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
-        return RawSolution(
-            status=status, x=x, bound=bound, nodes=int(info.mip_node_count), load_seconds=t1 - t0,
-            solve_seconds=t2 - t1, message=message + h.modelStatusToString(ms), warm_start_used=warm_used,
-            solver_objective=float(info.objective_function_value) if has_x else None,
-            termination=termination, raw_status=h.modelStatusToString(ms),
-        )
+    t2 = time.perf_counter()
+    ms = h.getModelStatus()
+    info = h.getInfo()
+    has_x = info.primal_solution_status == 2  # kSolutionStatusFeasible
+    x = np.array(h.getSolution().col_value) if has_x else None
+    termination = HIGHS_TERMINATION.get(h.modelStatusToString(ms), Termination.ERROR)
+    status = status_of(termination, has_x)
+    bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
+    return RawSolution(
+        status=status, x=x, bound=bound, nodes=int(info.mip_node_count), load_seconds=t1 - t0,
+        solve_seconds=t2 - t1, message=message + h.modelStatusToString(ms), warm_start_used=warm_used,
+        solver_objective=float(info.objective_function_value) if has_x else None,
+        termination=termination, raw_status=h.modelStatusToString(ms),
+    )

@@ -7,8 +7,8 @@ in one call the way SCIP reads it natively: the spec is written to an MPS file
 A time limit is a promise about wall time, and SCIP does not look at the clock in every phase: on the
 default model of dense K = 10 its exhaustive presolve round ran 56 s past a 10 s limit.  With a time limit
 the solve therefore runs in a forked child process that the caller stops from outside at the limit plus a
-grace of ``max(4 s, 5 %)``; a child stopped that way returns no solution (``primal`` is then the fallback
-walk, never passed off as SCIP's) and the result says so (``extra["stopped_from_outside"]``).
+grace of ``max(4 s, 5 %)`` (:mod:`.child`); a child stopped that way returns no solution (``primal`` is then the
+fallback walk, never passed off as SCIP's) and the result says so (``extra["stopped_from_outside"]``).
 """
 
 from __future__ import annotations
@@ -49,64 +49,13 @@ class ScipBackend(SpecBackend):
 
         if options.time_limit is None or not can_fork():
             return _solve_here(spec, options)
-        return _solve_in_child(spec, options)
+        from .child import solve_in_child
+
+        return solve_in_child("SCIP", _solve_here, spec, options)
 
 
-def _grace(limit: float) -> float:
-    """How long past its limit a SCIP child may run before it is stopped from outside."""
-    return max(4.0, 0.05 * limit)
-
-
-def _child(spec, options, send) -> None:
-    try:
-        send.send(("ok", _solve_here(spec, options)))
-    except BaseException as exc:  # noqa: BLE001 - the parent re-raises it
-        send.send(("error", exc))
-    finally:
-        send.close()
-
-
-def _solve_in_child(spec, options: SolveOptions) -> RawSolution:
-    """The solve in a forked child, stopped from outside at ``time_limit + grace``."""
-    import multiprocessing as mp
-
-    t0 = time.perf_counter()
-    ctx = mp.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(spec, options, send), daemon=True)
-    proc.start()
-    send.close()
-    deadline = t0 + float(options.time_limit) + _grace(float(options.time_limit))
-    try:
-        while True:
-            left = deadline - time.perf_counter()
-            if left <= 0:
-                break
-            if recv.poll(min(left, 0.1)):
-                kind, value = recv.recv()
-                proc.join(timeout=5)
-                if kind == "error":
-                    raise value
-                value.extra = {**value.extra, "subprocess": True}
-                return value
-            if not proc.is_alive() and not recv.poll():
-                raise RuntimeError(f"the SCIP child process died (exit code {proc.exitcode})")
-    finally:
-        if proc.is_alive():
-            proc.kill()
-            proc.join(timeout=5)
-        recv.close()
-    elapsed = time.perf_counter() - t0
-    return RawSolution(status=status_of(Termination.TIME_LIMIT, False), x=None, bound=None, nodes=None,
-                       load_seconds=0.0, solve_seconds=elapsed,
-                       message=f"SCIP did not stop at its {options.time_limit:.3g} s limit and was stopped from outside "
-                               f"after {elapsed:.3g} s (no solution came back)",
-                       termination=Termination.TIME_LIMIT, raw_status="stopped from outside",
-                       extra={"stopped_from_outside": True, "subprocess": True})
-
-
-def _solve_here(spec, options: SolveOptions) -> RawSolution:
-    """The solve in this process."""
+def _solve_here(spec, options: SolveOptions, report=None) -> RawSolution:
+    """The solve in this process (``report``: the child's reporter, unused: SCIP's incumbents are not streamed)."""
     import pyscipopt
 
     t0 = time.perf_counter()
