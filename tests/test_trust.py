@@ -220,8 +220,9 @@ def test_bad_input_names_the_field(argv, field, capsys, tmp_path, monkeypatch):
 @pytest.mark.parametrize("backend", ["scip", "cpsat", "highs"])
 def test_ctrl_c_inside_a_solver_that_catches_it_still_stops_the_command(backend):
     """Ctrl-C while SCIP, CP-SAT or HiGHS runs (the first two catch SIGINT themselves and return as if at a limit;
-    with a limit SCIP and HiGHS run in a child process the command stops): the command still stops, with exit 130.  The signal is sent once the solver's own log shows it has started, not after a
-    fixed sleep, so that on a loaded machine it does not land before the solve (or after it)."""
+    with a limit SCIP and HiGHS run in a child process the command stops): the command still stops, with exit
+    130.  The signal is sent once the solver's own log shows it has started, not after a fixed sleep, so that on
+    a loaded machine it does not land before the solve (or after it)."""
     import signal
     import subprocess
     import sys
