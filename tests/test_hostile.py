@@ -253,3 +253,10 @@ def test_a_solver_option_the_solver_refuses_is_one_line_before_the_solve(solver,
                  "flow", "--solver-option", option])
     out, err = capfd.readouterr()
     assert code == 2 and err.count("\n") == 1 and f"solver_option='{option}'" in err, err
+
+
+def test_a_particle_grid_too_large_is_refused_before_its_map_is_built():
+    """100000 x 100000 cells would be a 74.5 GiB map: refused naming the shape, before anything is allocated."""
+    with pytest.raises(InputError, match="^shape=.*at most"):
+        Scenario.from_particles(ParticleCloud(np.full((2, 3), 5.0), np.full((2, 3), 5.0), np.full(3, 1 / 3)),
+                                (100_000, 100_000))

@@ -99,11 +99,9 @@ def _checked(shape, platform, sensor, mean=None):
     """A generator's arguments at the boundary: the grid's ``(ny, nx)`` (bounded by ``MAX_CELLS``), the platform
     and the sensor (None: the paper's), the dense map's mean."""
     from .. import validate
-    from ..defaults import MAX_CELLS
+    from .scenario import check_shape
 
-    ny, nx = validate.sequence("shape", shape, lambda f, v: validate.integer(f, v, 1, MAX_CELLS), min_len=2, max_len=2)
-    if ny * nx > MAX_CELLS:
-        raise InputError("shape", shape, f"has {ny * nx} cells; at most {MAX_CELLS}")
+    ny, nx = check_shape(shape)
     validate.instance("platform", platform, Platform, "a Platform or None", allow_none=True)
     validate.instance("sensor", sensor, Sensor, "a Sensor or None", allow_none=True)
     if mean is not None:

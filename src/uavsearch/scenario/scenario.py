@@ -55,6 +55,17 @@ def validate_prior(prior: Any, field_name: str = "prior") -> np.ndarray:
     return arr
 
 
+def check_shape(shape, field: str = "shape") -> tuple[int, int]:
+    """A grid's ``(ny, nx)``: two integers >= 1 whose product is at most ``MAX_CELLS`` (checked before any map of
+    that shape is allocated)."""
+    from ..defaults import MAX_CELLS
+
+    ny, nx = validate.sequence(field, shape, lambda f, v: validate.integer(f, v, 1, MAX_CELLS), min_len=2, max_len=2)
+    if ny * nx > MAX_CELLS:
+        raise InputError(field, shape, f"has {ny * nx} cells; at most {MAX_CELLS}")
+    return ny, nx
+
+
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """Everything the planner is told about the world at the start of a stage."""
@@ -108,6 +119,8 @@ class Scenario:
     @classmethod
     def from_particles(cls, cloud: ParticleCloud, shape: tuple[int, int], cell_size: float = 1.0, **kw) -> Scenario:
         """A scenario whose target moves as ``cloud`` (its map at step 0 is the prior)."""
+        shape = check_shape(shape)                  # before the map is allocated (1e5 x 1e5 would be 74.5 GiB)
+        validate.instance("particles", cloud, ParticleCloud, "a ParticleCloud")
         prior = cloud.histogram(0, shape, cell_size)
         if not prior.sum() > 0:
             raise InputError("particles", f"{cloud.size} particles",
