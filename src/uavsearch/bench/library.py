@@ -64,17 +64,17 @@ def write_library(out_dir: str | Path, instances=("dense", "scattered"), seeds=r
     from tqdm import tqdm
 
     from .. import validate
-    from ..defaults import MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
+    from ..defaults import MAX_TIME_LIMIT
     from ..models import FORMULATIONS, build_spec
     from ..problem import build_problem
     from ..scenario import Platform, check_design, generate
     from ..solvers import SolveOptions, Status, solve
+    from .sweep import check_speeds
 
     instances, Ks, seeds = check_design(instances, Ks, seeds)
     formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
     time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True)
-    speeds = validate.sequence("speeds", speeds, lambda f, v: None if v is None else validate.number(f, v, MIN_SPEED,
-                                                                                                     MAX_SPEED))
+    speeds = check_speeds(speeds)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[LibraryEntry] = []

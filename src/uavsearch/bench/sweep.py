@@ -61,6 +61,16 @@ class RunSpec:
         return hashlib.sha1(text.encode()).hexdigest()
 
 
+def check_speeds(speeds) -> list:
+    """The lattice spacings of a lattice-size design (platform speeds, target cells per step; None: the
+    generator's), for the sweep and the library alike."""
+    from .. import validate
+    from ..defaults import MAX_SPEED, MIN_SPEED
+
+    return validate.sequence("speeds", speeds, lambda f, v: None if v is None else validate.number(f, v, MIN_SPEED,
+                                                                                                   MAX_SPEED))
+
+
 def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10, 12, 14),
                 formulations=("paper-corrected", "flow"), backends=("highs", "bnb"),
                 time_limit_per_step: float = 20.0, time_limit: float | None = None,
@@ -74,12 +84,10 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     once, for Python and the command line alike (an :class:`~uavsearch.errors.InputError` names the field).
     """
     from .. import validate
-    from ..defaults import MAX_SPEED, MAX_TIME_LIMIT, MIN_SPEED
+    from ..defaults import MAX_TIME_LIMIT
     from ..models import FORMULATIONS
-    from ..scenario import check_design
+    from ..scenario import PLATFORM_KINDS, check_design
     from ..solvers.registry import backend_names, get_backend_class
-
-    from ..scenario.platform import PLATFORM_KINDS
 
     instances, Ks, seeds = check_design(instances, Ks, seeds)
     formulations = validate.sequence("formulations", formulations, lambda f, v: validate.choice(f, v, FORMULATIONS))
@@ -87,8 +95,7 @@ def plan_table1(instances=("dense", "scattered"), seeds=range(20), Ks=(6, 8, 10,
     time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)
     time_limit_per_step = validate.number("time_limit_per_step", time_limit_per_step, 0, MAX_TIME_LIMIT, lo_open=True)
     platform = validate.choice("platform", platform, PLATFORM_KINDS)
-    speeds = validate.sequence("speeds", speeds, lambda f, v: None if v is None else validate.number(f, v, MIN_SPEED,
-                                                                                                     MAX_SPEED))
+    speeds = check_speeds(speeds)
     solver_seeds = validate.sequence("solver_seeds", solver_seeds, lambda f, v: validate.integer(f, v, 0, 2**31 - 1))
     plan = []
     for inst in instances:

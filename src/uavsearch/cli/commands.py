@@ -406,7 +406,6 @@ def cmd_experiment(args) -> int:
     if args.figure:
         check_output_path(args.figure, "figure", (".png", ".pdf", ".svg"))
     if args.aircraft is not None:
-        from .. import validate
         from ..planning import team_experiment
         from ..problem.team import MAX_TEAM
 

@@ -445,5 +445,5 @@ def _row_indices(rows, n: int) -> list[int]:
             raise InputError("rows", rows, "a slice's step must not be 0")
         return list(range(n)[rows])
     items = [rows] if validate._is_number(rows) or isinstance(rows, bool) else validate.sequence("rows", rows, min_len=0)
-    return [validate.integer(f"rows[{i}]", r, -n, n - 1) % n if n else validate.integer("rows", r, 0, -1)
-            for i, r in enumerate(items)]
+    # a row number in -n..n-1, as Python indexes (with no rows every number is refused, before the modulo)
+    return [validate.integer("rows", r, -n, n - 1) % n for r in items]

@@ -252,12 +252,11 @@ def build_problem(scenario: Scenario, K: int, start: Start | None = None, tau: f
         model_start = (int(lookup[prev]) if prev >= 0 else -1, int(lookup[v0]))
         struct_start = (model_start[1], start.heading_index if plat.is_fixed_wing else 0)
     structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start,
-                              turns=tuple(int(t) for t in turns))
+                              turns=turns)
     if not structure.has_walk and reach is not plain_reach:
         # no walk from this start sees mass >= tau: any walk is as good, so the pairs stay as reachability has them
         reach = plain_reach
-        structure = WalkStructure(neighbours=nbr, reach=reach, fixed_wing=plat.is_fixed_wing, start=struct_start,
-                                  turns=tuple(int(t) for t in turns))
+        structure = replace(structure, reach=reach)
     if not structure.has_walk:
         raise InputError(
             "start", start.describe(),
