@@ -1,12 +1,13 @@
 """How far past ``--time-limit`` each backend returns, measured from outside the process (issue 23).
 
-    python benchmarks/measure_overshoot.py OUT.jsonl LABEL [SRC_DIR] [LIMITS] [KS]
+    python benchmarks/measure_overshoot.py OUT.jsonl LABEL [SRC_DIR] [LIMITS] [KS] [SOLVERS] [FORMULATIONS]
 
 Runs ``python -m uavsearch.cli solve --instance dense --seed 0 -K K --solver S --formulation F --time-limit T
 --json`` as a child process for every backend x formulation x K x limit, one at a time, with ``SRC_DIR`` (default:
 this checkout's ``src``) first on ``PYTHONPATH``, and records the wall time the parent saw, the status and the
 times the result reports.  ``LABEL`` names the code measured (e.g. ``before``/``after``); a line already in OUT is
-not run again (resumable).  Defaults: limits 10 s, K = 10 and 14.
+not run again (resumable).  Defaults: limits 10 s, K = 10 and 14, solvers highs, scip and cpsat, formulations
+paper-corrected and flow.  bnb searches the problem itself, so it runs once per K and limit (formulation "native").
 """
 import json
 import os
@@ -21,13 +22,17 @@ out_path, label = sys.argv[1], sys.argv[2]
 src = sys.argv[3] if len(sys.argv) > 3 else str(Path(__file__).resolve().parents[1] / "src")
 limits = [float(x) for x in (sys.argv[4] if len(sys.argv) > 4 else "10").split(",")]
 Ks = [int(x) for x in (sys.argv[5] if len(sys.argv) > 5 else "10,14").split(",")]
+solvers = (sys.argv[6] if len(sys.argv) > 6 else "highs,scip,cpsat").split(",")
+forms = (sys.argv[7] if len(sys.argv) > 7 else "paper-corrected,flow").split(",")
 done = done_keys(out_path)
 env = {**os.environ, "PYTHONPATH": src}
 for T in limits:
     for K in Ks:
-        for form in ("paper-corrected", "flow"):
-            for solver in ("highs", "scip", "cpsat"):
-                key = f"{label}/{solver}/{form}/K{K}/T{T:g}"
+        for form in forms:
+            for solver in solvers:
+                if solver == "bnb" and form != forms[0]:
+                    continue
+                key = f"{label}/{solver}/{'native' if solver == 'bnb' else form}/K{K}/T{T:g}"
                 if key in done:
                     continue
                 cmd = [sys.executable, "-m", "uavsearch.cli", "solve", "--instance", "dense", "--seed", "0", "-K",
@@ -35,7 +40,8 @@ for T in limits:
                 t = time.perf_counter()
                 p = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=T * 20 + 120)
                 wall = time.perf_counter() - t
-                row = {"key": key, "label": label, "solver": solver, "formulation": form, "K": K, "limit": T,
+                row = {"key": key, "label": label, "solver": solver,
+                       "formulation": "native" if solver == "bnb" else form, "K": K, "limit": T,
                        "wall_seconds": wall, "overshoot_seconds": wall - T, "exit": p.returncode}
                 try:
                     d = json.loads(p.stdout)

@@ -157,7 +157,8 @@ def cmd_solve(args) -> int:
     want_root = args.root_lp or args.formulation == "all"
     with _stdout_to_stderr(args.json):       # solver logs (SCIP prints even when asked not to) never mix with JSON
         report = compare_stage(sc, problem, solvers, forms, options, root_lp=want_root, walk_lp=want_root,
-                               progress=not args.json and sys.stderr.isatty(), without=without, rel_gap=args.gap)
+                               progress=not args.json and sys.stderr.isatty(), without=without, rel_gap=args.gap,
+                               team_lp=args.root_lp)
     if args.json:
         print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
     else:

@@ -111,7 +111,9 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
                         "flow-occupancy, flow-fixed), or all (default: paper-corrected)")
     g.add_argument("--root-lp", action="store_true",
                    help="also solve each model's LP relaxation (root bound), and the LP over walks (the strongest "
-                        "bound any prices on the elements give: the Lagrangian dual of bnb's bound)")
+                        "bound any prices on the elements give: the Lagrangian dual of bnb's bound); for a team, the "
+                        "LP over the members' walks, each element once, priced exactly by bnb (a bound on the best "
+                        "plan's gap, within --time-limit)")
     g.add_argument("--warm-start", action="store_true", help="give each MILP backend a greedy walk as MIP start")
     g.add_argument("--time-limit", type=_seconds("time_limit"), default=None, help="seconds per solve (> 0)")
     g.add_argument("--threads", type=_int("threads", 1, 256), default=1, help="threads (MILP backends) or processes (bnb) per solve")

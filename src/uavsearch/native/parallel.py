@@ -60,6 +60,21 @@ class DepthFirstSearch:
         """``(finished, bound)``: the whole search, on ``workers`` processes (:func:`run_search`)."""
         return run_search(self, workers)
 
+    def proved_bound(self, finished: bool, found: bool, bound: float) -> float:
+        """The bound a search that ended so proves on its optimum (``bound``: :meth:`solve`'s, the largest pending
+        one).  Subtrees pruned against ``best * (1 + rel_gap)`` are not among the pending bounds, so with a gap
+        that is the bound; a finished search within ``PROOF_GAP`` has proved its incumbent, up to that gap."""
+        from ..defaults import PROOF_GAP
+
+        best, gap = self.best_value, self.rel_gap
+        if finished and not found:
+            return bound
+        if finished and gap <= PROOF_GAP:
+            return max(best, min(bound, best * (1 + gap) + self.eps))
+        if found and gap > 0:
+            return max(bound, best * (1 + gap) + self.eps)
+        return bound
+
 
 def can_fork() -> bool:
     """Forking workers is possible: a POSIX ``fork`` start method, and not inside a daemonic process (a sweep's

@@ -24,8 +24,11 @@ free start, relocation (through ``R``) and start states.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
+
+from ..defaults import MIN_SOLVER_SECONDS
 
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
@@ -571,3 +574,42 @@ def fix_nodes(problem):
     if keep.sum() > 0.8 * problem.n:
         return problem, {"fixing_seconds": time.perf_counter() - t0}
     return problem.restricted(keep), {"fixing_seconds": time.perf_counter() - t0}
+
+
+@dataclass
+class SearchRun:
+    """One run of :func:`search_problem`: the problem as given (``full``) and as searched (``problem``, after node
+    fixing), the search itself, how it ended, and its times (``build_seconds``: node fixing and set-up)."""
+
+    full: object
+    problem: object
+    solver: BranchAndBound
+    finished: bool
+    bound: float
+    fixing: dict
+    build_seconds: float
+    solve_seconds: float
+
+    @property
+    def found(self) -> bool:
+        return bool(self.solver.best_path)
+
+    @property
+    def upper_bound(self) -> float:
+        """A proved bound on the best walk's value (:meth:`~.parallel.DepthFirstSearch.proved_bound`)."""
+        return self.solver.proved_bound(self.finished, self.found, self.bound)
+
+
+def search_problem(problem, time_limit: float | None = None, rel_gap: float = 0.0, threads: int = 1,
+                   **options) -> SearchRun:
+    """What ``bnb`` runs on one aircraft's problem: node fixing (:func:`fix_nodes`), then :class:`BranchAndBound`
+    (``options``: its keyword arguments) on ``threads`` processes.  ``time_limit`` bounds the two together."""
+    t0 = time.perf_counter()
+    full, problem, fixing = problem, *fix_nodes(problem)
+    # the limit bounds the whole solve: node fixing's time comes off the search's
+    limit = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), MIN_SOLVER_SECONDS)
+    solver = BranchAndBound(problem, time_limit=limit, rel_gap=rel_gap, **options)
+    t1 = time.perf_counter()
+    finished, bound = solver.solve(threads)
+    t2 = time.perf_counter()
+    return SearchRun(full, problem, solver, finished, bound, fixing, t1 - t0, t2 - t1)

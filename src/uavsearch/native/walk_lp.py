@@ -57,6 +57,78 @@ class WalkLPResult:
     trace: list[tuple[float, float, float]] = field(repr=False, default_factory=list)  # (seconds, lp, bound)
 
 
+class WalkMaster:
+    """A restricted master LP over walks, grown column by column (HiGHS, warm started)::
+
+        max  sum_e w_e y_e
+        s.t. y_e - sum_c a_ec x_c <= 0        (pi_e)      for every element e
+             sum_{c in group g} x_c = n_g     (sigma_g)   for every group of interchangeable aircraft
+             0 <= y <= 1,  x >= 0
+
+    A column is one walk of one group, ``a_ec`` what it credits element ``e`` (bnb's runs for the LP over one
+    aircraft's walks, 0/1 coverage for the team's set-packing master, :mod:`.team_lp`).  It is kept in units of
+    the map's mass, since HiGHS's tolerances are absolute and a late-mission map may weigh 1e-6; its values and
+    duals come back in the map's units.
+    """
+
+    def __init__(self, w: np.ndarray, sizes) -> None:
+        import highspy
+
+        self.w = np.asarray(w, dtype=np.float64)
+        self.E, self.sizes = self.w.size, [int(n) for n in sizes]
+        self.scale = max(float(self.w.sum()), 1e-300)
+        self.h = h = new_highs()
+        inf = highspy.kHighsInf
+        rows = np.arange(self.E, dtype=np.int32)
+        h.addVars(self.E, np.zeros(self.E), np.ones(self.E))
+        h.changeColsCost(self.E, rows, -self.w / self.scale)             # HiGHS minimises: -sum w y
+        h.addRows(self.E, np.full(self.E, -inf), np.zeros(self.E), self.E, rows, rows, np.ones(self.E))
+        for n in self.sizes:
+            h.addRow(float(n), float(n), 0, np.zeros(0, dtype=np.int32), np.zeros(0))
+        self.keys: set = set()
+        #: the columns in order: ``(group, element ids, coefficients, payload)``
+        self.columns: list[tuple[int, np.ndarray, np.ndarray, object]] = []
+
+    @property
+    def size(self) -> int:
+        return len(self.columns)
+
+    def add(self, group: int, key, idx: np.ndarray, coef: np.ndarray, payload=None) -> bool:
+        """Add a column of ``group`` crediting ``coef`` to elements ``idx``, unless ``(group, key)`` is in."""
+        import highspy
+
+        if (group, key) in self.keys:
+            return False
+        self.keys.add((group, key))
+        idx = np.asarray(idx, dtype=np.int32)
+        coef = np.asarray(coef, dtype=np.float64)
+        self.columns.append((group, idx, coef, payload))
+        self.h.addCol(0.0, 0.0, highspy.kHighsInf, idx.size + 1, np.append(idx, self.E + group).astype(np.int32),
+                      np.append(-coef, 1.0))
+        return True
+
+    def solve(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(value, pi, x)``: the restricted master's optimum, the element prices ``pi >= 0`` and the columns'
+        weights."""
+        import highspy
+
+        h = self.h
+        h.run()
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            raise RuntimeError(f"the restricted master LP ended {h.modelStatusToString(h.getModelStatus())}")
+        sol = h.getSolution()
+        x = np.asarray(sol.col_value[self.E:self.E + self.size])
+        # the duals of the <= rows of a minimisation are <= 0: pi = -dual
+        pi = np.maximum(-np.asarray(sol.row_dual[:self.E]), 0.0) * self.scale
+        return -float(h.getInfo().objective_function_value) * self.scale, pi, x
+
+    def mixture(self, x: np.ndarray, group: int = 0) -> list:
+        """The master's optimum ``x`` (of its first ``len(x)`` columns) in ``group`` as ``(weight, payload)`` with
+        weight > 0, heaviest first."""
+        return sorted(((float(xj), c[3]) for xj, c in zip(x, self.columns) if c[0] == group and xj > 1e-9),
+                      key=lambda m: -m[0])
+
+
 def walk_lp_bound(problem, time_limit: float | None = None,
                   rel_tol: float = 1e-6, smoothing: float = 0.5, walks_per_pricing: int = 4,
                   max_iterations: int = 10_000) -> WalkLPResult:
@@ -67,8 +139,6 @@ def walk_lp_bound(problem, time_limit: float | None = None,
     adds the best walk of each of the ``walks_per_pricing`` best roots, at the master's and at the smoothed
     prices.
     """
-    import highspy
-
     from .search import BranchAndBound
 
     t0 = time.perf_counter()
@@ -89,28 +159,12 @@ def walk_lp_bound(problem, time_limit: float | None = None,
         walks = [bm.argmax_walk(V, r, ov, k0, v, h, [(k0, v)] if k0 > 0 else []) for _, k0, v, h in roots]
         return roots[0][0], [wk for wk in walks if wk]
 
-    h = new_highs()
-    inf = highspy.kHighsInf
-    rows = np.arange(E, dtype=np.int32)
-    # the master in units of the map's mass: HiGHS's tolerances are absolute, and a late-mission map may weigh
-    # 1e-6 (its duals come back in these units too)
-    scale = max(float(w.sum()), 1e-300)
-    h.addVars(E, np.zeros(E), np.ones(E))
-    h.changeColsCost(E, rows, -w / scale)                      # HiGHS minimises: -sum w y
-    h.addRows(E, np.full(E, -inf), np.zeros(E), E, rows, rows, np.ones(E))
-    h.addRow(1.0, 1.0, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
-    known, walks_in = set(), []                 # the master's columns, in order
+    master = WalkMaster(w, [1])
 
     def add(walk) -> bool:
-        key = tuple(walk)
-        if key in known:
-            return False
-        known.add(key)
-        walks_in.append(list(walk))
         a = bm.runs(walk)
         idx = np.flatnonzero(a)
-        h.addCol(0.0, 0.0, inf, idx.size + 1, np.append(idx, E).astype(np.int32), np.append(-a[idx], 1.0))
-        return True
+        return master.add(0, tuple(walk), idx, a[idx], list(walk))
 
     if not bb.best_path:                           # no walk at all: the problem is infeasible
         return WalkLPResult(-np.inf, -np.inf, True, 0, 0, time.perf_counter() - t0, -np.inf, [], -np.inf,
@@ -120,14 +174,7 @@ def walk_lp_bound(problem, time_limit: float | None = None,
     lp, converged, it, trace, x = -np.inf, False, 0, [], np.zeros(0)
     while it < max_iterations:
         it += 1
-        h.run()
-        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-            raise RuntimeError(f"the restricted master LP ended {h.modelStatusToString(h.getModelStatus())}")
-        lp = -float(h.getInfo().objective_function_value) * scale
-        sol = h.getSolution()
-        x = np.asarray(sol.col_value[E:E + len(walks_in)])     # the mixture of this master
-        # the duals of the <= rows of a minimisation are <= 0: pi = -dual
-        pi = np.maximum(-np.asarray(sol.row_dual[:E]), 0.0) * scale
+        lp, pi, x = master.solve()
         new = []
         for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
             b, walks = price(prices)
@@ -146,10 +193,10 @@ def walk_lp_bound(problem, time_limit: float | None = None,
             added |= add(walk)
         if not added:                              # the master has every walk the prices ask for: it is stuck
             break
-    mixture = sorted(((float(x[j]), walks_in[j]) for j in np.flatnonzero(x > 1e-9)), key=lambda m: -m[0])
-    return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=len(walks_in),
+    mixture = master.mixture(x)
+    return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=master.size,
                         seconds=time.perf_counter() - t0, value=bb.best_value, walk=list(bb.best_path),
                         subgradient_bound=float(bb.root_bound), prices=best_pi, mixture=mixture, trace=trace)
 
 
-__all__ = ["WalkLPResult", "walk_lp_bound"]
+__all__ = ["WalkLPResult", "WalkMaster", "walk_lp_bound"]

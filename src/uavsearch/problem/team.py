@@ -71,9 +71,12 @@ class TeamProblem:
         return len(sp) == 1
 
     def covered(self, walks: list[Walk]) -> np.ndarray:
-        """Shared elements some member's walk sees (eq. 10 over the team)."""
+        """Shared elements some member's walk sees (eq. 10 over the team); a member whose walk is ``None`` flies
+        nothing."""
         out = np.zeros(self.num_elements, dtype=bool)
         for m, idx, walk in zip(self.members, self.member_elements, walks):
+            if walk is None:
+                continue
             for k, i in zip(walk.steps, model_path(m, walk)):
                 out[idx[m.elements.location[k - 1][:, i].nonzero()[0]]] = True
         return out

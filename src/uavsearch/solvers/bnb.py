@@ -3,30 +3,25 @@
 
 from __future__ import annotations
 
-import time
 
 from .. import validate
-from ..defaults import MIN_SOLVER_SECONDS
 from ..native.bounds import NEG
-from ..native.search import BranchAndBound, fix_nodes
+from ..native.search import search_problem
 from ..problem.walk import make_walk
 from .base import NativeBackend, register
 from .result import PROOF_GAP, SolveOptions, SolveResult, Status, Termination
 
 
 def native_outcome(search, finished: bool, found: bool, bound: float) -> tuple[Status, Termination, float]:
-    """Status, termination and the bound to report, by how the search ended (a time limit is never optimal)."""
-    best, gap = search.best_value, search.rel_gap
+    """Status, termination and the bound to report (:meth:`~uavsearch.native.parallel.DepthFirstSearch.proved_bound`),
+    by how the search ended (a time limit is never optimal)."""
+    bound = search.proved_bound(finished, found, bound)
     if finished and not found:
         return Status.INFEASIBLE, Termination.INFEASIBLE, bound
-    if finished and gap <= PROOF_GAP:
-        return Status.OPTIMAL, Termination.OPTIMAL, max(best, min(bound, best * (1 + gap) + search.eps))
+    if finished and search.rel_gap <= PROOF_GAP:
+        return Status.OPTIMAL, Termination.OPTIMAL, bound
     if finished:
-        # every subtree was pruned against best * (1 + rel_gap): that, not the incumbent, is the bound
-        return Status.FEASIBLE, Termination.GAP_LIMIT, max(bound, best * (1 + gap) + search.eps)
-    if found and gap > 0:
-        # subtrees pruned against best * (1 + rel_gap) are not among the pending bounds
-        bound = max(bound, best * (1 + gap) + search.eps)
+        return Status.FEASIBLE, Termination.GAP_LIMIT, bound
     return (Status.FEASIBLE if found else Status.NO_SOLUTION), Termination.TIME_LIMIT, bound
 
 
@@ -87,15 +82,9 @@ class BranchAndBoundBackend(NativeBackend):
         extra_options = validate.options("solver_option", options.solver_options, self.OPTIONS)
         # the kernels are loaded (or compiled) before the clock starts, and reported apart
         kernel_seconds = type(self).warm_up(groups_for(problem, elementary=extra_options.get("elementary_labels", 0) > 0))
-        t0 = time.perf_counter()
-        full, problem, fixing = problem, *fix_nodes(problem)
-        # the limit bounds the whole solve: node fixing's time comes off the search's
-        limit = None if options.time_limit is None else max(options.time_limit - (time.perf_counter() - t0),
-                                                             MIN_SOLVER_SECONDS)
-        solver = BranchAndBound(problem, time_limit=limit, rel_gap=options.rel_gap, **extra_options)
-        t1 = time.perf_counter()
-        finished, bound = solver.solve(options.threads)
-        t2 = time.perf_counter()
+        run = search_problem(problem, options.time_limit, options.rel_gap, options.threads, **extra_options)
+        full, problem, solver, finished, bound, fixing = run.full, run.problem, run.solver, run.finished, \
+            run.bound, run.fixing
         walk = None
         if solver.best_path:
             walk = make_walk(problem, [k for k, _ in solver.best_path], [v for _, v in solver.best_path])
@@ -103,7 +92,7 @@ class BranchAndBoundBackend(NativeBackend):
         return SolveResult(
             solver=self.name, formulation=formulation, status=status,
             objective=solver.best_value if walk is not None else None, bound=float(bound) if bound > NEG else None,
-            build_seconds=t1 - t0, solve_seconds=t2 - t1, nodes=solver.nodes, walk=walk, size=None,
+            build_seconds=run.build_seconds, solve_seconds=run.solve_seconds, nodes=solver.nodes, walk=walk, size=None,
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
             extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver),

@@ -21,6 +21,7 @@ class StageReport:
     specs: dict = field(default_factory=dict)       # formulation -> the spec its MILP backends shared
     disagreements: list[str] = field(default_factory=list)
     walk_lps: list = field(default_factory=list)    # (formulations, turns, WalkLPResult): one aircraft only
+    team_lp: object = None                          # a team's TeamLPResult (the set-packing master's bound)
     warm_start: object = None
 
     @property
@@ -58,6 +59,11 @@ class StageReport:
                                "converged": r.converged, "iterations": r.iterations, "columns": r.columns,
                                "seconds": r.seconds, "subgradient_bound": r.subgradient_bound}
                               for fs, turns, r in self.walk_lps]
+        if self.team_lp is not None:
+            r = self.team_lp
+            out["team_lp"] = {"bound": r.bound, "lp_value": r.lp_value, "converged": r.converged,
+                              "iterations": r.iterations, "columns": r.columns, "seconds": r.seconds,
+                              "plan_value": r.value, "gap": r.gap, "pricing": r.pricing}
         best = self.best
         if sc.geo is not None and best is not None and not self.team:
             from dataclasses import asdict
@@ -94,6 +100,12 @@ class StageReport:
             which = f" of {', '.join(fs)}" if len(self.walk_lps) > 1 else ""
             lines.append(f"\nLP over walks{which} (the Lagrangian dual of bnb's bound, by column generation): "
                          f"{r.bound:.6g} ({state}; {r.iterations} iterations, {r.columns} walks, {r.seconds:.2f} s)")
+        if self.team_lp is not None:
+            r = self.team_lp
+            state = "converged" if r.converged else f"stopped, the master at {r.lp_value:.6g}"
+            lines.append(f"\nLP over the members' walks (each element once, priced exactly by bnb): {r.bound:.6g} "
+                         f"({state}; {r.iterations} iterations, {r.columns} walks, {r.seconds:.2f} s); the best plan "
+                         f"is within {100 * r.gap:.2f} % of it")
         best = self.best
         if best is not None and self.team:
             lines.append(f"\nteam plan ({best.solver}, probability of detection {best.objective:.6g}):")
@@ -124,10 +136,11 @@ class StageReport:
 
 def compare_stage(scenario, problem, solvers: list[str], formulations: list[str], options: SolveOptions | None = None,
                   root_lp: bool = False, walk_lp: bool = False, progress: bool = False, without: tuple[str, ...] = (),
-                  rel_gap: float = 0.0) -> StageReport:
+                  rel_gap: float = 0.0, team_lp: bool = False) -> StageReport:
     """Every (formulation, backend) pair on one stage (:func:`~uavsearch.solvers.compare.compare`), cross-checked
     (:func:`~uavsearch.solvers.compare.disagreements`), with the LP over walks of each turn rule when ``walk_lp``
-    (one aircraft)."""
+    (one aircraft), and for a team the set-packing master's bound on the best plan when ``team_lp``
+    (:mod:`uavsearch.native.team_lp`)."""
     from .compare import compare, disagreements
 
     options = options or SolveOptions()
@@ -143,6 +156,15 @@ def compare_stage(scenario, problem, solvers: list[str], formulations: list[str]
             by_turns.setdefault(for_formulation(problem, form).turns, []).append(form)
         report.walk_lps = [(fs, turns, walk_lp_bound(problem.with_turns(turns), time_limit=options.time_limit))
                            for turns, fs in by_turns.items()]
+    elif team_lp and report.team and report.best is not None:  # the set-packing master, certifying the best plan
+        from ..models.registry import FORMULATIONS, for_formulation
+        from ..native.team_lp import team_lp_bound
+
+        best = report.best
+        # the bound of the turn rule the best plan flies
+        team = for_formulation(problem, best.formulation) if best.formulation in FORMULATIONS else problem
+        plan = [[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, best.walks)]
+        report.team_lp = team_lp_bound(team, time_limit=options.time_limit, plan=plan)
     report.disagreements = disagreements(results, rel_gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     return report

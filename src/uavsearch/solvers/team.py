@@ -127,11 +127,14 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
     search = TeamBranchAndBound(team, time_limit=options.time_limit, rel_gap=options.rel_gap)
-    # the first incumbent within half the limit; the search has what is left (the limit bounds the whole solve)
+    # the first incumbent within half the limit, improved by the coordinate ascent within half of what is left;
+    # the search has the rest (the limit bounds the whole solve)
     seed = sequential(team, formulation, None if options.time_limit is None else 0.5 * options.time_limit)
+    ascended = None
     if seed.walks is not None:
-        search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints]
-                      for m, w in zip(team.members, seed.walks)])
+        left = None if options.time_limit is None else 0.5 * (options.time_limit - (time.perf_counter() - t0))
+        walks, ascended, _ = ascent(team, seed.walks, left)
+        search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, walks)])
     t1 = time.perf_counter()
     if options.time_limit is not None:
         search.time_limit = max(options.time_limit - (t1 - t0), MIN_SOLVER_SECONDS)
@@ -143,7 +146,8 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
                  for m, p in zip(team.members, search.best_paths)]
     extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
              **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}),
-             "sequential_objective": seed.objective, "tail_recomputed": search.tail_recomputed,
+             "sequential_objective": seed.objective, "ascent_objective": ascended,
+             "tail_recomputed": search.tail_recomputed,
              "workers": options.threads, **({"worker_nodes": search.worker_nodes}
                                             if search.worker_nodes else {})}
     status, termination, bound = native_outcome(search, finished, walks is not None, bound)
@@ -194,6 +198,51 @@ def sequential(team, formulation: str | None = None, time_limit: float | None = 
     return _result("sequential", None, Status.FEASIBLE, team.objective(walks), None, walks, 0.0,
                    time.perf_counter() - t0, message="one aircraft at a time (a heuristic: no bound)" + note,
                    termination=Termination.HEURISTIC, extra={"members_at_limit": at_limit} if time_limit else None)
+
+
+#: rounds of :func:`ascent` at most (each re-plans every aircraft once)
+ASCENT_ROUNDS = 4
+
+
+def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_ROUNDS):
+    """Block coordinate ascent on a team plan: each aircraft in turn is re-planned optimally (bnb) on the map the
+    others leave, keeping clear of their (step, node) pairs under separation, and its new walk is kept when the
+    plan covers more.  Every plan it passes through is feasible and no worse than ``walks``; it stops after a round
+    without gain, after ``rounds`` rounds, or at ``time_limit``.  Returns ``(walks, value, rounds run)``: a
+    heuristic, no bound (a local optimum: no single aircraft can do better alone)."""
+    from ..problem.team import residual
+    from .api import solve
+
+    t0 = time.perf_counter()
+    walks = list(walks)
+    best = team.objective(walks)
+    done = 0
+    n = len(team.members)
+    if n < 2:
+        return walks, best, 0
+    for done in range(1, rounds + 1):  # noqa: B007 (reported)
+        improved = False
+        for j in range(n):
+            left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
+            if left is not None and left <= MIN_SOLVER_SECONDS:
+                return walks, best, done
+            others = walks[:j] + [None] + walks[j + 1:]
+            taken = [(wp.k, wp.node) for o in others if o is not None for wp in o.waypoints] \
+                if team.separation and team.same_lattice else []
+            try:
+                p = residual(team.members[j], team.sources[team.covered(others)], taken)
+            except InputError:
+                continue                           # the others leave this aircraft no walk: keep its own
+            r = solve(p, "bnb", DEFAULT_FORMULATION, SolveOptions(time_limit=left))
+            if r.walk is None:
+                continue
+            cand = walks[:j] + [r.walk] + walks[j + 1:]
+            value = team.objective(cand)
+            if value > best * (1 + 1e-12) and not team.check(cand):
+                walks, best, improved = cand, value, True
+        if not improved:
+            break
+    return walks, best, done
 
 
 def enumerate_team(team) -> SolveResult:

@@ -1,0 +1,193 @@
+"""The team's set-packing master over the members' walks, priced exactly by bnb: each element counted once.
+
+For a team, the bound of :mod:`.team` adds each member's pairwise-DP longest path under Lagrangian prices;
+that is a relaxation twice over: a walk is paid again for mass it sees twice (multiplicity, issue 24) and
+two members are paid for the same mass (overlap).  The master over *elementary* columns removes both::
+
+    max  sum_e w_e y_e
+    s.t. y_e - sum_{g, W} a_eW x_gW <= 0    (pi_e)      for every shared element e
+         sum_W x_gW = n_g                    (sigma_g)   for every group g of n_g interchangeable aircraft
+         0 <= y <= 1,  x >= 0
+
+with ``a_eW`` = 1 when walk ``W`` sees ``e`` at least once (:class:`~.walk_lp.WalkMaster`).  For any prices
+``0 <= pi <= w``::
+
+    team optimum <= B(pi) = sum_e (w_e - pi_e) + sum_g n_g P_g(pi),   P_g(pi) >= max_W sum_e pi_e a_eW,
+
+since ``w_e z_e <= (w_e - pi_e) + pi_e sum_m a_em`` for the team's coverage ``z_e = min(1, sum_m a_em)``.  The
+pricing problem ``max_W sum_e pi_e a_eW`` is a single aircraft's search problem on the map ``pi``, so
+``P_g`` is what bnb proves on it (:func:`~.search.search_problem`: its optimum, or its bound when stopped):
+every iteration gives a valid bound, separation relaxed.  Column generation stops when the restricted
+master's value meets the least ``B`` (Wentges' smoothing, as :func:`~.walk_lp.walk_lp_bound`).
+
+The bound certifies a known plan (the sequential heuristic's after the coordinate ascent,
+:func:`~uavsearch.solvers.team.ascent`), whose walks are the first columns.  Measured and not kept: the restricted
+master solved as an integer program over its columns (HiGHS, at most one column through each (step, node) under
+separation) found worse plans than the ascent (five aircraft, dense-0 K = 12: 0.8291 in 120 s over 780 columns,
+against 0.8615), and fixing the master's heaviest column as one aircraft's walk gained 0.2 % (docs/solvers.md).
+For one aircraft the master is exact (a mixture of walks is worth at most its best walk), so it is a team tool.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .bounds import NEG
+from .walk_lp import WalkMaster
+
+
+@dataclass
+class TeamLPResult:
+    """``bound``: the least ``B(pi)`` met, a valid upper bound on the team optimum at any stop; ``lp_value``: the
+    restricted master's optimum (``converged`` when ``bound`` is within the tolerance of it); ``value``/``paths``:
+    the plan given (per member ``[(k, model index)]``; ``-inf``/``None`` without one), whose gap the bound
+    certifies; ``pricing``: bnb's solves, their seconds and nodes, and how many stopped at their share of the
+    limit; ``trace``: ``(seconds, lp, bound)`` per iteration."""
+
+    bound: float
+    lp_value: float
+    converged: bool
+    iterations: int
+    columns: int
+    seconds: float
+    value: float
+    paths: list | None
+    pricing: dict
+    trace: list = field(repr=False, default_factory=list)
+
+    @property
+    def gap(self) -> float:
+        """``(bound - value) / value``, the certified relative gap of the best plan (inf without one)."""
+        return (self.bound - self.value) / self.value if self.value > 0 else np.inf
+
+
+def groups_of(team) -> list[list[int]]:
+    """The members in groups of interchangeable aircraft (same platform, start and K), in member order."""
+    from .team import interchangeable
+
+    groups: list[list[int]] = []
+    for j, m in enumerate(team.members):
+        for g in groups:
+            if interchangeable(team.members[g[0]], m):
+                g.append(j)
+                break
+        else:
+            groups.append([j])
+    return groups
+
+
+class _Group:
+    """One group's pricing problem: its members' problem with the map replaced by the prices."""
+
+    def __init__(self, team, members: list[int]) -> None:
+        self.members = members
+        self.rep = team.members[members[0]]
+        self.idx = team.member_elements[members[0]]
+        self.loc = [L.tocsc() for L in self.rep.elements.location]
+
+    def priced(self, pi: np.ndarray):
+        from ..problem.elements import Elements
+
+        e = self.rep.elements
+        return replace(self.rep, elements=Elements(cells=e.cells, weights=np.ascontiguousarray(pi[self.idx]),
+                                                   location=e.location))
+
+    def seen(self, walk) -> np.ndarray:
+        """The shared elements walk ``[(k, lattice node)]`` sees at least once (its 0/1 column)."""
+        cols = [self.loc[k - 1][:, self.rep.index_of(node)].indices for k, node in walk]
+        return np.unique(self.idx[np.concatenate(cols)]) if cols else np.zeros(0, dtype=np.int64)
+
+
+def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, smoothing: float = 0.5,
+                  plan=None, pricing_gap: float = 0.0, max_iterations: int = 10_000) -> TeamLPResult:
+    """Column generation on the team's master (module docstring), with bnb pricing each group exactly.
+
+    ``plan``: the members' walks of a known plan (``[[(k, model index)], ...]`` per member, e.g. the sequential
+    heuristic's after :func:`~uavsearch.solvers.team.ascent`): the first columns, and the plan whose gap the bound
+    certifies.  ``time_limit`` bounds the whole run (the pricing solves get what is left).  ``pricing_gap``: bnb's
+    relative gap in pricing (the bound stays valid; a positive gap trades tightness for speed).
+    """
+    from .search import search_problem
+
+    t0 = time.perf_counter()
+    w = np.asarray(team.weights, dtype=np.float64)
+    groups = [_Group(team, g) for g in groups_of(team)]
+    which = {j: gi for gi, g in enumerate(groups) for j in g.members}
+    master = WalkMaster(w, [len(g.members) for g in groups])
+    stats = {"solves": 0, "seconds": 0.0, "nodes": 0, "at_limit": 0}
+
+    def left() -> float | None:
+        return None if time_limit is None else time_limit - (time.perf_counter() - t0)
+
+    def add(gi: int, walk) -> bool:
+        idx = groups[gi].seen(walk)
+        return master.add(gi, tuple(walk), idx, np.ones(idx.size), list(walk))
+
+    value = NEG
+    if plan is not None:
+        walks = [[(k, int(team.members[j].nodes[v])) for k, v in path if k > 0] for j, path in enumerate(plan)]
+        for j, walk in enumerate(walks):
+            add(which[j], walk)
+        cover = np.zeros(team.num_elements, dtype=bool)
+        for j, walk in enumerate(walks):
+            cover[groups[which[j]].seen(walk)] = True
+        value = float(w[cover].sum())
+
+    def price(pi: np.ndarray) -> tuple[float, list]:
+        """``(B(pi), [(group, walk)])`` with each group's best walk on the map ``pi``."""
+        pi = np.minimum(np.maximum(pi, 0.0), w)
+        total, new = float((w - pi).sum()), []
+        for gi, g in enumerate(groups):
+            rest = left()
+            share = None if rest is None else max(rest / 2, 0.05)
+            run = search_problem(g.priced(pi), time_limit=share, rel_gap=pricing_gap)
+            stats["solves"] += 1
+            stats["seconds"] += run.build_seconds + run.solve_seconds
+            stats["nodes"] += run.solver.nodes
+            stats["at_limit"] += not run.finished
+            ub = run.upper_bound
+            if not run.found and run.finished:
+                return -np.inf, []                  # a group with no walk at all: no team plan
+            # stopped before any bound was proved: no bound at these prices
+            total += len(g.members) * ub if np.isfinite(ub) else np.inf
+            if run.found:
+                new.append((gi, [(k, int(run.problem.nodes[v])) for k, v in run.solver.best_path if k > 0]))
+        return total, new
+
+    best_bound, best_pi = np.inf, w.copy()
+    lp, converged, it, trace = -np.inf, False, 0, []
+    if master.size == 0:                            # no plan given: price the map itself for the first columns
+        best_bound, first = price(w)
+        for gi, walk in first:
+            add(gi, walk)
+    has_columns = {c[0] for c in master.columns} == set(range(len(groups)))
+    while it < max_iterations and has_columns:
+        it += 1
+        lp, pi, _ = master.solve()
+        new = []
+        for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
+            b, walks = price(prices)
+            if b < best_bound:
+                best_bound, best_pi = b, np.minimum(prices, w)
+            new += walks
+            if time_limit is not None and left() <= 0:
+                break
+        trace.append((time.perf_counter() - t0, lp, best_bound))
+        if best_bound - lp <= rel_tol * abs(best_bound) or best_bound - value <= rel_tol * abs(best_bound):
+            converged = best_bound - lp <= rel_tol * abs(best_bound)
+            break
+        if time_limit is not None and left() <= 0:
+            break
+        added = False
+        for gi, walk in new:
+            added |= add(gi, walk)
+        if not added:                               # every walk the prices ask for is in: the master is stuck
+            break
+    return TeamLPResult(bound=float(best_bound), lp_value=float(lp), converged=converged, iterations=it,
+                        columns=master.size, seconds=time.perf_counter() - t0, value=value,
+                        paths=None if plan is None else [list(p) for p in plan], pricing=stats, trace=trace)
+
+__all__ = ["TeamLPResult", "groups_of", "team_lp_bound"]
