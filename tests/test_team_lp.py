@@ -85,3 +85,18 @@ def test_ascent_keeps_the_plan_feasible_and_never_loses(case):
         assert value == pytest.approx(team.objective(walks), rel=1e-12, abs=1e-15)
         assert seq.objective * (1 - 1e-12) <= value <= best * (1 + 1e-12) + 1e-15, name
         assert 1 <= rounds
+
+
+@pytest.mark.slow
+def test_a_stopped_team_search_is_certified_by_the_master():
+    """The team bnb stopped at its share of the limit: the master's bound comes in, and it is still a bound."""
+    from uavsearch.solvers.result import SolveOptions
+
+    team = build_team(dense_instance(0), [Platform(), Platform()], 10, dilated=False)
+    opt = solve(team, "bnb")
+    r = solve(team, "bnb", options=SolveOptions(time_limit=4))
+    assert opt.status.value == "optimal" and r.status.value == "feasible"
+    master = r.extra["team_lp"]
+    assert r.bound == min(master["bound"], master["search_bound"])
+    assert opt.objective - 1e-12 <= master["bound"] and opt.objective - 1e-12 <= r.bound
+    assert r.bound <= r.extra["root_bound"] + 1e-12 and team.check(r.walks) == []

@@ -21,6 +21,10 @@ HEADING_SLOTS = 7
 #: still returns what it has.
 MIN_SOLVER_SECONDS = 0.05
 
+#: The share of a team solve's time limit the native search leaves for the set-packing master over the members'
+#: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
+TEAM_MASTER_SHARE = 1 / 3
+
 #: The longest time limit accepted (a week): beyond it a limit is a typo, and timers overflow.
 MAX_TIME_LIMIT = 7 * 24 * 3600.0
 
@@ -47,4 +51,4 @@ RESULT_SCHEMA_VERSION = "1"
 
 __all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
            "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
-           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP"]
+           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_MASTER_SHARE"]

@@ -23,7 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..defaults import DEFAULT_FORMULATION, MIN_SOLVER_SECONDS
+from ..defaults import DEFAULT_FORMULATION, MIN_SOLVER_SECONDS, PROOF_GAP, TEAM_MASTER_SHARE
 from ..errors import InputError
 from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status, Termination, termination_of
@@ -137,8 +137,17 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, walks)])
     t1 = time.perf_counter()
     if options.time_limit is not None:
-        search.time_limit = max(options.time_limit - (t1 - t0), MIN_SOLVER_SECONDS)
+        # the search has all but the master's share of what is left; it gives it back when it finishes
+        search.time_limit = max((options.time_limit - (t1 - t0)) * (1 - TEAM_MASTER_SHARE), MIN_SOLVER_SECONDS)
     finished, bound = search.solve(options.threads)
+    master = None
+    if not finished and search.best_paths is not None and options.time_limit is not None:
+        left = options.time_limit - (time.perf_counter() - t0)
+        if left > MIN_SOLVER_SECONDS:
+            # stopped at its share: the set-packing master over the members' walks certifies the best plan
+            from ..native.team_lp import team_lp_bound
+
+            master = team_lp_bound(team, time_limit=left, plan=search.best_paths)
     t2 = time.perf_counter()
     walks = None
     if search.best_paths is not None:
@@ -152,6 +161,16 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
                                             if search.worker_nodes else {})}
     status, termination, bound = native_outcome(search, finished, walks is not None, bound)
     message = _SEARCH_MESSAGES[termination]
+    if master is not None:
+        extra["team_lp"] = {"bound": master.bound, "lp_value": master.lp_value, "converged": master.converged,
+                            "iterations": master.iterations, "columns": master.columns, "seconds": master.seconds,
+                            "pricing": master.pricing, "search_bound": float(bound)}
+        if master.bound < bound:
+            bound = master.bound
+            message += "; bound by the master over the members' walks"
+            if bound <= search.best_value * (1 + PROOF_GAP) + search.eps:
+                status, termination = Status.OPTIMAL, Termination.OPTIMAL
+                message = "the master over the members' walks proved the search's plan optimal"
     objective = None
     if walks is not None:
         broken = team.check(walks)
