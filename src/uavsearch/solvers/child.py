@@ -3,7 +3,7 @@
 A time limit is a promise about wall time, and MILP solvers do not look at the clock in every phase (SCIP's
 exhaustive presolve round ran 56 s past a 10 s limit; HiGHS checks it only between presolve rules, 13-17 s past
 a 120 s limit).  :func:`solve_in_child` runs ``solve_here(spec, options, report)`` in a forked child and stops
-it from outside at the limit plus a grace of ``max(4 s, 5 %)``:
+it from outside at the limit plus a grace of ``max(4 s, 4 %)``:
 
 * the child reports each improving incumbent and dual bound as it finds them (``report("incumbent", x, bound)``,
   ``report("bound", bound)``), so a child stopped from outside still returns the best walk it had and a bound
@@ -24,8 +24,10 @@ BOUND_EVERY_S = 0.25
 
 
 def grace(limit: float) -> float:
-    """How long past its limit a child may run before it is stopped from outside."""
-    return max(4.0, 0.05 * limit)
+    """How long past its limit a child may run before it is stopped from outside: the promise is ``T + max(5 s,
+    5 % of T)`` for the whole solve, and a second of it is kept for stopping the child and handing back its best
+    walk (at 120 s, a grace of 5 % ended 0.1 s past the promise)."""
+    return max(4.0, 0.04 * limit)
 
 
 class Reporter:

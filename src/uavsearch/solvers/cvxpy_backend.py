@@ -54,10 +54,22 @@ class CvxpyBackend(SpecBackend):
         raise SolverNotAvailable("cvxpy", "highspy", "CVXPY has no MILP solver installed")
 
     def solve_spec(self, spec, options: SolveOptions) -> RawSolution:
+        """With a time limit, in a forked child stopped from outside (:mod:`.child`): CVXPY's canonicalisation
+        comes before the inner solver's clock starts and cannot be interrupted (dense-0 K = 12 `paper-corrected`:
+        about 10 s before HiGHS's 10 s limit began)."""
+        from ..native.parallel import can_fork
+
+        inner = self._inner()
+        if options.time_limit is None or not can_fork():
+            return self._solve_here(spec, options, inner=inner)
+        from .child import solve_in_child
+
+        return solve_in_child("CVXPY", lambda sp, op, report: self._solve_here(sp, op, inner=inner), spec, options)
+
+    def _solve_here(self, spec, options: SolveOptions, inner: str) -> RawSolution:
         import cvxpy as cp
 
         t0 = time.perf_counter()
-        inner = self._inner()
         n = spec.num_vars
         binary = spec.integrality & (spec.col_lower >= 0) & (spec.col_upper <= 1)
         x = cp.Variable(n, boolean=True) if binary.all() else cp.Variable(n, integer=bool(spec.integrality.any()))
@@ -119,9 +131,11 @@ class CvxpyBackend(SpecBackend):
         status = status_of(termination, val is not None)
         bound = float(prob.value) if status == Status.OPTIMAL else None
         stats = prob.solver_stats
+        solver_seconds = min(stats.solve_time, t2 - t1) if stats and stats.solve_time else t2 - t1
         return RawSolution(
-            status=status, x=val, bound=bound, nodes=None, load_seconds=t1 - t0,
-            solve_seconds=stats.solve_time if stats and stats.solve_time else t2 - t1,
+            # CVXPY's canonicalisation (the wall time of ``prob.solve`` not spent in the inner solver) is loading
+            status=status, x=val, bound=bound, nodes=None, load_seconds=(t1 - t0) + (t2 - t1 - solver_seconds),
+            solve_seconds=solver_seconds,
             message=f"cvxpy/{inner}: {st}{note}", solver_objective=float(prob.value) if val is not None else None,
             extra={"inner_solver": inner, "wall_seconds": t2 - t1}, termination=termination, raw_status=str(st),
         )

@@ -7,7 +7,7 @@ in one call the way SCIP reads it natively: the spec is written to an MPS file
 A time limit is a promise about wall time, and SCIP does not look at the clock in every phase: on the
 default model of dense K = 10 its exhaustive presolve round ran 56 s past a 10 s limit.  With a time limit
 the solve therefore runs in a forked child process that the caller stops from outside at the limit plus a
-grace of ``max(4 s, 5 %)`` (:mod:`.child`); a child stopped that way returns no solution (``primal`` is then the
+grace of ``max(4 s, 4 %)`` (:mod:`.child`); a child stopped that way returns no solution (``primal`` is then the
 fallback walk, never passed off as SCIP's) and the result says so (``extra["stopped_from_outside"]``).
 """
 
