@@ -16,6 +16,8 @@ step) a fixed wing cannot see a cell at both ``k`` and ``k + j`` for
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -87,6 +89,14 @@ class StateBound:
         self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(HEADING_SLOTS)], dtype=np.int64)
         self._all_nodes = np.arange(self.n, dtype=np.int64)
         self._all_layers = np.full(self.K + 2, self.n, dtype=np.int64)
+
+    def with_weights(self, w: np.ndarray) -> StateBound:
+        """The same operators on the weights ``w`` (one per element): none of them depends on the weights, so a
+        search on a re-weighted map (a pricing problem) skips rebuilding them (about 18 ms at dense K = 12)."""
+        out = copy.copy(self)
+        out.w = np.ascontiguousarray(w, dtype=np.float64)
+        out._mark = np.zeros(self.E, dtype=bool)
+        return out
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)

@@ -205,9 +205,11 @@ class BranchAndBound(DepthFirstSearch):
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
                  kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
-                 elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0) -> None:
+                 elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0,
+                 bound: StateBound | None = None) -> None:
         self.p = problem
-        self.bm = StateBound(problem, pairwise)
+        # ``bound``: the problem's operators already built (StateBound.with_weights), else built here
+        self.bm = StateBound(problem, pairwise) if bound is None else bound
         self.K = problem.K
         self.time_limit = time_limit
         self.rel_gap = rel_gap
@@ -225,6 +227,8 @@ class BranchAndBound(DepthFirstSearch):
         self.counts = np.zeros(self.bm.E, dtype=np.int32)
         self.best_value = NEG
         self.best_path: list[tuple[int, int]] = []
+        #: every improving incumbent ``(value, path)`` in the order found (this process's; the last is the best)
+        self.improvements: list[tuple[float, list[tuple[int, int]]]] = []
         self.nodes = 0
         self.t0 = time.perf_counter()           # reset by solve(); greedy() may run alone
         self.pending: list[list[float]] = []   # per depth: bounds of siblings not yet finished
@@ -299,6 +303,7 @@ class BranchAndBound(DepthFirstSearch):
         value = self.path_value(path) if value is None else value
         if value > self.best_value + 1e-2 * self.eps:
             self.best_value, self.best_path = value, list(path)
+            self.improvements.append((value, self.best_path))
             self._publish(value)
 
     # -- incumbents -----------------------------------------------------------------------------------------
@@ -601,11 +606,14 @@ class SearchRun:
 
 
 def search_problem(problem, time_limit: float | None = None, rel_gap: float = 0.0, threads: int = 1,
-                   **options) -> SearchRun:
-    """What ``bnb`` runs on one aircraft's problem: node fixing (:func:`fix_nodes`), then :class:`BranchAndBound`
-    (``options``: its keyword arguments) on ``threads`` processes.  ``time_limit`` bounds the two together."""
+                   fix: bool = True, **options) -> SearchRun:
+    """What ``bnb`` runs on one aircraft's problem: node fixing (:func:`fix_nodes`; ``fix=False``: none, as a
+    pricing search that explores a handful of nodes wants), then :class:`BranchAndBound` (``options``: its keyword
+    arguments, ``bound`` only without fixing) on ``threads`` processes.  ``time_limit`` bounds the two together."""
     t0 = time.perf_counter()
-    full, problem, fixing = problem, *fix_nodes(problem)
+    if fix and options.get("bound") is not None:
+        raise ValueError("a bound built for the problem does not fit the problem node fixing leaves")
+    full, problem, fixing = (problem, *fix_nodes(problem)) if fix else (problem, problem, {})
     # the limit bounds the whole solve: node fixing's time comes off the search's
     limit = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), MIN_SOLVER_SECONDS)
     solver = BranchAndBound(problem, time_limit=limit, rel_gap=rel_gap, **options)

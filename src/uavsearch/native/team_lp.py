@@ -38,6 +38,13 @@ import numpy as np
 from .bounds import NEG
 from .walk_lp import WalkMaster
 
+#: columns a pricing solve adds at most: its optimum and the incumbents it improved on, best first
+COLUMNS_PER_PRICING = 4
+#: bnb's options in pricing: no root prices (a pricing search explores a handful of nodes, and 100 subgradient
+#: steps were most of its time: two aircraft, dense-0 K = 10, the master in 6.2 s instead of 9.8 s); no node fixing
+#: and the operators built once per group (:meth:`_Group.bound`), which had been half of the pricing time
+PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0}
+
 
 @dataclass
 class TeamLPResult:
@@ -87,6 +94,15 @@ class _Group:
         self.rep = team.members[members[0]]
         self.idx = team.member_elements[members[0]]
         self.loc = [L.tocsc() for L in self.rep.elements.location]
+        self._bound = None
+
+    def bound(self, pi: np.ndarray):
+        """The pricing problem's operators on the map ``pi`` (built once, re-weighted after)."""
+        from .bounds import StateBound
+
+        if self._bound is None:
+            self._bound = StateBound(self.rep)
+        return self._bound.with_weights(pi[self.idx])
 
     def priced(self, pi: np.ndarray):
         from ..problem.elements import Elements
@@ -143,7 +159,8 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
         for gi, g in enumerate(groups):
             rest = left()
             share = None if rest is None else max(rest / 2, 0.05)
-            run = search_problem(g.priced(pi), time_limit=share, rel_gap=pricing_gap)
+            run = search_problem(g.priced(pi), time_limit=share, rel_gap=pricing_gap, fix=False, bound=g.bound(pi),
+                                 **PRICING_OPTIONS)
             stats["solves"] += 1
             stats["seconds"] += run.build_seconds + run.solve_seconds
             stats["nodes"] += run.solver.nodes
@@ -153,8 +170,9 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
                 return -np.inf, []                  # a group with no walk at all: no team plan
             # stopped before any bound was proved: no bound at these prices
             total += len(g.members) * ub if np.isfinite(ub) else np.inf
-            if run.found:
-                new.append((gi, [(k, int(run.problem.nodes[v])) for k, v in run.solver.best_path if k > 0]))
+            # the best walk and the runner-up incumbents the search met on the way: more columns per pricing
+            for _, path in run.solver.improvements[::-1][:COLUMNS_PER_PRICING]:
+                new.append((gi, [(k, int(run.problem.nodes[v])) for k, v in path if k > 0]))
         return total, new
 
     best_bound, best_pi = np.inf, w.copy()

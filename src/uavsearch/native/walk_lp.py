@@ -78,13 +78,17 @@ class WalkMaster:
         self.E, self.sizes = self.w.size, [int(n) for n in sizes]
         self.scale = max(float(self.w.sum()), 1e-300)
         self.h = h = new_highs()
-        inf = highspy.kHighsInf
-        rows = np.arange(self.E, dtype=np.int32)
-        h.addVars(self.E, np.zeros(self.E), np.ones(self.E))
-        h.changeColsCost(self.E, rows, -self.w / self.scale)             # HiGHS minimises: -sum w y
-        h.addRows(self.E, np.full(self.E, -inf), np.zeros(self.E), self.E, rows, rows, np.ones(self.E))
+        h.setOptionValue("presolve", "off")        # grown a column at a time: every solve starts from the last basis
+        h.setOptionValue("simplex_strategy", 4)    # primal simplex: added columns keep the last basis primal feasible
+        self._inf = highspy.kHighsInf
+        # the convexity rows first (rows 0..G-1); an element's y and its row come in with the first column that
+        # credits it: an element no column credits has y = 0 and the price w_e (its y's reduced cost at zero)
         for n in self.sizes:
             h.addRow(float(n), float(n), 0, np.zeros(0, dtype=np.int32), np.zeros(0))
+        self.row_of = np.full(self.E, -1, dtype=np.int64)      # element -> its row (G + i), -1 while uncredited
+        self.elements: list[int] = []                          # the elements with a row, in row order
+        self.n_cols = 0                                        # HiGHS columns: the y's and the x's, interleaved
+        self.x_col: list[int] = []                             # the HiGHS column of each master column
         self.keys: set = set()
         #: the columns in order: ``(group, element ids, coefficients, payload)``
         self.columns: list[tuple[int, np.ndarray, np.ndarray, object]] = []
@@ -93,23 +97,42 @@ class WalkMaster:
     def size(self) -> int:
         return len(self.columns)
 
+    def _rows_for(self, idx: np.ndarray) -> None:
+        """Give every element of ``idx`` without one its ``y`` (cost ``-w_e``, in [0, 1]) and its row
+        ``y_e - sum_c a_ec x_c <= 0``."""
+        fresh = idx[self.row_of[idx] < 0]
+        if not fresh.size:
+            return
+        h, G = self.h, len(self.sizes)
+        m = fresh.size
+        h.addVars(m, np.zeros(m), np.ones(m))
+        cols = np.arange(self.n_cols, self.n_cols + m, dtype=np.int32)
+        h.changeColsCost(m, cols, -self.w[fresh] / self.scale)          # HiGHS minimises: -sum w y
+        self.n_cols += m
+        first = G + len(self.elements)
+        starts = np.arange(m, dtype=np.int32)
+        h.addRows(m, np.full(m, -self._inf), np.zeros(m), m, starts, cols, np.ones(m))
+        self.row_of[fresh] = np.arange(first, first + m)
+        self.elements.extend(int(e) for e in fresh)
+
     def add(self, group: int, key, idx: np.ndarray, coef: np.ndarray, payload=None) -> bool:
         """Add a column of ``group`` crediting ``coef`` to elements ``idx``, unless ``(group, key)`` is in."""
-        import highspy
-
         if (group, key) in self.keys:
             return False
         self.keys.add((group, key))
-        idx = np.asarray(idx, dtype=np.int32)
+        idx = np.asarray(idx, dtype=np.int64)
         coef = np.asarray(coef, dtype=np.float64)
+        self._rows_for(idx)
         self.columns.append((group, idx, coef, payload))
-        self.h.addCol(0.0, 0.0, highspy.kHighsInf, idx.size + 1, np.append(idx, self.E + group).astype(np.int32),
-                      np.append(-coef, 1.0))
+        rows = np.append(self.row_of[idx], group).astype(np.int32)
+        self.h.addCol(0.0, 0.0, self._inf, rows.size, rows, np.append(-coef, 1.0))
+        self.x_col.append(self.n_cols)
+        self.n_cols += 1
         return True
 
     def solve(self) -> tuple[float, np.ndarray, np.ndarray]:
-        """``(value, pi, x)``: the restricted master's optimum, the element prices ``pi >= 0`` and the columns'
-        weights."""
+        """``(value, pi, x)``: the restricted master's optimum, the element prices ``pi >= 0`` (``w_e`` where no
+        column credits ``e``) and the columns' weights."""
         import highspy
 
         h = self.h
@@ -117,9 +140,13 @@ class WalkMaster:
         if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
             raise RuntimeError(f"the restricted master LP ended {h.modelStatusToString(h.getModelStatus())}")
         sol = h.getSolution()
-        x = np.asarray(sol.col_value[self.E:self.E + self.size])
-        # the duals of the <= rows of a minimisation are <= 0: pi = -dual
-        pi = np.maximum(-np.asarray(sol.row_dual[:self.E]), 0.0) * self.scale
+        x = np.asarray(sol.col_value)[np.asarray(self.x_col, dtype=np.int64)]
+        pi = self.w.copy()
+        G = len(self.sizes)
+        if self.elements:
+            # the duals of the <= rows of a minimisation are <= 0: pi = -dual
+            dual = np.asarray(sol.row_dual)[G:G + len(self.elements)]
+            pi[np.asarray(self.elements)] = np.maximum(-dual, 0.0) * self.scale
         return -float(h.getInfo().objective_function_value) * self.scale, pi, x
 
     def mixture(self, x: np.ndarray, group: int = 0) -> list:
