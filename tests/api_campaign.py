@@ -117,6 +117,19 @@ class World:
         self._spec = None
 
     @property
+    def team(self):
+        from uavsearch.problem.team import build_team
+        from uavsearch.scenario import Platform
+
+        return build_team(self.sc, [Platform(), Platform()], 3)
+
+    @property
+    def team_walks(self):
+        from uavsearch.solvers.team import sequential
+
+        return sequential(self.team).walks
+
+    @property
     def spec(self):
         if self._spec is None:
             from uavsearch.models import build_spec
@@ -187,6 +200,23 @@ def _entries():
         lambda w, v: build_team(w.sc, [Platform(), Platform()], 3, tau=v))
     add("build_team", "separation", boolean, lambda w, v: build_team(w.sc, [Platform(), Platform()], 3, separation=v))
     add("read_team_file", "path", anything_but(), lambda w, v: read_team_file(v, w.sc.platform))
+
+    from uavsearch.native.team_lp import team_lp_bound
+    from uavsearch.solvers.team import ascent
+
+    add("team_lp_bound", "team", anything_but(), lambda w, v: team_lp_bound(v))
+    add("team_lp_bound", "time_limit", number(0, lo_open=True, optional=True, hi=604800),
+        lambda w, v: team_lp_bound(w.team, time_limit=v))
+    add("team_lp_bound", "rel_tol", number(0, 1, hi_open=True), lambda w, v: team_lp_bound(w.team, rel_tol=v))
+    add("team_lp_bound", "smoothing", number(0, 1, hi_open=True), lambda w, v: team_lp_bound(w.team, smoothing=v))
+    add("team_lp_bound", "plan", anything_but("None"), lambda w, v: team_lp_bound(w.team, plan=v))
+    add("team_lp_bound", "pricing_gap", number(0, 1, hi_open=True), lambda w, v: team_lp_bound(w.team, pricing_gap=v))
+    add("team_lp_bound", "max_iterations", integer(1, 10**7), lambda w, v: team_lp_bound(w.team, max_iterations=v))
+    add("ascent", "team", anything_but(), lambda w, v: ascent(v, w.team_walks))
+    add("ascent", "walks", anything_but(), lambda w, v: ascent(w.team, v))
+    add("ascent", "time_limit", number(0, lo_open=True, optional=True, hi=604800),
+        lambda w, v: ascent(w.team, w.team_walks, time_limit=v))
+    add("ascent", "rounds", integer(1, 1000), lambda w, v: ascent(w.team, w.team_walks, rounds=v))
 
     from uavsearch.solvers import SolveOptions, solve
 

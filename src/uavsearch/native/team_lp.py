@@ -126,8 +126,23 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
     certifies.  ``time_limit`` bounds the whole run (the pricing solves get what is left).  ``pricing_gap``: bnb's
     relative gap in pricing (the bound stays valid; a positive gap trades tightness for speed).
     """
+    from .. import validate
+    from ..defaults import MAX_TIME_LIMIT
+    from ..problem.team import TeamProblem
     from .search import search_problem
 
+    validate.instance("team", team, TeamProblem, "a TeamProblem (build_team, or team_of([problem]))")
+    time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)
+    rel_tol = validate.number("rel_tol", rel_tol, 0, 1, hi_open=True)
+    smoothing = validate.number("smoothing", smoothing, 0, 1, hi_open=True)
+    pricing_gap = validate.number("pricing_gap", pricing_gap, 0, 1, hi_open=True)
+    max_iterations = validate.integer("max_iterations", max_iterations, 1, 10**7)
+    if plan is not None:
+        plan = validate.sequence("plan", plan, min_len=len(team.members), max_len=len(team.members))
+        for j, (m, path) in enumerate(zip(team.members, plan)):
+            for k, v in validate.sequence(f"plan[{j}]", path, min_len=0):
+                validate.integer(f"plan[{j}].k", k, 0, team.K)
+                validate.integer(f"plan[{j}].node", v, 0, m.n - 1)
     t0 = time.perf_counter()
     w = np.asarray(team.weights, dtype=np.float64)
     groups = [_Group(team, g) for g in groups_of(team)]

@@ -229,9 +229,20 @@ def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_RO
     plan covers more.  Every plan it passes through is feasible and no worse than ``walks``; it stops after a round
     without gain, after ``rounds`` rounds, or at ``time_limit``.  Returns ``(walks, value, rounds run)``: a
     heuristic, no bound (a local optimum: no single aircraft can do better alone)."""
-    from ..problem.team import residual
+    from .. import validate
+    from ..defaults import MAX_TIME_LIMIT
+    from ..problem.team import TeamProblem, residual
+    from ..problem.walk import Walk
     from .api import solve
 
+    validate.instance("team", team, TeamProblem, "a TeamProblem (build_team)")
+    walks = validate.sequence("walks", walks, lambda f, v: validate.instance(f, v, Walk, "a Walk"),
+                              min_len=len(team.members), max_len=len(team.members))
+    time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)
+    rounds = validate.integer("rounds", rounds, 1, 1000)
+    broken = team.check(walks)
+    if broken:
+        raise InputError("walks", broken[0], "the plan to improve must be feasible")
     t0 = time.perf_counter()
     walks = list(walks)
     best = team.objective(walks)
