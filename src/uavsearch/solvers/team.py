@@ -133,7 +133,9 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     ascended = None
     if seed.walks is not None:
         left = None if options.time_limit is None else 0.5 * (options.time_limit - (time.perf_counter() - t0))
-        walks, ascended, _ = ascent(team, seed.walks, left)
+        walks, ascended = seed.walks, seed.objective
+        if left is None or left > MIN_SOLVER_SECONDS:        # the sequential plan may have used the limit up
+            walks, ascended, _ = ascent(team, seed.walks, left)
         search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, walks)])
     t1 = time.perf_counter()
     if options.time_limit is not None:
