@@ -36,7 +36,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .bounds import NEG
-from .walk_lp import WalkMaster
+from .walk_lp import Generation, MasterResult, WalkMaster, generate
 
 #: columns a pricing solve adds at most: its optimum and the incumbents it improved on, best first
 COLUMNS_PER_PRICING = 4
@@ -47,20 +47,12 @@ PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0}
 
 
 @dataclass
-class TeamLPResult:
-    """``bound``: the least ``B(pi)`` met, a valid upper bound on the team optimum at any stop; ``lp_value``: the
-    restricted master's optimum (``converged`` when ``bound`` is within the tolerance of it); ``value``/``paths``:
-    the plan given (per member ``[(k, model index)]``; ``-inf``/``None`` without one), whose gap the bound
-    certifies; ``pricing``: bnb's solves, their seconds and nodes, and how many stopped at their share of the
-    limit; ``trace``: ``(seconds, lp, bound)`` per iteration."""
+class TeamLPResult(MasterResult):
+    """The team's master (fields of :class:`~.walk_lp.MasterResult`, the bound on the team optimum, separation
+    relaxed): ``value``/``paths``, the plan given (per member ``[(k, model index)]``; ``-inf``/``None`` without one),
+    whose gap the bound certifies; ``pricing``: bnb's solves, their seconds and nodes, and how many stopped at their
+    share of the limit; ``trace``: ``(seconds, lp, bound)`` per iteration."""
 
-    bound: float
-    lp_value: float
-    converged: bool
-    iterations: int
-    columns: int
-    seconds: float
-    value: float
     paths: list | None
     pricing: dict
     trace: list = field(repr=False, default_factory=list)
@@ -190,35 +182,16 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
                 new.append((gi, [(k, int(run.problem.nodes[v])) for k, v in path if k > 0]))
         return total, new
 
-    best_bound, best_pi = np.inf, w.copy()
-    lp, converged, it, trace = -np.inf, False, 0, []
+    best_bound = np.inf
     if master.size == 0:                            # no plan given: price the map itself for the first columns
         best_bound, first = price(w)
         for gi, walk in first:
             add(gi, walk)
-    has_columns = {c[0] for c in master.columns} == set(range(len(groups)))
-    while it < max_iterations and has_columns:
-        it += 1
-        lp, pi, _ = master.solve()
-        new = []
-        for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
-            b, walks = price(prices)
-            if b < best_bound:
-                best_bound, best_pi = b, np.minimum(prices, w)
-            new += walks
-            if time_limit is not None and left() <= 0:
-                break
-        trace.append((time.perf_counter() - t0, lp, best_bound))
-        if best_bound - lp <= rel_tol * abs(best_bound) or best_bound - value <= rel_tol * abs(best_bound):
-            converged = best_bound - lp <= rel_tol * abs(best_bound)
-            break
-        if time_limit is not None and left() <= 0:
-            break
-        added = False
-        for gi, walk in new:
-            added |= add(gi, walk)
-        if not added:                               # every walk the prices ask for is in: the master is stuck
-            break
+    g = Generation(-np.inf, np.zeros(0), best_bound, w.copy(), False, 0, [])
+    if {c[0] for c in master.columns} == set(range(len(groups))):     # a column for every group: the master is feasible
+        g = generate(master, price, lambda col: add(*col), best_bound, w.copy(), rel_tol, smoothing, max_iterations,
+                     lambda: time_limit is not None and left() <= 0, floor=value, t0=t0)
+    best_bound, lp, converged, it, trace = g.bound, g.lp, g.converged, g.iterations, g.trace
     return TeamLPResult(bound=float(best_bound), lp_value=float(lp), converged=converged, iterations=it,
                         columns=master.size, seconds=time.perf_counter() - t0, value=value,
                         paths=None if plan is None else [list(p) for p in plan], pricing=stats, trace=trace)

@@ -35,11 +35,10 @@ from .._highs import new_highs
 
 
 @dataclass
-class WalkLPResult:
-    """``bound``: the least ``B(lam)`` met, a valid upper bound on the optimum at any stop; ``lp_value``: the
-    restricted master's optimum, a lower bound on the dual (``bound - lp_value`` is what column generation has
-    left to close; ``converged`` when it is within the tolerance); ``walk``/``value``: the best walk met;
-    ``subgradient_bound``: bnb's root bound (100 subgradient steps), the start."""
+class MasterResult:
+    """What a column generation over walks found: ``bound``, the least Lagrangian bound met (a valid upper bound on
+    the optimum at any stop); ``lp_value``, the restricted master's optimum (``bound - lp_value`` is what is left to
+    close; ``converged`` when it is within the tolerance); ``value``, the best (or given) solution's value."""
 
     bound: float
     lp_value: float
@@ -48,6 +47,13 @@ class WalkLPResult:
     columns: int
     seconds: float
     value: float
+
+
+@dataclass
+class WalkLPResult(MasterResult):
+    """The LP over one aircraft's walks: ``walk``/``value``, the best walk met; ``subgradient_bound``, bnb's root
+    bound (100 subgradient steps), the start."""
+
     walk: list[tuple[int, int]]
     subgradient_bound: float
     prices: np.ndarray = field(repr=False)
@@ -156,6 +162,56 @@ class WalkMaster:
                       key=lambda m: -m[0])
 
 
+@dataclass
+class Generation:
+    """How :func:`generate` ended: the last restricted master's value and weights, the least bound met and its
+    prices, whether the two met, the iterations and the trace ``(seconds, lp, bound)``."""
+
+    lp: float
+    x: np.ndarray
+    bound: float
+    prices: np.ndarray
+    converged: bool
+    iterations: int
+    trace: list
+
+
+def generate(master: WalkMaster, price, add, bound: float, prices: np.ndarray, rel_tol: float, smoothing: float,
+             max_iterations: int, expired, floor: float = -np.inf, t0: float | None = None) -> Generation:
+    """Column generation on ``master`` (the one loop of the LP over walks and of the team's master).
+
+    Each iteration solves the restricted master, prices its duals and Wentges' smoothed duals
+    (``smoothing * best + (1 - smoothing) * pi``) with ``price(pi) -> (bound at pi, new columns)``, keeps the least
+    bound and its prices, and adds the new columns with ``add(column) -> bool``.  It stops when the master's value
+    meets the bound (``converged``), when the bound is within ``rel_tol`` of ``floor`` (a known solution: nothing
+    left to certify), at ``max_iterations``, when ``expired()``, or when no new column comes in.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    w = master.w
+    lp, x, it, trace, converged = -np.inf, np.zeros(0), 0, [], False
+    while it < max_iterations:
+        it += 1
+        lp, pi, x = master.solve()
+        new = []
+        for at in (pi, smoothing * prices + (1 - smoothing) * pi):
+            b, cols = price(at)
+            if b < bound:
+                bound, prices = b, np.minimum(at, w)
+            new += cols
+            if expired():
+                break
+        trace.append((time.perf_counter() - t0, lp, bound))
+        converged = bound - lp <= rel_tol * abs(bound)
+        if converged or bound - floor <= rel_tol * abs(bound) or expired():
+            break
+        added = False
+        for col in new:
+            added |= add(col)
+        if not added:                              # every column the prices ask for is in: the master is stuck
+            break
+    return Generation(lp, x, bound, prices, converged, it, trace)
+
+
 def walk_lp_bound(problem, time_limit: float | None = None,
                   rel_tol: float = 1e-6, smoothing: float = 0.5, walks_per_pricing: int = 4,
                   max_iterations: int = 10_000) -> WalkLPResult:
@@ -197,33 +253,18 @@ def walk_lp_bound(problem, time_limit: float | None = None,
         return WalkLPResult(-np.inf, -np.inf, True, 0, 0, time.perf_counter() - t0, -np.inf, [], -np.inf,
                             np.zeros(E))
     add(bb.best_path)
-    best_bound, best_pi = float(bb.root_bound), np.minimum(bb.lam, w)
-    lp, converged, it, trace, x = -np.inf, False, 0, [], np.zeros(0)
-    while it < max_iterations:
-        it += 1
-        lp, pi, x = master.solve()
-        new = []
-        for prices in (pi, smoothing * best_pi + (1 - smoothing) * pi):
-            b, walks = price(prices)
-            if b < best_bound:
-                best_bound, best_pi = b, np.minimum(prices, w)
-            new += walks
-        trace.append((time.perf_counter() - t0, lp, best_bound))
-        if best_bound - lp <= rel_tol * abs(best_bound):
-            converged = True
-            break
-        if time_limit is not None and time.perf_counter() - t0 > time_limit:
-            break
-        added = False
-        for walk in new:
-            bb._offer(walk)
-            added |= add(walk)
-        if not added:                              # the master has every walk the prices ask for: it is stuck
-            break
-    mixture = master.mixture(x)
+
+    def offer_and_add(walk) -> bool:
+        bb._offer(walk)
+        return add(walk)
+
+    g = generate(master, price, offer_and_add, float(bb.root_bound), np.minimum(bb.lam, w), rel_tol, smoothing,
+                 max_iterations, lambda: time_limit is not None and time.perf_counter() - t0 > time_limit, t0=t0)
+    best_bound, best_pi, lp, converged, it, trace = g.bound, g.prices, g.lp, g.converged, g.iterations, g.trace
+    mixture = master.mixture(g.x)
     return WalkLPResult(bound=best_bound, lp_value=lp, converged=converged, iterations=it, columns=master.size,
                         seconds=time.perf_counter() - t0, value=bb.best_value, walk=list(bb.best_path),
                         subgradient_bound=float(bb.root_bound), prices=best_pi, mixture=mixture, trace=trace)
 
 
-__all__ = ["WalkLPResult", "WalkMaster", "walk_lp_bound"]
+__all__ = ["Generation", "MasterResult", "WalkLPResult", "WalkMaster", "generate", "walk_lp_bound"]
