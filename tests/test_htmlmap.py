@@ -61,6 +61,7 @@ def test_a_simulated_mission_map(tmp_path):
     assert main(["simulate", "--instance", "dense", "--steps", "3", "--html", str(tmp_path / "x.txt")]) == 2
 
 
+@pytest.mark.slow
 def test_a_team_map_draws_every_aircraft_in_its_colour(tmp_path):
     stage, mission = tmp_path / "stage.html", tmp_path / "mission.html"
     assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "5", "--aircraft", "2", "--html",

@@ -122,6 +122,7 @@ def test_experiment_resumes(tmp_path):
     assert "| scattered | 4 | 3 |" in summary_table(again)
 
 
+@pytest.mark.slow
 def test_simulate_cli_writes_pictures(tmp_path, capsys):
     png, gif, pod = tmp_path / "m.png", tmp_path / "m.gif", tmp_path / "pod.png"
     code = main(["simulate", "--instance", "scattered", "--seed", "2", "-K", "4", "--steps", "12", "--plot", str(png),

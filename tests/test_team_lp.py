@@ -32,7 +32,8 @@ def _plan(team):
     return seq, [[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, seq.walks)]
 
 
-@pytest.mark.parametrize("case", CASES_MARKED)
+@pytest.mark.slow
+@pytest.mark.parametrize("case", PICK, ids=lambda c: c.id)
 def test_the_master_bounds_the_enumerated_optimum_and_its_plans_are_real(case):
     for name, team in _teams(case):
         best = solve(team, "enumerate")
