@@ -101,3 +101,18 @@ def test_a_stopped_team_search_is_certified_by_the_master():
     assert r.bound == min(master["bound"], master["search_bound"])
     assert opt.objective - 1e-12 <= master["bound"] and opt.objective - 1e-12 <= r.bound
     assert r.bound <= r.extra["root_bound"] + 1e-12 and team.check(r.walks) == []
+
+
+def test_solve_root_lp_certifies_a_teams_plan_in_the_json(capsys):
+    """``solve --root-lp`` on a team: the master's record certifies the plan that was printed."""
+    import json
+
+    from uavsearch.cli import main
+
+    assert main(["solve", "--instance", "scattered", "--seed", "3", "-K", "3", "--aircraft", "2", "--root-lp",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    rec = d["team_lp"]
+    assert rec["converged"] and rec["plan_value"] == pytest.approx(d["objective"], rel=1e-12)
+    assert rec["bound"] >= d["objective"] - 1e-12 and rec["gap"] == pytest.approx(
+        (rec["bound"] - rec["plan_value"]) / rec["plan_value"])

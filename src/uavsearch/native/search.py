@@ -29,7 +29,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..defaults import MIN_SOLVER_SECONDS
-
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..defaults import MIN_SOLVER_SECONDS
 from .bounds import NEG
 from .walk_lp import Generation, MasterResult, WalkMaster, generate
 
@@ -56,6 +57,12 @@ class TeamLPResult(MasterResult):
     paths: list | None
     pricing: dict
     trace: list = field(repr=False, default_factory=list)
+
+    def record(self) -> dict:
+        """The result as the ``team_lp`` record of a solve's JSON (docs/results-format.md)."""
+        return {"bound": self.bound, "lp_value": self.lp_value, "converged": self.converged,
+                "iterations": self.iterations, "columns": self.columns, "seconds": self.seconds,
+                "plan_value": self.value, "gap": self.gap, "pricing": self.pricing}
 
     @property
     def gap(self) -> float:
@@ -145,18 +152,18 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
     def left() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
 
-    def add(gi: int, walk) -> bool:
-        idx = groups[gi].seen(walk)
+    def add(gi: int, walk, idx=None) -> bool:
+        idx = groups[gi].seen(walk) if idx is None else idx
         return master.add(gi, tuple(walk), idx, np.ones(idx.size), list(walk))
 
     value = NEG
     if plan is not None:
-        walks = [[(k, int(team.members[j].nodes[v])) for k, v in path if k > 0] for j, path in enumerate(plan)]
-        for j, walk in enumerate(walks):
-            add(which[j], walk)
         cover = np.zeros(team.num_elements, dtype=bool)
-        for j, walk in enumerate(walks):
-            cover[groups[which[j]].seen(walk)] = True
+        for j, path in enumerate(plan):
+            walk = [(k, int(team.members[j].nodes[v])) for k, v in path if k > 0]
+            idx = groups[which[j]].seen(walk)
+            cover[idx] = True
+            add(which[j], walk, idx)
         value = float(w[cover].sum())
 
     def price(pi: np.ndarray) -> tuple[float, list]:
@@ -165,7 +172,7 @@ def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, 
         total, new = float((w - pi).sum()), []
         for gi, g in enumerate(groups):
             rest = left()
-            share = None if rest is None else max(rest / 2, 0.05)
+            share = None if rest is None else max(rest / 2, MIN_SOLVER_SECONDS)
             run = search_problem(g.priced(pi), time_limit=share, rel_gap=pricing_gap, fix=False, bound=g.bound(pi),
                                  **PRICING_OPTIONS)
             stats["solves"] += 1

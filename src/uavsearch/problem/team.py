@@ -81,6 +81,10 @@ class TeamProblem:
                 out[idx[m.elements.location[k - 1][:, i].nonzero()[0]]] = True
         return out
 
+    def paths(self, walks: list[Walk]) -> list[list[tuple[int, int]]]:
+        """The walks as the native searches hold them: per member, ``(step, model index)`` of each waypoint."""
+        return [list(zip(w.steps, model_path(m, w))) for m, w in zip(self.members, walks)]
+
     def objective(self, walks: list[Walk]) -> float:
         return float(self.weights[self.covered(walks)].sum())
 

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-
 from .. import validate
 from ..native.bounds import NEG
 from ..native.search import search_problem

@@ -60,10 +60,7 @@ class StageReport:
                                "seconds": r.seconds, "subgradient_bound": r.subgradient_bound}
                               for fs, turns, r in self.walk_lps]
         if self.team_lp is not None:
-            r = self.team_lp
-            out["team_lp"] = {"bound": r.bound, "lp_value": r.lp_value, "converged": r.converged,
-                              "iterations": r.iterations, "columns": r.columns, "seconds": r.seconds,
-                              "plan_value": r.value, "gap": r.gap, "pricing": r.pricing}
+            out["team_lp"] = self.team_lp.record()
         best = self.best
         if sc.geo is not None and best is not None and not self.team:
             from dataclasses import asdict
@@ -163,8 +160,7 @@ def compare_stage(scenario, problem, solvers: list[str], formulations: list[str]
         best = report.best
         # the bound of the turn rule the best plan flies
         team = for_formulation(problem, best.formulation) if best.formulation in FORMULATIONS else problem
-        plan = [[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, best.walks)]
-        report.team_lp = team_lp_bound(team, time_limit=options.time_limit, plan=plan)
+        report.team_lp = team_lp_bound(team, time_limit=options.time_limit, plan=team.paths(best.walks))
     report.disagreements = disagreements(results, rel_gap) if len(results) > 1 else [
         f"{r.solver}: {r.status.value}: {r.message}" for r in results if r.status.value == "error"]
     return report

@@ -136,7 +136,7 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
         walks, ascended = seed.walks, seed.objective
         if left is None or left > MIN_SOLVER_SECONDS:        # the sequential plan may have used the limit up
             walks, ascended, _ = ascent(team, seed.walks, left)
-        search.offer([[(wp.k, m.index_of(wp.node)) for wp in w.waypoints] for m, w in zip(team.members, walks)])
+        search.offer(team.paths(walks))
     t1 = time.perf_counter()
     if options.time_limit is not None:
         # the search has all but the master's share of what is left; it gives it back when it finishes
@@ -164,9 +164,7 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     status, termination, bound = native_outcome(search, finished, walks is not None, bound)
     message = _SEARCH_MESSAGES[termination]
     if master is not None:
-        extra["team_lp"] = {"bound": master.bound, "lp_value": master.lp_value, "converged": master.converged,
-                            "iterations": master.iterations, "columns": master.columns, "seconds": master.seconds,
-                            "pricing": master.pricing, "search_bound": float(bound)}
+        extra["team_lp"] = {**master.record(), "search_bound": float(bound)}
         if master.bound < bound:
             bound = master.bound
             message += "; bound by the master over the members' walks"
