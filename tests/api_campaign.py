@@ -225,6 +225,8 @@ def _entries():
     add("team_bp_bound", "max_nodes", integer(1, 10**7), lambda w, v: team_bp_bound(w.team, max_nodes=v))
     add("team_bp_bound", "pricing_gap", number(0, 1, hi_open=True),
         lambda w, v: team_bp_bound(w.team, pricing_gap=v, max_nodes=3))
+    add("team_bp_bound", "branching", text(("group", "member")),
+        lambda w, v: team_bp_bound(w.team, branching=v, max_nodes=3))
     add("ascent", "team", anything_but(), lambda w, v: ascent(v, w.team_walks))
     add("ascent", "walks", anything_but(), lambda w, v: ascent(w.team, v))
     add("ascent", "time_limit", number(0, lo_open=True, optional=True, hi=604800),

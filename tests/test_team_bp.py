@@ -8,7 +8,9 @@ import re
 import pytest
 from cases import CASES
 
-from uavsearch.native.team_bp import team_bp_bound
+import numpy as np
+
+from uavsearch.native.team_bp import support_value, team_bp_bound
 from uavsearch.native.team_lp import team_lp_bound
 from uavsearch.problem import FreeStart
 from uavsearch.problem.team import build_team
@@ -50,6 +52,40 @@ def test_the_closed_tree_is_the_optimum_without_separation(case):
         assert r.value == pytest.approx(seq.objective, rel=1e-12, abs=1e-15)
         assert r.root_bound <= team_lp_bound(team, plan=plan).bound * (1 + 1e-6) + 1e-12 * scale
         assert r.bound <= r.root_bound * (1 + 1e-9) + 1e-12 * scale
+
+
+def test_both_branchings_close_on_the_relaxed_optimum():
+    """Branching on blocks of alike aircraft first (the default) and on single members from the root (the first
+    version) close on the same relaxed optimum; on alike aircraft the default branches on a whole block."""
+    case = PICK[0]
+    for (name, team), (_, free) in zip(_teams(case), _teams(case, separation=False)):
+        relaxed = solve(free, "enumerate").objective
+        _, plan = _plan(team)
+        by = {br: team_bp_bound(team, plan=plan, branching=br) for br in ("group", "member")}
+        for br, r in by.items():
+            assert r.converged and r.bound == pytest.approx(relaxed, rel=1e-6), (name, br)
+        assert by["member"].branchings["group"] == 0
+        if name != "mixed" and by["group"].nodes > 1:
+            assert by["group"].branchings["group"] > 0, name
+
+
+def test_a_plan_of_the_support_is_found_and_the_sees_rows_are_kept():
+    """support_value: the best union of |b| support columns per block (a walk may be flown twice), the node's
+    "sees" rows met, None beyond the limit of choices."""
+    w = np.array([4.0, 2.0, 1.0, 0.5])
+    cols = [(0, np.array([0, 1])), (0, np.array([0, 2])), (0, np.array([3])), (0, np.array([1, 2]))]
+    x = np.array([0.5, 0.5, 0.5, 0.5])
+    assert support_value(((0, 1),), cols, x, w, ()) == pytest.approx(7.0)        # {0,1} + {0,2} or {0,1} + {1,2}
+    assert support_value(((0,),), cols, x, w, ()) == pytest.approx(6.0)           # one member: {0,1}
+    assert support_value(((0,),), cols, x, w, (((0,), 3),)) == pytest.approx(0.5)  # it must see element 3
+    x0 = np.array([0.5, 0.0, 0.5, 0.5])                                            # {0,2} not in the support
+    assert support_value(((0, 1),), cols, x0, w, ()) == pytest.approx(7.0)        # {0,1} + {1,2}
+    two = [(0, np.array([0])), (1, np.array([1])), (1, np.array([0, 2]))]
+    assert support_value(((0,), (1,)), two, np.ones(3), w, ()) == pytest.approx(6.0)
+    assert support_value(((0,), (1,)), two, np.ones(3), w, (((1,), 2),)) == pytest.approx(5.0)   # 1 flies {0,2}
+    assert support_value(((0,), (1,)), two, np.ones(3), w, (((0, 1), 2),)) == pytest.approx(5.0)
+    assert support_value(((0, 1),), cols, x, w, (), limit=5) is None               # 10 choices of two of four
+    assert support_value(((0,), (1,)), cols, x, w, ()) is None                     # block 1 has no column
 
 
 def test_without_a_plan_the_tree_still_closes_on_the_relaxed_optimum():

@@ -1,29 +1,35 @@
-"""Branch and price on the team's master: branching on which member sees which element.
+"""Branch and price on the team's master: branching on which members see which element.
 
 The set-packing master of :mod:`.team_lp` counts each element once, but its optimum mixes walks so that their
-overlap costs nothing.  This tree removes mixtures by branching on a member ``m`` and an element ``e`` whose
-coverage ``c_me = sum_{W of m} a_eW x_W`` is fractional (each member its own convexity row, ``sum_W x_W = 1``)::
+overlap costs nothing.  This tree removes mixtures by branching on a set ``S`` of members and an element ``e`` whose
+coverage ``c_Se = sum_{W of S} a_eW x_W`` lies strictly between 0 and 1::
 
-    "m sees e":          sum_{W of m} a_eW x_W + s_me >= 1    (mu_me >= 0; s_me an artificial, cost 2 sum(w))
-    "m does not see e":  m's walks avoid every (step, node) whose footprint holds e (its reach, eq. 12's r_vk)
+    "S sees e":          sum_{W of S} a_eW x_W + s_Se >= 1    (mu_Se >= 0; s_Se an artificial, cost 2 sum(w))
+    "S does not see e":  every member of S avoids every (step, node) whose footprint holds e (its reach, eq. 12's r_vk)
 
-Both are exact: every team plan has each member either seeing ``e`` or not.  Both keep the pricing a single
-aircraft's search: the first adds ``mu_me`` to ``e``'s price for ``m``, the second removes states from ``m``'s
-problem (:meth:`_Member.problem`).  At a node, for any prices ``0 <= pi <= w`` and ``mu >= 0``::
+Both are exact: in every team plan, either some member of ``S`` sees ``e`` or none does.  Both keep the pricing a
+single aircraft's search: the first adds ``mu_Se`` to ``e``'s price for each member of ``S``, the second removes
+states from their problems (:meth:`_Member.problem`).  At a node, for any prices ``0 <= pi <= w`` and ``mu >= 0``::
 
-    node optimum <= B(pi, mu) = sum_e (w_e - pi_e) - sum_{(m,e) seen} mu_me + sum_m P_m(pi + mu_m.),
+    node optimum <= B(pi, mu) = sum_e (w_e - pi_e) - sum_{(S,e) seen} mu_Se + sum_m P_m(pi + sum_{S containing m} mu_S.),
 
-``P_m`` what bnb proves on ``m``'s node problem priced ``pi + mu_m.`` (its optimum, or its bound when stopped), so
-every pricing gives a valid bound of the node, as in :mod:`.team_lp`.  A node whose member-element coverages are
-all 0 or 1 is a leaf: each member's columns then see the same elements, so one column per member achieves the
-node's LP value (separation relaxed).  Best-first: the tree's bound is the largest bound of a node still open
-(or of a leaf), never below the plan given; separation is relaxed throughout, so it bounds the team optimum.
+``P_m`` what bnb proves on ``m``'s node problem so priced (its optimum, or its bound when stopped), so every pricing
+gives a valid bound of the node, as in :mod:`.team_lp`.
 
-The root is the grouped master of :mod:`.team_lp` (one convexity row per group of interchangeable aircraft, the
-same LP, which converges far faster than one row per member when five aircraft are alike); its mixture is split
-evenly over a group's members for the first branching, which breaks their symmetry.  Columns are shared: a walk
-found for one member enters the master of every node for every interchangeable member whose node problem allows
-it, and members whose node problems and prices coincide are priced once.
+**Blocks.**  A node's master has one convexity row per *block* of members (``sum_{W of b} x_W = |b|``).  The tree
+starts from the root's blocks, the groups of interchangeable aircraft (the grouped master of :mod:`.team_lp`), and
+branches on a whole block while some block's coverage of an element is fractional below 1 (``S`` = the block):
+both children stay symmetric in the block's members, so no child is a relabelled copy of its parent.  When every
+block covers every element 0 times or at least once, and a block of two or more still mixes walks, the node splits
+its blocks into single members (the mixture spread evenly over them) and branches on one member and one element
+(``S = {m}``), as the first version of this tree did from the root (``branching="member"``, kept for the
+ablation).  A node whose blocks are single members with coverages all 0 or 1, or whose blocks cover every element 0
+or |b| times, is a leaf: each block's columns then see the same elements, so one column per member achieves the
+node's LP value (separation relaxed).  Best-first: the tree's bound is the largest bound of a node still open (or
+of a leaf), never below the plan given; separation is relaxed throughout, so it bounds the team optimum.
+
+Columns are shared: a walk found for one member enters the master of every node for every block of interchangeable
+members whose node problem allows it, and members whose node problems and prices coincide are priced once.
 """
 
 from __future__ import annotations
@@ -42,6 +48,12 @@ from .walk_lp import MasterResult, WalkMaster, generate
 INTEGRAL = 1e-6
 #: the artificial of a "sees" row costs this many times the map's mass (more than any plan can gain)
 ARTIFICIAL_COST = 2.0
+#: how the tree branches: on blocks of interchangeable members first, then on single members (the default), or on
+#: single members from the root (the first version, kept for the ablation)
+BRANCHINGS = ("group", "member")
+#: a node whose support allows at most this many choices of one column per member is checked for a plan of those
+#: columns worth the node's LP value (then it is closed: its LP value is its optimum)
+SUPPORT_CHOICES = 5_000
 
 
 @dataclass
@@ -50,7 +62,10 @@ class TeamBPResult(MasterResult):
     ``lp_value`` the root master's; ``converged`` when the tree closed: no node open above the plan given;
     ``iterations`` the column generation's, over all nodes): ``root_bound``; ``nodes`` processed, ``open`` still
     open (their bounds in ``bound``), ``leaves`` closed by integral coverage; ``depth`` the deepest node;
-    ``pricing`` bnb's solves; ``trace``: ``(seconds, tree bound)`` after each node."""
+    ``pricing`` bnb's solves; ``branchings``: how many nodes branched on a block of several members (``group``),
+    on one member (``member``), split their blocks (``splits``), and were closed by a plan of their support's
+    columns (``support_leaves``, :func:`support_value`); ``trace``: ``(seconds, tree bound)`` after
+    each node."""
 
     root_bound: float
     nodes: int
@@ -58,6 +73,7 @@ class TeamBPResult(MasterResult):
     leaves: int
     depth: int
     pricing: dict
+    branchings: dict = field(default_factory=dict)
     trace: list = field(repr=False, default_factory=list)
 
     @property
@@ -70,7 +86,7 @@ class TeamBPResult(MasterResult):
         return {"bound": self.bound, "root_bound": self.root_bound, "closed": self.converged, "nodes": self.nodes,
                 "open": self.open, "leaves": self.leaves, "depth": self.depth, "iterations": self.iterations,
                 "columns": self.columns, "seconds": self.seconds, "plan_value": self.value, "gap": self.gap,
-                "pricing": self.pricing}
+                "pricing": self.pricing, "branchings": self.branchings}
 
 
 class _Member(_Group):
@@ -114,31 +130,32 @@ class _Member(_Group):
 
 
 class _NodeMaster(WalkMaster):
-    """The master at a node: one convexity row per member, then a "sees" row per ``(member, element)`` decided
-    so (with its artificial), then the element rows of :class:`~.walk_lp.WalkMaster`."""
+    """The master at a node: one convexity row per block of members, then a "sees" row per ``(members, element)``
+    decided so (with its artificial), then the element rows of :class:`~.walk_lp.WalkMaster`.  A column of a block
+    enters the "sees" rows of the member sets that hold the block."""
 
-    def __init__(self, w: np.ndarray, members: int, sees: tuple) -> None:
-        super().__init__(w, [1] * members)
-        self.sees = sees
-        self.sees_row = {me: self.base + i for i, me in enumerate(sees)}
+    def __init__(self, w: np.ndarray, blocks: tuple, sees: tuple) -> None:
+        super().__init__(w, [len(b) for b in blocks])
+        self.blocks, self.sees = blocks, sees
         h, inf = self.h, self._inf
         for _ in sees:
             h.addRow(1.0, inf, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
         for i in range(len(sees)):                # the artificials: cost ARTIFICIAL_COST in the master's units
             h.addCol(ARTIFICIAL_COST, 0.0, 1.0, 1, np.array([self.base + i], dtype=np.int32), np.array([1.0]))
             self.n_cols += 1
+        self._sees_of = [[(self.base + i, e) for i, (S, e) in enumerate(sees) if set(b) <= set(S)] for b in blocks]
         self.base += len(sees)
 
-    def _extra_rows(self, group, idx, coef):
+    def _extra_rows(self, block, idx, coef):
         seen = set(idx.tolist())
-        rows = [self.sees_row[(m, e)] for (m, e) in self.sees if m == group and e in seen]
+        rows = [row for row, e in self._sees_of[block] if e in seen]
         return np.asarray(rows, dtype=np.int64), np.ones(len(rows))
 
     def solve(self):
         value, pi, x = super().solve()
         G = len(self.sizes)
         dual = np.asarray(self.h.getSolution().row_dual)[G:G + len(self.sees)]
-        # a >= row of a minimisation has a dual >= 0: the price of seeing e for m
+        # a >= row of a minimisation has a dual >= 0: the price of seeing e for S
         mu = np.maximum(dual, 0.0) * self.scale
         return value, np.concatenate([pi, mu]), x
 
@@ -159,27 +176,68 @@ class _Node:
     key: float                                    # -bound: the heap pops the largest bound first
     serial: int
     forbid: tuple = field(compare=False)          # per member: the elements it must not see
-    sees: tuple = field(compare=False)            # (member, element) pairs that must be seen
+    sees: tuple = field(compare=False)            # (members, element): some member of the set must see the element
     prices: np.ndarray = field(compare=False, repr=False)
     depth: int = field(compare=False, default=0)
+    blocks: tuple = field(compare=False, default=())   # the members of each convexity row
 
     @property
     def bound(self) -> float:
         return -self.key
 
 
+def support_value(blocks: tuple, columns, x: np.ndarray, w: np.ndarray, sees: tuple,
+                  limit: int = SUPPORT_CHOICES) -> float | None:
+    """The best value of a plan of the master's support columns, ``|b|`` of block ``b``'s (separation relaxed), that
+    meets the node's "sees" rows; ``None`` when there are more than ``limit`` choices.  When it equals the node's LP
+    value, the node's optimum is its LP value, whatever the mixture: the node is a leaf."""
+    from itertools import combinations_with_replacement, product
+    from math import comb
+
+    E = w.size
+    support = [[] for _ in blocks]
+    for xj, (b, idx) in zip(x, columns):
+        if xj > 1e-9:
+            support[b].append(idx)
+    if any(not s for s in support):
+        return None
+    if np.prod([float(comb(len(s) + len(b) - 1, len(b))) for s, b in zip(support, blocks)]) > limit:
+        return None
+    seen = [np.zeros((len(s), E), dtype=bool) for s in support]
+    for b, s in enumerate(support):
+        for i, idx in enumerate(s):
+            seen[b][i, idx] = True
+    member_block = {j: b for b, block in enumerate(blocks) for j in block}
+    choices = [list(combinations_with_replacement(range(len(s)), len(b))) for s, b in zip(support, blocks)]
+    best = -np.inf
+    for pick in product(*choices):
+        # per member, the columns it flies (a block's members take its picked columns in order)
+        flown = {}
+        for b, cols in enumerate(pick):
+            for j, c in zip(blocks[b], cols):
+                flown[j] = seen[b][c]
+        if any(not any(flown[j][e] for j in S) for S, e in sees):
+            continue
+        cover = np.logical_or.reduce([flown[j] for j in member_block])
+        best = max(best, float(w[cover].sum()))
+    return best
+
+
 def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: float = 1e-6,
-                  smoothing: float = 0.5, max_nodes: int = 100_000, pricing_gap: float = 0.0) -> TeamBPResult:
+                  smoothing: float = 0.5, max_nodes: int = 100_000, pricing_gap: float = 0.0,
+                  branching: str = "group") -> TeamBPResult:
     """Branch and price on the team's master (module docstring), best first, within ``time_limit``.
 
     ``plan``: a known plan's walks, per member ``[(k, model index)]`` (the first columns, and the value the tree
-    prunes against and whose gap the bound certifies).  The bound is valid however the run ends.
+    prunes against and whose gap the bound certifies).  ``branching``: ``"group"`` (blocks of interchangeable
+    members first) or ``"member"`` (single members from the root).  The bound is valid however the run ends.
     """
     from .. import validate
 
     time_limit, rel_tol, smoothing, pricing_gap, plan = check_master_args(team, time_limit, rel_tol, smoothing,
                                                                           pricing_gap, plan)
     max_nodes = validate.integer("max_nodes", max_nodes, 1, 10**7)
+    branching = validate.choice("branching", branching, BRANCHINGS)
     t0 = time.perf_counter()
     w = np.asarray(team.weights, dtype=np.float64)
     E, n = w.size, len(team.members)
@@ -188,7 +246,9 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
     for gi, g in enumerate(groups):
         for j in g:
             members[j] = _Member(team, j, gi)
+    singles = tuple((j,) for j in range(n))
     pool: dict = {}                                   # (group, walk) -> the elements it sees
+    counts = {"group": 0, "member": 0, "splits": 0, "support_leaves": 0}
 
     def left() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
@@ -211,13 +271,12 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
         ``(proved bound, walks)``, ``(-inf, [])`` when ``j`` has no walk left."""
         m = members[j]
         forbid = node.forbid[j]
-        key = (m.group, forbid, tuple(sorted((e, float(q[E + i])) for i, (mm, e) in enumerate(node.sees)
-                                             if mm == j)))
+        mine = [(e, float(q[E + i])) for i, (S, e) in enumerate(node.sees) if j in S]
+        key = (m.group, forbid, tuple(sorted(mine)))
         if key not in cache:
             qj = q[:E].copy()
-            for i, (mm, e) in enumerate(node.sees):
-                if mm == j:
-                    qj[e] += q[E + i]
+            for e, mu in mine:
+                qj[e] += mu
             priced = m.at_node(forbid, qj)
             if priced is None:
                 cache[key] = (-np.inf, [])
@@ -226,24 +285,27 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
         return cache[key]
 
     def add_to(master: _NodeMaster, node: _Node, group: int, walk, idx) -> bool:
+        """Add the walk of alike group ``group`` to every block of ``node`` in that group that may fly it (a block's
+        members share their forbidden elements)."""
         added = False
-        for i in groups[group]:
-            if node.forbid[i] and not node.forbid[i].isdisjoint(idx.tolist()):
+        for b, block in enumerate(node.blocks):
+            forbid = node.forbid[block[0]]
+            if members[block[0]].group != group or (forbid and not forbid.isdisjoint(idx.tolist())):
                 continue
-            added |= master.add(i, walk, idx, np.ones(idx.size), list(walk))
+            added |= master.add(b, walk, idx, np.ones(idx.size), list(walk))
         return added
 
     def process(node: _Node):
         """Column generation at ``node``: ``("infeasible", None)`` when a member has no walk left there,
-        ``("stopped", None)`` when the limit came before every member had a column, else ``("done", (generation,
+        ``("stopped", None)`` when the limit came before every block had a column, else ``("done", (generation,
         master))``."""
-        master = _NodeMaster(w, n, node.sees)
+        master = _NodeMaster(w, node.blocks, node.sees)
         for (group, walk), idx in pool.items():
             add_to(master, node, group, walk, idx)
-        have = {c[0] for c in master.columns}
-        for j in range(n):                            # a member without a column: its best walk at the node
-            if j in have:
+        for b, block in enumerate(node.blocks):       # a block without a column: its best walk at the node
+            if b in {c[0] for c in master.columns}:
                 continue
+            j = block[0]
             ub, walks = search(j, node, node.prices, {})
             if ub == -np.inf:
                 return "infeasible", None
@@ -251,7 +313,7 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
                 idx = members[j].seen(walk)
                 pool.setdefault((members[j].group, walk), idx)
                 add_to(master, node, members[j].group, walk, idx)
-            if j not in {c[0] for c in master.columns}:
+            if b not in {c[0] for c in master.columns}:
                 return "stopped", None                # stopped before it found a walk: the node stays open
         cap = _Prices(master)
 
@@ -259,12 +321,12 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
             q = np.minimum(np.maximum(q, 0.0), cap.w)
             total = float((w - q[:E]).sum() - q[E:].sum())
             cache, new = {}, []
-            for j in range(n):
-                ub, walks = search(j, node, q, cache)
+            for block in node.blocks:                 # a block's members share their node problem and prices
+                ub, walks = search(block[0], node, q, cache)
                 if ub == -np.inf:
                     return -np.inf, []
-                total += ub
-                new += [(members[j].group, walk) for walk in walks]
+                total += len(block) * ub
+                new += [(members[block[0]].group, walk) for walk in walks]
             return total, new
 
         def add(col) -> bool:
@@ -276,28 +338,56 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
                      t0=t0)
         return "done", (g, master)
 
-    def coverage(x, columns, share) -> np.ndarray:
-        """``(members, E)``: how much of each member's weight sees each element; a column of a group counts
-        ``share[group]`` for each of the group's members (a grouped master's mixture, split evenly)."""
-        cov = np.zeros((n, E))
-        for xj, (group, idx) in zip(x, columns):
+    def coverage(x, columns, blocks: int) -> np.ndarray:
+        """``(blocks, E)``: how much of each block's weight sees each element."""
+        cov = np.zeros((blocks, E))
+        for xj, (b, idx) in zip(x, columns):
             if xj > 1e-12:
-                for j in share[group][0]:
-                    cov[j, idx] += xj * share[group][1]
+                cov[b, idx] += xj
         return cov
 
-    def branch(cov: np.ndarray, node: _Node):
-        """The (member, element) of the most fractional weighted coverage not yet decided, or None."""
+    def most_fractional(cov: np.ndarray, blocks: tuple, node: _Node):
+        """The (block, element) of the largest weighted coverage strictly between 0 and 1 not yet decided."""
         frac = np.minimum(cov, 1.0 - cov)
         frac[frac <= INTEGRAL] = 0.0
         score = frac * w[None, :]
-        for j in range(n):
-            for e in node.forbid[j]:
-                score[j, e] = 0.0
-        for j, e in node.sees:
-            score[j, e] = 0.0
-        j, e = np.unravel_index(int(np.argmax(score)), score.shape)
-        return (int(j), int(e)) if score[j, e] > 0 else None
+        for b, block in enumerate(blocks):
+            for e in node.forbid[block[0]]:
+                score[b, e] = 0.0
+            for S, e in node.sees:
+                if set(S) <= set(block):
+                    score[b, e] = 0.0
+        b, e = np.unravel_index(int(np.argmax(score)), score.shape)
+        return (int(b), int(e)) if score[b, e] > 0 else None
+
+    def branch(cov: np.ndarray, node: _Node):
+        """``(children's blocks, members decided, element)``: on a block of ``node`` while one covers an element
+        fractionally below 1, else on one member of the blocks split (the mixture spread evenly); None: a leaf."""
+        grouped = any(len(b) > 1 for b in node.blocks)
+        if branching == "group" or not grouped:
+            choice = most_fractional(cov, node.blocks, node)
+            if choice is not None:
+                counts["group" if len(node.blocks[choice[0]]) > 1 else "member"] += 1
+                return node.blocks, node.blocks[choice[0]], choice[1]
+        if not grouped:
+            return None
+        split = np.zeros((n, E))
+        for b, block in enumerate(node.blocks):
+            split[list(block)] = cov[b] / len(block)
+        choice = most_fractional(split, singles, node)
+        if choice is None:
+            return None
+        counts["splits"] += 1
+        counts["member"] += 1
+        return singles, (choice[0],), choice[1]
+
+    def plan_of_support(blocks, columns, x, lp: float, sees) -> bool:
+        """Whether a plan of the support's columns is worth the node's LP value ``lp`` (:func:`support_value`)."""
+        v = support_value(blocks, columns, x, w, sees)
+        if v is None or v < lp - rel_tol * abs(lp):
+            return False
+        counts["support_leaves"] += 1
+        return True
 
     def prunable(bound: float) -> bool:
         return bound <= value + rel_tol * abs(value) if np.isfinite(value) else False
@@ -308,13 +398,13 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
         choice = branch(cov, node)
         if choice is None:
             return False
-        j, e = choice
-        forbid = tuple(f | {e} if i == j else f for i, f in enumerate(node.forbid))
+        blocks, S, e = choice
+        forbid = tuple(f | {e} if i in S else f for i, f in enumerate(node.forbid))
         serial += 1
-        heapq.heappush(heap, _Node(-bound, serial, forbid, node.sees, prices.copy(), node.depth + 1))
+        heapq.heappush(heap, _Node(-bound, serial, forbid, node.sees, prices.copy(), node.depth + 1, blocks))
         serial += 1
-        heapq.heappush(heap, _Node(-bound, serial, node.forbid, node.sees + ((j, e),), np.append(prices, 0.0),
-                                   node.depth + 1))
+        heapq.heappush(heap, _Node(-bound, serial, node.forbid, node.sees + ((S, e),), np.append(prices, 0.0),
+                                   node.depth + 1, blocks))
         return True
 
     # the root is the grouped master of team_lp (one convexity row per group of interchangeable aircraft): the same
@@ -331,19 +421,21 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
     # tolerance (their bounds), so the bound reported is a bound exactly
     closed_bound = NEG
     trace: list = [(time.perf_counter() - t0, max(root_bound, value))]
-    top = _Node(-root_bound, serial, tuple(frozenset() for _ in range(n)), (), w.copy())
+    top = _Node(-root_bound, serial, tuple(frozenset() for _ in range(n)), (), w.copy(), 0,
+                tuple(tuple(g) for g in groups))
     current = None
     if root_bound == -np.inf or prunable(root_bound):
         closed_bound = max(closed_bound, root_bound)
     elif not root.converged and expired():
         current = top
     else:
-        share = {gi: (g, 1.0 / len(g)) for gi, g in enumerate(groups)}
-        cov = coverage(root.x, [(c[0], c[1]) for c in root.columns_found], share)
-        if not children(top, root_bound, cov, root.prices):
+        columns = [(c[0], c[1]) for c in root.columns_found]
+        if root.converged and plan_of_support(top.blocks, columns, root.x, root.lp_value, ()):
             leaves += 1
             closed_bound = max(closed_bound, root_bound)
-    one = {j: ([j], 1.0) for j in range(n)}
+        elif not children(top, root_bound, coverage(root.x, columns, len(groups)), root.prices):
+            leaves += 1
+            closed_bound = max(closed_bound, root_bound)
     while heap and processed < max_nodes and not expired():
         node = heapq.heappop(heap)
         if prunable(node.bound):                      # best first: every node left is below the plan too
@@ -368,8 +460,11 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
             current = replace(node, key=-bound)
             break
         # converged (or no new column: the bound is still valid): branch on the most fractional coverage
-        cov = coverage(g.x, [(c[0], c[1]) for c in master.columns], one)
-        if not children(node, bound, cov, g.prices[:E + len(node.sees)]):
+        columns = [(c[0], c[1]) for c in master.columns]
+        if g.converged and plan_of_support(node.blocks, columns, g.x, g.lp, node.sees):
+            leaves += 1
+            closed_bound = max(closed_bound, bound)
+        elif not children(node, bound, coverage(g.x, columns, len(node.blocks)), g.prices[:E + len(node.sees)]):
             leaves += 1
             closed_bound = max(closed_bound, bound)
         trace.append((time.perf_counter() - t0, max([value, closed_bound] + [nd.bound for nd in heap])))
@@ -378,7 +473,7 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
     return TeamBPResult(bound=float(bound), lp_value=float(root_lp), converged=not open_nodes, iterations=iterations,
                         columns=len(pool), seconds=time.perf_counter() - t0, value=value,
                         root_bound=float(root_bound), nodes=processed, open=len(open_nodes), leaves=leaves,
-                        depth=depth, pricing=stats, trace=trace)
+                        depth=depth, pricing=stats, branchings=dict(counts), trace=trace)
 
 
-__all__ = ["TeamBPResult", "team_bp_bound"]
+__all__ = ["BRANCHINGS", "TeamBPResult", "team_bp_bound"]
