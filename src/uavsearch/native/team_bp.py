@@ -207,7 +207,6 @@ def support_value(blocks: tuple, columns, x: np.ndarray, w: np.ndarray, sees: tu
     for b, s in enumerate(support):
         for i, idx in enumerate(s):
             seen[b][i, idx] = True
-    member_block = {j: b for b, block in enumerate(blocks) for j in block}
     choices = [list(combinations_with_replacement(range(len(s)), len(b))) for s, b in zip(support, blocks)]
     best = -np.inf
     for pick in product(*choices):
@@ -218,7 +217,7 @@ def support_value(blocks: tuple, columns, x: np.ndarray, w: np.ndarray, sees: tu
                 flown[j] = seen[b][c]
         if any(not any(flown[j][e] for j in S) for S, e in sees):
             continue
-        cover = np.logical_or.reduce([flown[j] for j in member_block])
+        cover = np.logical_or.reduce(list(flown.values()))
         best = max(best, float(w[cover].sum()))
     return best
 
@@ -302,8 +301,9 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
         master = _NodeMaster(w, node.blocks, node.sees)
         for (group, walk), idx in pool.items():
             add_to(master, node, group, walk, idx)
+        have = {c[0] for c in master.columns}
         for b, block in enumerate(node.blocks):       # a block without a column: its best walk at the node
-            if b in {c[0] for c in master.columns}:
+            if b in have:
                 continue
             j = block[0]
             ub, walks = search(j, node, node.prices, {})
@@ -313,7 +313,8 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
                 idx = members[j].seen(walk)
                 pool.setdefault((members[j].group, walk), idx)
                 add_to(master, node, members[j].group, walk, idx)
-            if b not in {c[0] for c in master.columns}:
+            have = {c[0] for c in master.columns}
+            if b not in have:
                 return "stopped", None                # stopped before it found a walk: the node stays open
         cap = _Prices(master)
 
@@ -389,6 +390,15 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
         counts["support_leaves"] += 1
         return True
 
+    def settle(node: _Node, bound: float, converged: bool, lp: float, x, columns, prices) -> None:
+        """Close ``node`` as a leaf at ``bound`` (its support holds a plan worth its LP value ``lp``, or none of its
+        coverages is fractional), or push its children."""
+        nonlocal leaves, closed_bound
+        if (converged and plan_of_support(node.blocks, columns, x, lp, node.sees)) \
+                or not children(node, bound, coverage(x, columns, len(node.blocks)), prices):
+            leaves += 1
+            closed_bound = max(closed_bound, bound)
+
     def prunable(bound: float) -> bool:
         return bound <= value + rel_tol * abs(value) if np.isfinite(value) else False
 
@@ -429,13 +439,8 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
     elif not root.converged and expired():
         current = top
     else:
-        columns = [(c[0], c[1]) for c in root.columns_found]
-        if root.converged and plan_of_support(top.blocks, columns, root.x, root.lp_value, ()):
-            leaves += 1
-            closed_bound = max(closed_bound, root_bound)
-        elif not children(top, root_bound, coverage(root.x, columns, len(groups)), root.prices):
-            leaves += 1
-            closed_bound = max(closed_bound, root_bound)
+        settle(top, root_bound, root.converged, root.lp_value, root.x, [(c[0], c[1]) for c in root.columns_found],
+               root.prices)
     while heap and processed < max_nodes and not expired():
         node = heapq.heappop(heap)
         if prunable(node.bound):                      # best first: every node left is below the plan too
@@ -460,13 +465,8 @@ def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: flo
             current = replace(node, key=-bound)
             break
         # converged (or no new column: the bound is still valid): branch on the most fractional coverage
-        columns = [(c[0], c[1]) for c in master.columns]
-        if g.converged and plan_of_support(node.blocks, columns, g.x, g.lp, node.sees):
-            leaves += 1
-            closed_bound = max(closed_bound, bound)
-        elif not children(node, bound, coverage(g.x, columns, len(node.blocks)), g.prices[:E + len(node.sees)]):
-            leaves += 1
-            closed_bound = max(closed_bound, bound)
+        settle(node, bound, g.converged, g.lp, g.x, [(c[0], c[1]) for c in master.columns],
+               g.prices[:E + len(node.sees)])
         trace.append((time.perf_counter() - t0, max([value, closed_bound] + [nd.bound for nd in heap])))
     open_nodes = [*heap, *([current] if current is not None else [])]
     bound = max([value, closed_bound] + [nd.bound for nd in open_nodes])
