@@ -65,10 +65,12 @@ def _search(p, **kw):
 def test_compiled_search_is_the_python_search(case, problems, oracle):
     """The compiled depth-first search visits the same nodes as the Python one and ends with the same optimum
     (every case: fixed and rotary wing, free start, relocation, start state, scaled maps), with and without the
-    pairwise overlap and the prices."""
+    pairwise overlap and the prices, the prices at every depth too (their rewards kept element by element or
+    multiplied out at each node)."""
     p = problems(case)
     best, _, _ = oracle(case.id, p)
-    for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False}):
+    for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False},
+               {"price_depth": p.K}, {"price_depth": p.K, "kept_prices": False}):
         c, fc, _ = _search(p, compiled=True, **kw)
         py, fp, _ = _search(p, compiled=False, **kw)
         assert fc and fp
@@ -82,15 +84,17 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
 @pytest.mark.parametrize("seed,K", [(0, 12), pytest.param(1, 14, marks=pytest.mark.slow), (3, 13)])
 def test_compiled_search_beyond_enumeration(seed, K):
     """Dense maps past enumeration's reach: the compiled and the Python search prove the same optimum in the same
-    number of nodes (the kept rewards and overlaps, updated element by element, do not drift)."""
+    number of nodes (the kept rewards and overlaps, plain and priced, updated element by element, do not drift),
+    with the prices to depth 3 and at every depth."""
     from uavsearch.problem import build_problem
     from uavsearch.scenario import dense_instance
 
     p = build_problem(dense_instance(seed), K)
-    c, fc, _ = _search(p, compiled=True)
-    py, fp, _ = _search(p, compiled=False)
-    assert fc and fp and c.nodes == py.nodes
-    assert c.best_value == pytest.approx(py.best_value, rel=1e-12)
+    for kw in ({}, {"price_depth": K}):
+        c, fc, _ = _search(p, compiled=True, **kw)
+        py, fp, _ = _search(p, compiled=False, **kw)
+        assert fc and fp and c.nodes == py.nodes, kw
+        assert c.best_value == pytest.approx(py.best_value, rel=1e-12)
 
 
 @pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
@@ -111,3 +115,30 @@ def test_compiled_search_time_limit_is_honest():
     assert r.status.value == "feasible" and r.termination.value == "time_limit"
     assert r.objective <= full.objective + 1e-12
     assert full.objective <= r.bound + 1e-12 <= r.extra["root_bound"] + 2e-12
+
+
+def test_the_price_depth_is_one_rule_and_an_option():
+    """By default the search prices the first PRICE_DEPTH_MIN steps and every step with more than
+    PRICE_STEPS_TO_GO steps to go; ``--solver-option price_depth=N`` sets it, checked at the boundary, and every
+    depth proves the same optimum."""
+    from uavsearch.defaults import PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
+    from uavsearch.errors import InputError
+    from uavsearch.native.search import default_price_depth
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+    from uavsearch.solvers import SolveOptions, solve
+
+    assert default_price_depth(PRICE_STEPS_TO_GO) == PRICE_DEPTH_MIN
+    assert default_price_depth(PRICE_STEPS_TO_GO + PRICE_DEPTH_MIN + 5) == PRICE_DEPTH_MIN + 5
+    p = build_problem(dense_instance(2), 10)
+    assert BranchAndBound(p).price_depth == default_price_depth(10)
+    ref = solve(p, "bnb")
+    nodes = set()
+    for depth in (0, 1, 6, 10):
+        r = solve(p, "bnb", options=SolveOptions(solver_options={"price_depth": depth}))
+        assert r.status.value == "optimal" and r.objective == pytest.approx(ref.objective, rel=1e-12)
+        nodes.add(r.nodes)
+    assert len(nodes) > 1                       # the option reaches the search
+    for bad in (-1, 10**6, "x"):
+        with pytest.raises(InputError, match="price_depth"):
+            solve(p, "bnb", options=SolveOptions(solver_options={"price_depth": bad}))

@@ -21,6 +21,13 @@ HEADING_SLOTS = 7
 #: still returns what it has.
 MIN_SOLVER_SECONDS = 0.05
 
+#: Where bnb's search takes the smaller of the plain and the Lagrangian-priced bound (``native/search.py``): at the
+#: first ``PRICE_DEPTH_MIN`` steps, and wherever more than ``PRICE_STEPS_TO_GO`` steps are still to go (the priced
+#: bound pays where the rest of the walk is long enough to loop back over mass it saw; dense seeds 0-1, one process:
+#: K = 20 best at depth 6, K = 22 at 8, K = 24 at 10; docs/solvers.md).
+PRICE_DEPTH_MIN = 3
+PRICE_STEPS_TO_GO = 14
+
 #: The share of a team solve's time limit the native search leaves for the set-packing master over the members'
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3

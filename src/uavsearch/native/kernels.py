@@ -37,8 +37,9 @@ from .jit import load
 Moves = namedtuple("Moves", "K n H fixed nbr allowed turn_next alive_pen")
 Operators = namedtuple("Operators", "seen_ptr seen_idx rew_ptr rew_idx rew_val ov_ptr ov_idx ov_val use_ov "
                                     "rew_t_ptr rew_t_idx rew_t_val ov_t_ptr ov_t_idx ov_t_val")
-Settings = namedtuple("Settings", "w lam use_prices price_depth dp_depth forbid use_forbid keep use_cone rel_gap eps")
-Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu cone dist layer_end")
+Settings = namedtuple("Settings", "w lam use_prices price_depth dp_depth forbid use_forbid keep use_cone rel_gap eps "
+                                  "keep_prices")
+Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu lamw pconst cone dist layer_end")
 Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h lev_n lev_i node_k node_v node_h "
                             "node_val best best_k best_v stats")
 
@@ -48,13 +49,16 @@ def dfs(moves, ops, settings, scratch, stack, budget):
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
-    w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps = settings
-    counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, cone, dist, layer_end = scratch
+    w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps, keep_prices = settings
+    counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, lamw, pconst, cone, dist, layer_end = scratch
     (roots_b, roots_k, roots_v, roots_h, lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
      best, best_k, best_v, stats) = stack
     NEGINF = -np.inf
     E = w.shape[0]
     nroots = roots_b.shape[0]
+    kid_b = np.empty(H)
+    kid_v = np.empty(H, dtype=np.int64)
+    kid_h = np.empty(H, dtype=np.int64)
     sp = stats[1]
     done_here = 0
     while True:
@@ -77,7 +81,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             if k > 0:
                 p = (k - 1) * n + node_v[sp]
                 _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
-                       ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
+                       ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst)
             sp -= 1
             lev_i[sp] += 1
             continue
@@ -95,7 +99,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
         gain = 0.0
         if k > 0:
             gain = _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr,
-                          rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
+                          rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, keep_prices, lamw, rl, ovl, pconst)
         value = node_val[sp] + gain
         d = sp + 1
         node_k[d] = k
@@ -110,55 +114,74 @@ def dfs(moves, ops, settings, scratch, stack, budget):
                 stats[3] = _walk_of(node_k, node_v, d, best_k, best_v)
                 stats[4] = 1
             _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx,
-                   rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
+                   rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst)
             lev_i[sp] += 1
             continue
         # -- the node's bound: the backward DP on the rewards and overlaps of the uncovered weights (kept up
         # to date element by element), only on the cone of nodes the walk can still reach (within j moves of v
-        # at step k + j)
+        # at step k + j).  At steps k < price_depth a child's bound is the smaller of the plain and the priced
+        # one; the priced DP runs first there, and the plain one only when a child survives it (or the DP-walk
+        # incumbent needs it): a child no bound keeps is pruned whatever the other says.
         if use_cone:
             _cone(nbr, v, K - k, cone, dist, layer_end)
-        if not keep:
-            # (ablation) the rewards and overlaps multiplied out at every node instead
-            _cone_rows(rew_ptr, rew_idx, rew_val, u, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx,
-                       ov_val, ov)
-        _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         walk_len = d - 1 if node_k[1] == 0 else d
-        if walk_len <= dp_depth:
-            _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
-                          seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps)
         priced = use_prices and k < price_depth
-        const = 0.0
-        if priced:
-            for e in range(E):
-                le = lam[e] if lam[e] < u[e] else u[e]
-                lamu[e] = le
-                const += u[e] - le
-            _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
-                       ov_ptr, ov_idx, ov_val, ovl)
-            _dp(Vl, rl, ovl, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
-        # -- children, best bound first
         cap = b
-        nc = 0
         hin = h if fixed else 0
+        nc = 0
         for slot in range(H):
             v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
             if v2 < 0 or (use_forbid and forbid[k + 1, v2]):
                 continue
-            hs = slot if fixed else 0
-            cont = V[k + 1, v2, hs]
-            if cont == NEGINF:
-                continue
-            bb = value + r[k * n + v2] + cont
-            if bb > cap:
-                bb = cap
-            if priced:
-                pb = value + const + rl[k * n + v2] + Vl[k + 1, v2, hs]
-                if pb < bb:
-                    bb = pb
-            h2 = slot if fixed else 0
+            kid_b[nc] = cap
+            kid_v[nc] = v2
+            kid_h[nc] = slot if fixed else 0
+            nc += 1
+        alive = True
+        if priced:
+            if keep_prices:
+                const = pconst[0]
+            else:
+                const = 0.0
+                for e in range(E):
+                    le = lam[e] if lam[e] < u[e] else u[e]
+                    lamu[e] = le
+                    const += u[e] - le
+                _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
+                           ov_ptr, ov_idx, ov_val, ovl)
+            _dp(Vl, rl, ovl, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            bv = best[0]
+            thr = NEGINF if bv == NEGINF else bv + rel_gap * abs(bv) + eps
+            alive = False
+            for c in range(nc):
+                pb = value + const + rl[k * n + kid_v[c]] + Vl[k + 1, kid_v[c], kid_h[c]]
+                if pb < kid_b[c]:
+                    kid_b[c] = pb
+                alive = alive or kid_b[c] > thr
+        if alive or walk_len <= dp_depth:
+            if not keep:
+                # (ablation) the rewards and overlaps multiplied out at every node instead
+                _cone_rows(rew_ptr, rew_idx, rew_val, u, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx,
+                           ov_val, ov)
+            _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            if walk_len <= dp_depth:
+                _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
+                              seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps)
+            for c in range(nc):
+                bb = value + r[k * n + kid_v[c]] + V[k + 1, kid_v[c], kid_h[c]]
+                if bb < kid_b[c]:
+                    kid_b[c] = bb
+        # children without a walk to K (a bound of -inf) are not children
+        m = 0
+        for c in range(nc):
+            if kid_b[c] != NEGINF:
+                kid_b[m], kid_v[m], kid_h[m] = kid_b[c], kid_v[c], kid_h[c]
+                m += 1
+        nc = m
+        for c in range(nc):
+            bb, v2, h2 = kid_b[c], kid_v[c], kid_h[c]
             # insertion, descending by (bound, node, heading)
-            pos = nc
+            pos = c
             while pos > 0:
                 ob, ov2, oh2 = lev_b[d, pos - 1], lev_v[d, pos - 1], lev_h[d, pos - 1]
                 if ob > bb or (ob == bb and (ov2 > v2 or (ov2 == v2 and oh2 > h2))):
@@ -170,7 +193,6 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             lev_b[d, pos] = bb
             lev_v[d, pos] = v2
             lev_h[d, pos] = h2
-            nc += 1
         lev_n[d] = nc
         lev_i[d] = 0
         sp = d
@@ -195,10 +217,11 @@ def _walk_of(node_k, node_v, d, out_k, out_v):
 
 
 def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
-           ov_t_ptr, ov_t_idx, ov_t_val, sign):
+           ov_t_ptr, ov_t_idx, ov_t_val, sign, keep_prices, lamw, rl, ovl, pconst):
     """Count (``sign = 1``) or take back (``-1``) the sightings of waypoint ``p``; an element that becomes covered
-    (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to.  Returns the
-    mass newly covered."""
+    (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to, and with
+    ``keep_prices`` its price ``lamw = min(lam, w)`` leaves (re-enters) the priced ``rl``, ``ovl`` and its
+    ``w - lamw`` the priced bound's constant ``pconst[0]``.  Returns the mass newly covered."""
     gain = 0.0
     for q in range(seen_ptr[p], seen_ptr[p + 1]):
         e = seen_idx[q]
@@ -215,6 +238,19 @@ def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, 
             if not keep:
                 continue
             d = -sign * we
+            if keep_prices:
+                dl = -sign * lamw[e]
+                pconst[0] -= sign * (we - lamw[e])
+                for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
+                    row, x = rew_t_idx[t], rew_t_val[t]
+                    r[row] += d * x
+                    rl[row] += dl * x
+                if use_ov:
+                    for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
+                        row, x = ov_t_idx[t], ov_t_val[t]
+                        ov[row] += d * x
+                        ovl[row] += dl * x
+                continue
             for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                 r[rew_t_idx[t]] += d * rew_t_val[t]
             if use_ov:

@@ -8,7 +8,9 @@
   (a covered element is counted at least once among the "first sightings" the
   pairwise DP counts).  ``lam = u`` is the plain bound; a subgradient method at
   the root lowers the price of elements the best DP walk counts twice, and the
-  descendants use ``min(lam, u)``.
+  descendants use ``min(lam, u)``: at the first steps and wherever more than
+  ``PRICE_STEPS_TO_GO`` steps are left (:func:`default_price_depth`), their
+  priced rewards kept element by element as the plain ones are.
 * Children explored best bound first; incremental coverage counts.
 * Incumbent: greedy one-step lookahead and a beam search (:mod:`.beam`), then
   the DP's argmax walk (evaluated exactly) at the nodes of the first waypoints,
@@ -28,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import MIN_SOLVER_SECONDS
+from ..defaults import MIN_SOLVER_SECONDS, PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
@@ -48,6 +50,12 @@ NODE_PRICE_RULE = "shrink-every-miss"
 
 
 
+def default_price_depth(K: int) -> int:
+    """The steps ``k < price_depth`` at which the search prices its nodes by default: the first
+    ``PRICE_DEPTH_MIN``, and every step with more than ``PRICE_STEPS_TO_GO`` steps to go (:mod:`uavsearch.defaults`)."""
+    return max(PRICE_DEPTH_MIN, K - PRICE_STEPS_TO_GO)
+
+
 class CompiledSearch:
     """The depth-first search of :class:`BranchAndBound` in one compiled loop (:mod:`._bnb_kernel`).
 
@@ -57,12 +65,13 @@ class CompiledSearch:
     shared one of a parallel search), and hands better walks to ``offer(value, walk)``.
     """
 
-    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True) -> None:
+    def __init__(self, bm: StateBound, keep: bool = True, cone: bool = True, keep_prices: bool = True) -> None:
         from .kernels import compiled
 
         # keep: rewards and overlaps updated element by element (else multiplied out at every node);
-        # cone: the DP on the nodes the walk can still reach (else on all of them); both only for the ablation
-        self.keep, self.use_cone = keep, cone
+        # cone: the DP on the nodes the walk can still reach (else on all of them); keep_prices: the priced
+        # rewards kept as well (else multiplied out at every priced node); all three only for the ablation
+        self.keep, self.use_cone, self.keep_prices = keep, cone, keep_prices
 
         self.kernel = compiled("dfs")
         self.bm = bm
@@ -76,7 +85,8 @@ class CompiledSearch:
         self.r, self.rl = np.empty(K * n), np.empty(K * n)
         # overlaps stay zero without the pairwise bound
         self.ov, self.ovl = np.zeros(max(K - 1, 1) * n * H), np.zeros(max(K - 1, 1) * n * H)
-        self.u, self.lamu = np.empty(E), np.empty(E)
+        self.u, self.lamu, self.lamw = np.empty(E), np.empty(E), np.empty(E)
+        self.pconst = np.zeros(1)
         self.mark = np.zeros(E, dtype=np.bool_)
         self.cone = np.zeros(n, dtype=np.int64)
         self.dist = np.full(n, -1, dtype=np.int64)
@@ -117,10 +127,13 @@ class CompiledSearch:
             self.cone[:] = np.arange(bm.n)
             self.layer_end[:] = bm.n
         moves, ops = self.moves, self.ops
+        # the priced rewards kept up to date as the plain ones are (with keep), for the priced bound below the root
+        keep_prices = use_prices and self.keep and self.keep_prices and price_depth > 0
+        np.minimum(lam, w, out=self.lamw)
         settings = Settings(w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
-                            float(search.rel_gap), float(search.eps))
+                            float(search.rel_gap), float(search.eps), keep_prices)
         scratch = Scratch(counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
-                          self.cone, self.dist, self.layer_end)
+                          self.lamw, self.pconst, self.cone, self.dist, self.layer_end)
         stack = Stack(roots_b, roots_k, roots_v, roots_h, self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i,
                       nk, nv, nh, self.node_val, best, self.best_k, self.best_v, stats)
         while True:
@@ -136,6 +149,12 @@ class CompiledSearch:
             self.r[:] = bm.reward_op @ self.u
             if bm.pairwise:
                 self.ov[:] = bm.overlap_op @ self.u
+            if keep_prices:
+                lu = np.where(counts == 0, self.lamw, 0.0)
+                self.rl[:] = bm.reward_op @ lu
+                if bm.pairwise:
+                    self.ovl[:] = bm.overlap_op @ lu
+                self.pconst[0] = float((self.u - lu).sum())
             shared = search.shared.value if search.shared is not None else NEG
             best[0] = max(search.best_value, shared)
             stats[4] = 0
@@ -200,9 +219,9 @@ class KeptRewards:
 
 class BranchAndBound(DepthFirstSearch):
     def __init__(self, problem, pairwise: bool = True, time_limit: float | None = None, rel_gap: float = 0.0,
-                 dp_incumbent: bool = True, lagrangian_iterations: int | None = None, price_depth: int = 3, dp_incumbent_depth: int = 4,
+                 dp_incumbent: bool = True, lagrangian_iterations: int | None = None, price_depth: int | None = None, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
-                 kept_rewards: bool = True, cone: bool = True, beam_width: int = BEAM_WIDTH,
+                 kept_rewards: bool = True, cone: bool = True, kept_prices: bool = True, beam_width: int = BEAM_WIDTH,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
                  elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0,
                  bound: StateBound | None = None) -> None:
@@ -240,7 +259,8 @@ class BranchAndBound(DepthFirstSearch):
             lagrangian_iterations = 100 if problem.start_nodes is None else 0
         self.lagrangian_iterations = lagrangian_iterations
         self.use_prices = lagrangian_iterations > 0
-        self.price_depth = price_depth
+        # the steps k < price_depth whose nodes take the smaller of the plain and the priced bound
+        self.price_depth = default_price_depth(problem.K) if price_depth is None else int(price_depth)
         # node prices: subgradient steps at the first waypoints, warm-started from the parent's prices
         self.node_price_depth = node_price_depth
         self.node_price_iterations = node_price_iterations
@@ -252,7 +272,7 @@ class BranchAndBound(DepthFirstSearch):
             raise ValueError("the compiled search needs numba and no node prices")
         self.compiled = compiled
         self._kernel = None
-        self._kernel_options = {"keep": kept_rewards, "cone": cone}
+        self._kernel_options = {"keep": kept_rewards, "cone": cone, "keep_prices": kept_prices}
 
     # -- coverage bookkeeping -------------------------------------------------------------------------------
     def _add(self, k: int, v: int) -> float:

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from .. import validate
+from ..defaults import MAX_K
 from ..native.bounds import NEG
 from ..native.search import search_problem
 from ..problem.walk import make_walk
@@ -55,6 +56,7 @@ class BranchAndBoundBackend(NativeBackend):
         "elementary_ng": lambda f, v: validate.from_text(validate.integer, v, f, 0, 64),
         "beam_width": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
         "lagrangian_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
+        "price_depth": lambda f, v: validate.from_text(validate.integer, v, f, 0, MAX_K),
     }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
