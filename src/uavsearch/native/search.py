@@ -222,6 +222,7 @@ class BranchAndBound(DepthFirstSearch):
                  dp_incumbent: bool = True, lagrangian_iterations: int | None = None, price_depth: int | None = None, dp_incumbent_depth: int = 4,
                  node_price_depth: int = -1, node_price_iterations: int = 5, compiled: bool | None = None,
                  kept_rewards: bool = True, cone: bool = True, kept_prices: bool = True, beam_width: int = BEAM_WIDTH,
+                 greedy_starts: int = GREEDY_STARTS,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
                  elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0,
                  bound: StateBound | None = None) -> None:
@@ -234,6 +235,7 @@ class BranchAndBound(DepthFirstSearch):
         self.dp_incumbent = dp_incumbent
         self.dp_incumbent_depth = dp_incumbent_depth
         self.beam_width = beam_width              # the first incumbent's beam search (:mod:`.beam`); 0: off
+        self.greedy_starts = greedy_starts        # the greedy incumbent from that many of the best roots; 0: off
         # the element-memory DP (:mod:`.elementary`) on the root states: labels per state (0: off), words of memory
         # and DSSR rounds; ``elementary_ng`` >= 1: ng-sets of that many lattice moves (0: the whole memory)
         self.elementary = (int(elementary_labels), int(elementary_words), int(elementary_iterations),
@@ -432,7 +434,7 @@ class BranchAndBound(DepthFirstSearch):
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
         plain = roots_fn(V, r, const)
         self.plain_root_bound = plain[0][0] if plain else NEG
-        g = self.greedy([(k0, v, h) for _, k0, v, h in plain[:GREEDY_STARTS]])
+        g = self.greedy([(k0, v, h) for _, k0, v, h in plain[:self.greedy_starts]])
         if g:
             self._offer(g)
         b = beam_walk(self, V, r, self.beam_width)     # None without numba

@@ -42,9 +42,12 @@ from .walk_lp import Generation, MasterResult, WalkMaster, generate
 #: columns a pricing solve adds at most: its optimum and the incumbents it improved on, best first
 COLUMNS_PER_PRICING = 4
 #: bnb's options in pricing: no root prices (a pricing search explores a handful of nodes, and 100 subgradient
-#: steps were most of its time: two aircraft, dense-0 K = 10, the master in 6.2 s instead of 9.8 s); no node fixing
+#: steps were most of its time: two aircraft, dense-0 K = 10, the master in 6.2 s instead of 9.8 s); no beam and no
+#: greedy walk (the Python greedy from 16 roots was two thirds of the pricing time; the search's first dive and its
+#: DP walks find the incumbent: the master converges to the same bound in 0.85 s instead of 2.4 s for two aircraft
+#: at dense-0 K = 10, 2.1 instead of 3.8 s for three, 16.7 instead of 27.6 s for five at K = 12); no node fixing
 #: and the operators built once per group (:meth:`_Group.bound`), which had been half of the pricing time
-PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0}
+PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0, "greedy_starts": 0}
 
 
 @dataclass
