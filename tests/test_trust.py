@@ -62,10 +62,11 @@ def test_every_backend_equals_enumeration_on_random_instances(inst):
 
 @settings(max_examples=25, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(small_instances(), st.booleans())
-def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pairwise):
-    """The compiled branch and bound (kept rewards, reachable cone) against the Python loop on random maps,
-    drifts, platforms, starts and scales: the same nodes, the same value, equal to enumeration."""
+@given(small_instances(), st.booleans(), st.booleans())
+def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pairwise, prices_everywhere):
+    """The compiled branch and bound (kept rewards, plain and priced, reachable cone) against the Python loop on
+    random maps, drifts, platforms, starts and scales, with the default price depth or prices at every depth: the
+    same nodes, the same value, equal to enumeration."""
     from uavsearch.native import jit as _dp_kernels
     from uavsearch.native.search import BranchAndBound
 
@@ -79,7 +80,8 @@ def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pair
     best, _, _ = enumerate_optimum(problem)
     runs = []
     for compiled in (True, False):
-        bb = BranchAndBound(problem, pairwise=pairwise, compiled=compiled)
+        bb = BranchAndBound(problem, pairwise=pairwise, compiled=compiled,
+                            price_depth=K if prices_everywhere else None)
         finished, bound = bb.solve()
         assert finished
         runs.append((bb.nodes, bb.best_value))

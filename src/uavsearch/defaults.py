@@ -28,6 +28,11 @@ MIN_SOLVER_SECONDS = 0.05
 PRICE_DEPTH_MIN = 3
 PRICE_STEPS_TO_GO = 14
 
+#: Wentges' smoothing of the team master's column generation (``native/team_lp.py``, ``native/team_bp.py``): each
+#: iteration also prices ``TEAM_SMOOTHING * best + (1 - TEAM_SMOOTHING) * current`` duals.  0.85 rather than 0.5:
+#: 7-20 % fewer iterations to the same bound (five aircraft at dense K = 12, three at K = 10, seeds 0-2; docs/solvers.md).
+TEAM_SMOOTHING = 0.85
+
 #: The share of a team solve's time limit the native search leaves for the set-packing master over the members'
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3

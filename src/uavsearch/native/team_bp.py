@@ -40,6 +40,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..defaults import TEAM_SMOOTHING
 from .bounds import NEG
 from .team_lp import _Group, check_master_args, groups_of, price_walk, team_lp_bound
 from .walk_lp import MasterResult, WalkMaster, generate
@@ -223,7 +224,7 @@ def support_value(blocks: tuple, columns, x: np.ndarray, w: np.ndarray, sees: tu
 
 
 def team_bp_bound(team, plan=None, time_limit: float | None = None, rel_tol: float = 1e-6,
-                  smoothing: float = 0.5, max_nodes: int = 100_000, pricing_gap: float = 0.0,
+                  smoothing: float = TEAM_SMOOTHING, max_nodes: int = 100_000, pricing_gap: float = 0.0,
                   branching: str = "group") -> TeamBPResult:
     """Branch and price on the team's master (module docstring), best first, within ``time_limit``.
 

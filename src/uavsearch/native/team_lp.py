@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..defaults import MIN_SOLVER_SECONDS
+from ..defaults import MIN_SOLVER_SECONDS, TEAM_SMOOTHING
 from .bounds import NEG
 from .walk_lp import Generation, MasterResult, WalkMaster, generate
 
@@ -168,7 +168,7 @@ def check_master_args(team, time_limit, rel_tol, smoothing, pricing_gap, plan):
     return time_limit, rel_tol, smoothing, pricing_gap, plan
 
 
-def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, smoothing: float = 0.5,
+def team_lp_bound(team, time_limit: float | None = None, rel_tol: float = 1e-6, smoothing: float = TEAM_SMOOTHING,
                   plan=None, pricing_gap: float = 0.0, max_iterations: int = 10_000) -> TeamLPResult:
     """Column generation on the team's master (module docstring), with bnb pricing each group exactly.
 
