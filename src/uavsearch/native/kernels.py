@@ -62,8 +62,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
     sp = stats[1]
     done_here = 0
     while True:
-        bv = best[0]
-        thr = NEGINF if bv == NEGINF else bv + rel_gap * abs(bv) + eps
+        thr = _threshold(best[0], rel_gap, eps)
         i = lev_i[sp]
         if sp == 0:
             cnt = nroots
@@ -150,14 +149,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
                 _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
                            ov_ptr, ov_idx, ov_val, ovl)
             _dp(Vl, rl, ovl, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
-            bv = best[0]
-            thr = NEGINF if bv == NEGINF else bv + rel_gap * abs(bv) + eps
-            alive = False
-            for c in range(nc):
-                pb = value + const + rl[k * n + kid_v[c]] + Vl[k + 1, kid_v[c], kid_h[c]]
-                if pb < kid_b[c]:
-                    kid_b[c] = pb
-                alive = alive or kid_b[c] > thr
+            alive = _lower(kid_b, kid_v, kid_h, nc, value + const, rl, Vl, k, n, _threshold(best[0], rel_gap, eps))
         if alive or walk_len <= dp_depth:
             if not keep:
                 # (ablation) the rewards and overlaps multiplied out at every node instead
@@ -167,10 +159,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             if walk_len <= dp_depth:
                 _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
                               seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps)
-            for c in range(nc):
-                bb = value + r[k * n + kid_v[c]] + V[k + 1, kid_v[c], kid_h[c]]
-                if bb < kid_b[c]:
-                    kid_b[c] = bb
+            _lower(kid_b, kid_v, kid_h, nc, value, r, V, k, n, NEGINF)
         # children without a walk to K (a bound of -inf) are not children
         m = 0
         for c in range(nc):
@@ -196,6 +185,23 @@ def dfs(moves, ops, settings, scratch, stack, budget):
         lev_n[d] = nc
         lev_i[d] = 0
         sp = d
+
+
+def _threshold(best, rel_gap, eps):
+    """What a bound must beat to be searched: the incumbent ``best`` raised by the relative gap and ``eps``."""
+    return -np.inf if best == -np.inf else best + rel_gap * abs(best) + eps
+
+
+def _lower(kid_b, kid_v, kid_h, nc, base, r, V, k, n, thr):
+    """Each child's bound ``kid_b`` lowered to ``base + r[k, v'] + V[k + 1](v', h')`` where that is smaller (one DP's
+    bound of the children of a node at step ``k``); whether a child's bound still beats ``thr``."""
+    alive = False
+    for c in range(nc):
+        bb = base + r[k * n + kid_v[c]] + V[k + 1, kid_v[c], kid_h[c]]
+        if bb < kid_b[c]:
+            kid_b[c] = bb
+        alive = alive or kid_b[c] > thr
+    return alive
 
 
 def _next_node(nbr, allowed, fixed, v, hin, slot):
@@ -528,7 +534,8 @@ def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, 
     return val[best]
 
 
-_HELPERS = ("_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
+_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed",
+            "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
