@@ -1,6 +1,6 @@
 """State fixing with and without the element-memory DP (issue 24), HiGHS on the fixed flow model, interleaved.
 
-    python benchmarks/measure_fixing_elementary.py OUT.jsonl [K,K,...] [SEEDS] [TIME_LIMIT]
+    python benchmarks/measure_fixing_elementary.py OUT.jsonl [K,K,...] [SEEDS] [TIME_LIMIT] [FORMULATIONS] [KINDS]
 
 Each line: instance type, K, seed, formulation (``flow-fixed`` or ``flow-fixed-elementary``), status, objective,
 bound, the pairs the fixing kept, the columns and rows of the model, the fixing's and HiGHS's seconds (one thread)
@@ -20,13 +20,15 @@ out_path = sys.argv[1]
 Ks = [int(k) for k in (sys.argv[2] if len(sys.argv) > 2 else "10,12,14").split(",")]
 seeds = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "0,1,2,3,4").split(",")]
 limit = float(sys.argv[4]) if len(sys.argv) > 4 else 60.0
+forms = (sys.argv[5] if len(sys.argv) > 5 else "flow-fixed,flow-fixed-elementary").split(",")
+kinds = (sys.argv[6] if len(sys.argv) > 6 else "dense,scattered").split(",")
 done = done_keys(out_path)
 
 for K in Ks:
-    for kind in ("dense", "scattered"):
+    for kind in kinds:
         for seed in seeds:
             p = build_problem((dense_instance if kind == "dense" else scattered_instance)(seed), K)
-            for form in ("flow-fixed", "flow-fixed-elementary"):       # interleaved on each instance
+            for form in forms:                                          # interleaved on each instance
                 key = f"{kind}/K{K}/s{seed}/{form}"
                 if key in done:
                     continue

@@ -28,6 +28,7 @@ def recomputed_coverage(problem, walk) -> float:
 
 #: Formulations every backend must solve exactly (the printed paper is a different problem, below).
 FORMULATIONS = ["paper-corrected", "paper-reduced", "flow", "flow-occupancy", "flow-fixed", "flow-fixed-elementary",
+                "flow-fixed-bidirectional",
                 "paper-fixed"]
 #: One case per corner (platform x start) for the quick run of the other formulations.
 CORNERS = [next(c for c in CASES if (c.kind, c.start) == corner)

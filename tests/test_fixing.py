@@ -86,10 +86,12 @@ def test_through_bounds_bound_every_walk_through_every_pair(case, problems):
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=pytest.mark.slow if c.id in _HEAVY else ())
                                   for c in SMALL])
 @pytest.mark.parametrize("share", [1.0, 0.9, 0.5])
-def test_elementary_through_bounds_bound_every_better_walk(case, share, problems):
-    """The element-memory DP's through-state bounds (ThroughBounds.tighten_elementary) are at least the best walk
-    through each pair, for every pair that holds a walk worth more than the value fixed against, and below the
-    pairwise ones; at the optimum, the optimal walks keep their pairs."""
+@pytest.mark.parametrize("method", ["elementary", "bidirectional"])
+def test_elementary_through_bounds_bound_every_better_walk(case, share, method, problems):
+    """The element-memory DP's through-state bounds (ThroughBounds.tighten_elementary, and tighten_bidirectional:
+    from both ends, joined at every step) are at least the best walk through each pair, for every pair that holds a
+    walk worth more than the value fixed against, and below the pairwise ones; at the optimum, the optimal walks
+    keep their pairs."""
     problem = problems(case)
     walks = _all_walks(problem)
     tb = ThroughBounds(problem)
@@ -101,7 +103,17 @@ def test_elementary_through_bounds_bound_every_better_walk(case, share, problems
     opt = best.max()
     z = share * opt
     plain = tb.bound.copy()
-    info = tb.tighten_elementary(z, labels=16, words=1, iterations=6)
+    if method == "elementary":
+        info = tb.tighten_elementary(z, labels=16, words=1, iterations=6)
+    else:
+        # bnb's root prices first (the formulation's order), then a capacity small enough to merge labels
+        from uavsearch.native.search import BranchAndBound
+
+        root = BranchAndBound(problem, bound=tb.bm)
+        root.prepare()
+        tb.use_search_root(root)
+        plain = tb.bound.copy()
+        info = tb.tighten_bidirectional(z, labels=4, words=1, iterations=6)
     assert info and info["iterations"] >= 1
     B = tb.bound.reshape(problem.K, -1)
     better = best > z + 1e-12 * opt

@@ -17,6 +17,7 @@ FORMULATION_COLOURS = {
     "flow-occupancy": "tab:cyan",
     "flow-fixed": "tab:orange",
     "flow-fixed-elementary": "tab:olive",
+    "flow-fixed-bidirectional": "gold",
     "paper-fixed": "tab:brown",
 }
 BACKEND_STYLES = {"bnb": ("-", "^"), "highs": ("-", "o"), "scip": ("--", "s"), "cpsat": ("-.", "D"),

@@ -43,20 +43,48 @@ FIX_TOLERANCE = 1e-9
 ELEMENTARY_FIXING = {"labels": 256, "words": 2, "iterations": 12}
 
 
-def state_fixing(problem, incumbent="auto", elementary: bool = False):
+#: the element-memory DP from both ends of ``method="bidirectional"`` fixing (:mod:`uavsearch.native.bidirectional`)
+BIDIRECTIONAL_FIXING = {"labels": 256, "words": 2, "iterations": 30}
+
+#: the through-state bounds a fixing may use: the pairwise DP (with its own prices), the backward element-memory
+#: DP on top, or bnb's root prices and incumbent with the element-memory DP from both ends, joined at every step
+FIXING_METHODS = ("pairwise", "elementary", "bidirectional")
+
+
+def state_fixing(problem, incumbent="auto", elementary: bool = False, method: str | None = None):
     """``(keep, info)``: the (K, num_states) pairs that can lie on a walk at least as good as the incumbent.
 
     ``incumbent`` is ``"auto"`` (the bound's own heuristics), a :class:`Walk`, or a
     ``(Walk, "source")`` pair; ``None`` is refused, because fixing needs a value to fix against.
-    ``elementary``: the pairwise bounds are lowered further by the element-memory DP
-    (:meth:`~uavsearch.native.bounds.ThroughBounds.tighten_elementary`, :data:`ELEMENTARY_FIXING`), which pays
-    each remembered element once along a walk.
+    ``method`` (:data:`FIXING_METHODS`; ``elementary=True`` is ``"elementary"``):
+
+    * ``"pairwise"``: the pairwise DP forward and backward, with 40 subgradient steps of its own;
+    * ``"elementary"``: lowered further by the element-memory DP
+      (:meth:`~uavsearch.native.bounds.ThroughBounds.tighten_elementary`, :data:`ELEMENTARY_FIXING`), which pays
+      each remembered element once along a walk's suffix;
+    * ``"bidirectional"``: bnb's root work first (its prices and its incumbent: greedy, beam and DP walks;
+      :meth:`~uavsearch.native.bounds.ThroughBounds.use_search_root`), then the element-memory DP from both ends
+      (:meth:`~uavsearch.native.bounds.ThroughBounds.tighten_bidirectional`, :data:`BIDIRECTIONAL_FIXING`): every
+      pair's bound is the join of its best prefix and suffix labels, each remembered element paid once.
     """
     if incumbent is None:
         raise InputError("incumbent", None, "bound-based state fixing needs an incumbent walk (or 'auto')")
+    method = ("elementary" if elementary else "pairwise") if method is None else method
+    if method not in FIXING_METHODS:
+        raise InputError("fixing method", method, f"must be one of {', '.join(FIXING_METHODS)}")
     t0 = time.perf_counter()
-    tb = ThroughBounds(problem)
-    value, source, walk = tb.walk_value, "dp-heuristics", tb.walk
+    tb = ThroughBounds(problem, iterations=0 if method == "bidirectional" else 40)
+    source = "dp-heuristics"
+    if method == "bidirectional":
+        from ..native.search import BranchAndBound
+
+        root = BranchAndBound(problem, bound=tb.bm)
+        root.prepare()
+        before = tb.walk_value
+        tb.use_search_root(root)
+        if tb.walk_value > before:
+            source = "bnb-root-heuristics"
+    value, walk = tb.walk_value, tb.walk
     given = incumbent
     if isinstance(incumbent, tuple):
         given, label = incumbent
@@ -70,14 +98,19 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False):
         raise InputError("incumbent", given, "must be 'auto' or a Walk")
     if walk is None:
         raise InputError("incumbent", incumbent, "no feasible walk found to fix against")
-    memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING) if elementary else None
+    memory = None
+    if method == "elementary":
+        memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING)
+    elif method == "bidirectional":
+        memory = tb.tighten_bidirectional(value, rel_tol=FIX_TOLERANCE, **BIDIRECTIONAL_FIXING)
     keep = tb.keep(value, FIX_TOLERANCE)
     alive = problem.structure.alive.reshape(keep.shape)
     info = {
         "incumbent_value": value, "incumbent_source": source, "incumbent_path": walk,
         "root_bound": tb.root_bound, "plain_root_bound": tb.plain_root_bound,
         "pairs_kept": int(keep.sum()), "pairs_alive": int(alive.sum()),
-        "fixing_seconds": time.perf_counter() - t0, **({"elementary": memory} if elementary else {}),
+        "fixing_seconds": time.perf_counter() - t0, "method": method,
+        **({"elementary": memory} if memory is not None else {}),
         "cutoff": value - FIX_TOLERANCE * max(tb.total, 1e-300),
     }
     return keep.reshape(problem.K, -1), info

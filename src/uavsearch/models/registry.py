@@ -42,6 +42,11 @@ def _flow_fixed_elementary(problem: SearchProblem, incumbent="auto") -> BILPSpec
     return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed-elementary"), info)
 
 
+def _flow_fixed_bidirectional(problem: SearchProblem, incumbent="auto") -> BILPSpec:
+    keep, info = state_fixing(problem, incumbent, method="bidirectional")
+    return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed-bidirectional"), info)
+
+
 def _paper_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
     keep, info = state_fixing(problem, incumbent)
     Hs = problem.structure.headings_per_node
@@ -68,6 +73,10 @@ _ALL = (
     Formulation("flow-fixed-elementary", _flow_fixed_elementary,
                 "flow-fixed whose state fixing also uses the element-memory DP (each remembered element paid once)",
                 needs_incumbent=True, kernels=(*_DP, "elementary")),
+    Formulation("flow-fixed-bidirectional", _flow_fixed_bidirectional,
+                "flow-fixed on bnb's root prices and incumbent, fixed by the element-memory DP from both ends "
+                "(each pair: its best prefix and suffix labels joined)",
+                needs_incumbent=True, kernels=(*_DP, "elementary", "bidirectional")),
     Formulation("paper-fixed", _paper_fixed,
                 "paper-reduced with bound-based fixing of (node, time) pairs and an objective cutoff (presolve)",
                 needs_incumbent=True, kernels=_DP),

@@ -504,6 +504,24 @@ class ThroughBounds:
                                              lambda b, _best: b - self.walk_value <= 1e-12 * scale)
         return best_lam if best_b < np.inf else None
 
+    def use_search_root(self, search) -> float:
+        """Take the root work of a :class:`~uavsearch.native.search.BranchAndBound` on the same operators (after its
+        ``prepare()``): its prices (100 subgradient steps on the DP's exact argmax walks, where this class's own are
+        40 of the older rule) lower every pair's bound to the least of the bounds so far and the priced one, and its
+        incumbent (greedy, beam and DP walks) is offered.  Returns the incumbent's value."""
+        w = self.bm.w
+        if search.best_path:
+            self._offer(search.best_path)
+        lam = np.asarray(search.lam, dtype=np.float64)
+        if not np.array_equal(lam, w):
+            V, r, ov = self._dp(lam)
+            priced = float((w - lam).sum()) + self._forward(r, ov) + self._stack(V)
+            priced[~np.isfinite(priced)] = NEG
+            self.bound = np.minimum(self.bound, priced.reshape(self.bound.shape))
+            self.lam = lam
+        self.root_bound = float(self.bound.max(initial=NEG))
+        return self.walk_value
+
     def tighten_elementary(self, incumbent: float, labels: int, words: int, iterations: int,
                            rel_tol: float = 1e-9) -> dict:
         """Lower :attr:`bound` by the element-memory DP (:mod:`.elementary`): with the incumbent's value as the
@@ -525,6 +543,33 @@ class ThroughBounds:
         self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
         return {"memory": int(res.memory.size), "iterations": res.iterations, "labels": res.labels,
                 "merges": res.merges, "seconds": res.seconds, "bound": float(res.bound)}
+
+    def tighten_bidirectional(self, incumbent: float, labels: int, words: int, iterations: int,
+                              rel_tol: float = 1e-9, k_mid: int | None = None) -> dict:
+        """Lower :attr:`bound` by the element-memory DP from both ends (:mod:`.bidirectional`): forward and backward
+        labels joined at ``k_mid``, every state's bound the least of the pairwise one and of each DSSR iteration's
+        :meth:`~.bidirectional.BidirectionalBound.through_values` (walks worth more than ``incumbent`` less ``2
+        rel_tol`` of the mass).  Returns what the DP did; ``{}`` (bounds unchanged) when its labels would not fit in
+        memory or the horizon is too short to cut (``K < 2``)."""
+        from .bidirectional import BidirectionalBound
+
+        if self.bm.K < 2:
+            return {}
+        try:
+            bb = BidirectionalBound(self.bm, self.problem, labels=labels, words=words, k_mid=k_mid, full=True)
+        except MemoryError:
+            return {}
+        lb = incumbent - 2 * rel_tol * max(self.total, 1e-300)
+        through = self.bound.copy()
+        res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=lb, through=through)
+        # the memory DSSR grew at the middle step, joined at every step
+        x = np.array(self.lam, dtype=np.float64)
+        x[res.memory] = self.bm.w[res.memory]
+        np.minimum(through, bb.through_all(self.bm.w, x, res.memory, lb), out=through)
+        self.bound = through
+        self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
+        return {"memory": int(res.memory.size), "iterations": res.iterations, "labels": list(res.labels),
+                "merges": list(res.merges), "seconds": res.seconds, "bound": float(res.bound), "k_mid": res.k_mid}
 
     def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
         """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
@@ -551,11 +596,15 @@ def state_arcs(bm):
     return (src_node, src_node, slot, dst_node)
 
 
-def prefix_bounds(problem, bm, r, ov, arcs=None) -> np.ndarray:
+def prefix_bounds(problem, bm, r, ov, arcs=None, seed=None) -> np.ndarray:
     """``F[k-1, s]``: the best pairwise gain (rewards ``r``, overlaps ``ov`` of some weights) of a walk prefix that
     ends in state ``s = v * Hs + h`` at step ``k``: a start state at step 0, or a free start up to the latest start;
     ``-inf`` where no prefix ends.  The forward half of :class:`ThroughBounds`, and the completion bound of the
-    element-memory DP's labels."""
+    element-memory DP's labels.
+
+    ``seed = (k_s, F_s)``: the prefixes up to step ``k_s`` are bounded by ``F_s`` (``n * Hs``; the forward labels of
+    :mod:`.bidirectional`) instead, and the recursion (free starts after ``k_s`` included) runs from there; the rows
+    before ``k_s`` are ``-inf``."""
     arcs = state_arcs(bm) if arcs is None else arcs
     start_state = problem.start_nodes is not None
     p = problem
@@ -566,14 +615,20 @@ def prefix_bounds(problem, bm, r, ov, arcs=None) -> np.ndarray:
     begin = np.arange(n) * Hs + (NO_HEADING if bm.fixed else 0)
     latest = latest_start(K)
     F = np.full((K, n * Hs), NEG)
-    if start_state:
+    first = 1
+    if seed is not None:
+        k_s, F_s = seed
+        F[k_s - 1] = F_s
+        first = k_s
+    elif start_state:
         s0 = p.start_nodes[1] * Hs + (p.structure.start[1] if bm.fixed else 0)
         at = src == s0
         np.maximum.at(F[0], dst[at], r[0, dst_node[at]])
     else:
         F[0, begin] = r[0]
-    F[0] += alive_pen[0]
-    for k0 in range(1, K):
+    if seed is None:
+        F[0] += alive_pen[0]
+    for k0 in range(first, K):
         cand = F[k0 - 1][src] + r[k0, dst_node] - (ov[k0 - 1, src_node, slot] if bm.pairwise else 0.0)
         np.maximum.at(F[k0], dst, cand)
         if not start_state and k0 + 1 <= latest:

@@ -345,7 +345,7 @@ class ElementaryBound:
         self.r = bm.reward_op @ xo
         ov = bm.overlap_op @ xo if bm.pairwise else np.zeros(max(bm.K - 1, 1) * bm.n * bm.H)
         self.cptr, self.cbit, self.cw, cmask, rel = self._memory_arrays(memory, xm)
-        self.memory = memory
+        self.memory, self.cmask, self.ov = memory, cmask, ov
         pre = self._zeros_pre
         self.lb = NEG if lb is None else float(lb)
         if lb is not None:

@@ -8,6 +8,7 @@ cached on disk (``cache=True``); a fresh install compiles them once (about 40 s 
 * ``fixed-wing``: the depth-first search, its DP helpers, the beam and the fixed-wing backward pass;
 * ``rotary-wing``: the rotary-wing backward pass;
 * ``elementary``: the element-memory DP and its root labels;
+* ``bidirectional``: the element-memory DP's forward labels and their joins (:mod:`.bidirectional`);
 * ``team``: the kept rewards of a team's aircraft (reward updates, the cone DP).
 
 Each group compiles under an inter-process file lock (``fcntl``, where the platform has it), so processes that
@@ -58,6 +59,16 @@ def _elementary() -> None:
                                                                  lb=0.0)
 
 
+def _bidirectional() -> None:
+    from .bidirectional import BidirectionalBound
+    from .search import BranchAndBound
+
+    bb = BranchAndBound(_tiny("fixed-wing"))
+    both = BidirectionalBound(bb.bm, bb.p, labels=4, words=1, full=True)
+    both.dssr(bb.w, bb.w, iterations=2, lb=0.0)
+    both.through_all(bb.w, bb.w, both.back.memory, 0.0)
+
+
 def _team() -> None:
     import numpy as np
 
@@ -71,7 +82,8 @@ def _team() -> None:
 
 
 #: group name -> the tiny run that compiles (or loads) its kernels
-GROUPS = {"fixed-wing": _fixed_wing, "rotary-wing": _rotary_wing, "elementary": _elementary, "team": _team}
+GROUPS = {"fixed-wing": _fixed_wing, "rotary-wing": _rotary_wing, "elementary": _elementary,
+          "bidirectional": _bidirectional, "team": _team}
 
 
 def _lock_path() -> Path:
