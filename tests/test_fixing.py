@@ -114,6 +114,9 @@ def test_elementary_through_bounds_bound_every_better_walk(case, share, method, 
         tb.use_search_root(root)
         plain = tb.bound.copy()
         info = tb.tighten_bidirectional(z, labels=4, words=1, iterations=6)
+        # a better walk found by its DSSR is the value fixed against from then on: the bounds hold above it
+        assert info["incumbent"] >= z and info["incumbent"] <= opt + 1e-12 * opt
+        z = info["incumbent"]
     assert info and info["iterations"] >= 1
     B = tb.bound.reshape(problem.K, -1)
     better = best > z + 1e-12 * opt

@@ -44,7 +44,7 @@ ELEMENTARY_FIXING = {"labels": 256, "words": 2, "iterations": 12}
 
 
 #: the element-memory DP from both ends of ``method="bidirectional"`` fixing (:mod:`uavsearch.native.bidirectional`)
-BIDIRECTIONAL_FIXING = {"labels": 256, "words": 2, "iterations": 30}
+BIDIRECTIONAL_FIXING = {"labels": 256, "words": 4, "iterations": 40}
 
 #: the through-state bounds a fixing may use: the pairwise DP (with its own prices), the backward element-memory
 #: DP on top, or bnb's root prices and incumbent with the element-memory DP from both ends, joined at every step
@@ -103,6 +103,8 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False, method: st
         memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING)
     elif method == "bidirectional":
         memory = tb.tighten_bidirectional(value, rel_tol=FIX_TOLERANCE, **BIDIRECTIONAL_FIXING)
+        if tb.walk_value > value:                      # the DSSR found a better walk: fix against it
+            value, walk, source = tb.walk_value, tb.walk, "element-memory DP walk"
     keep = tb.keep(value, FIX_TOLERANCE)
     alive = problem.structure.alive.reshape(keep.shape)
     info = {

@@ -173,6 +173,8 @@ class BidirectionalResult:
     memory: np.ndarray                 # element ids of C
     walk: list | None                  # the maximiser of the last DP
     walk_value: float                  # its exact coverage
+    best_walk: list | None             # the best maximiser of any iteration (a real walk: an incumbent)
+    best_walk_value: float             # its exact coverage
     iterations: int
     labels: tuple                      # labels created (forward, backward) in the last DP
     merges: tuple                      # labels merged because a state was full (forward, backward), last DP
@@ -376,14 +378,18 @@ class BidirectionalBound:
 
     def dssr(self, u, x, iterations: int = DSSR_ITERATIONS, grow: int = GROW, lb: float | None = None,
              time_limit: float | None = None, full_price: bool = True,
-             through: np.ndarray | None = None) -> BidirectionalResult:
+             through: np.ndarray | None = None, rel_slack: float = 2e-9) -> BidirectionalResult:
         """Grow the memory from empty by the elements the joined maximiser is credited beyond their value (see
-        :meth:`~.elementary.ElementaryBound.dssr`); the least bound over the iterations, at least ``lb``.
+        :meth:`~.elementary.ElementaryBound.dssr`); the least bound over the iterations, at least ``lb``.  A
+        maximiser worth more than ``lb`` (a real walk) becomes the ``lb`` of the iterations after it, less
+        ``rel_slack`` of the mass (so that its own labels, and the states it passes, stay).
         ``through`` (``(K, n, Hs)``, with ``lb``): lowered in place after every DP to :meth:`through_values`."""
         bm = self.bm
         t0 = time.perf_counter()
         memory = np.zeros(0, dtype=np.int64)
         history, walk, walk_value, it, best = [], None, NEG, 0, np.inf
+        best_walk, best_walk_value = None, NEG
+        slack = rel_slack * max(float(np.sum(u)), 1e-300)
         floor = NEG if lb is None else float(lb)
         capacity = 64 * self.nw
         for it in range(1, max(iterations, 1) + 1):  # noqa: B007 (reported)
@@ -402,6 +408,10 @@ class BidirectionalBound:
                 walk_value = NEG
                 break                                  # every label pruned: lb is the optimum's bound
             walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum())
+            if walk_value > best_walk_value:
+                best_walk, best_walk_value = walk, walk_value
+                if lb is not None and walk_value - slack > lb:
+                    lb = floor = walk_value - slack        # a real walk: prune against it from now on
             if best <= floor or (time_limit is not None and time.perf_counter() - t0 > time_limit):
                 break
             room = capacity - memory.size
@@ -418,6 +428,7 @@ class BidirectionalBound:
             memory = np.concatenate([memory, cand])
         f, bk = self.fstats, self.bstats
         return BidirectionalResult(bound=best, k_mid=self.k_mid, memory=memory, walk=walk, walk_value=walk_value,
+                                   best_walk=best_walk, best_walk_value=best_walk_value,
                                    iterations=it, labels=(int(f[0]), int(bk[0])), merges=(int(f[1]), int(bk[1])),
                                    pruned=(int(f[3]), int(bk[3])), seconds=time.perf_counter() - t0,
                                    history=history)

@@ -549,27 +549,38 @@ class ThroughBounds:
         """Lower :attr:`bound` by the element-memory DP from both ends (:mod:`.bidirectional`): forward and backward
         labels joined at ``k_mid``, every state's bound the least of the pairwise one and of each DSSR iteration's
         :meth:`~.bidirectional.BidirectionalBound.through_values` (walks worth more than ``incumbent`` less ``2
-        rel_tol`` of the mass).  Returns what the DP did; ``{}`` (bounds unchanged) when its labels would not fit in
-        memory or the horizon is too short to cut (``K < 2``)."""
+        rel_tol`` of the mass).  A DSSR maximiser better than ``incumbent`` is offered as the incumbent (:attr:`walk`,
+        :attr:`walk_value`; the caller fixes against it, and the bounds are valid for the walks better than it: the
+        returned ``incumbent``).  Returns what the DP did; ``{}`` (bounds unchanged) when its
+        labels would not fit in memory even with one word, or the horizon is too short to cut (``K < 2``)."""
         from .bidirectional import BidirectionalBound
 
         if self.bm.K < 2:
             return {}
-        try:
-            bb = BidirectionalBound(self.bm, self.problem, labels=labels, words=words, k_mid=k_mid, full=True)
-        except MemoryError:
-            return {}
-        lb = incumbent - 2 * rel_tol * max(self.total, 1e-300)
+        bb = None
+        while bb is None:
+            try:
+                bb = BidirectionalBound(self.bm, self.problem, labels=labels, words=words, k_mid=k_mid, full=True)
+            except MemoryError:
+                if words == 1:
+                    return {}
+                words //= 2                               # a large graph: less memory rather than none
+        tol = 2 * rel_tol * max(self.total, 1e-300)
         through = self.bound.copy()
-        res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=lb, through=through)
+        res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=incumbent - tol, through=through)
+        # a DSSR maximiser better than the incumbent is a real walk: the joins below prune against it
+        if res.best_walk is not None and res.best_walk_value > incumbent:
+            self._offer(res.best_walk)
+            incumbent = max(incumbent, self.walk_value)
         # the memory DSSR grew at the middle step, joined at every step
         x = np.array(self.lam, dtype=np.float64)
         x[res.memory] = self.bm.w[res.memory]
-        np.minimum(through, bb.through_all(self.bm.w, x, res.memory, lb), out=through)
+        np.minimum(through, bb.through_all(self.bm.w, x, res.memory, incumbent - tol), out=through)
         self.bound = through
         self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
-        return {"memory": int(res.memory.size), "iterations": res.iterations, "labels": list(res.labels),
-                "merges": list(res.merges), "seconds": res.seconds, "bound": float(res.bound), "k_mid": res.k_mid}
+        return {"memory": int(res.memory.size), "words": words, "iterations": res.iterations,
+                "labels": list(res.labels), "merges": list(res.merges), "seconds": res.seconds,
+                "bound": float(res.bound), "k_mid": res.k_mid, "incumbent": float(incumbent)}
 
     def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
         """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
