@@ -89,6 +89,49 @@ def test_the_compiled_search_is_the_python_search_on_random_instances(inst, pair
     assert runs[0][0] == runs[1][0]
 
 
+@settings(max_examples=20, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(small_instances(), st.sampled_from([(2, 1), (4, 1), (64, 2)]), st.floats(0.5, 1.0))
+def test_the_bidirectional_memory_dp_is_a_bound_on_random_instances(inst, capacity, share):
+    """The element-memory DP from both ends (native/bidirectional.py) on random maps, drifts, platforms, starts and
+    scales: its bound is at least the enumerated optimum, and every pair's through-state bound after the
+    bidirectional fixing (bnb's root prices, joins at every step) is at least the best enumerated walk through it
+    that beats the value fixed against; the optimal walks keep their pairs."""
+    from uavsearch.native.bidirectional import BidirectionalBound
+    from uavsearch.native.bounds import ThroughBounds
+    from uavsearch.native.search import BranchAndBound
+    from test_fixing import _all_walks, _coverage
+
+    sc, K, start = inst
+    try:
+        problem = build_problem(sc, K, start, tau=0.0)
+    except ValueError:
+        return
+    labels, words = capacity
+    scale = float(sc.prior.sum())
+    tb = ThroughBounds(problem, iterations=0)
+    best = np.full(tb.bound.reshape(K, -1).shape, -np.inf)
+    for path in _all_walks(problem):
+        value = _coverage(problem, path)
+        for k, _, s in path:
+            best[k - 1, s] = max(best[k - 1, s], value)
+    opt = best.max()
+    assert opt == pytest.approx(enumerate_optimum(problem)[0], rel=1e-9, abs=1e-15 * scale)
+    bm = tb.bm
+    res = BidirectionalBound(bm, problem, labels, words).dssr(bm.w, bm.w, iterations=4, lb=share * opt)
+    assert res.bound >= opt - 1e-12 * scale
+    root = BranchAndBound(problem, bound=bm)
+    root.prepare()
+    tb.use_search_root(root)
+    z = share * opt
+    info = tb.tighten_bidirectional(z, labels=labels, words=words, iterations=4)
+    z = info.get("incumbent", z)
+    B = tb.bound.reshape(K, -1)
+    better = best > z + 1e-12 * scale
+    assert np.all(B[better] >= best[better] - 1e-12 * scale)
+    assert tb.keep(max(z, tb.walk_value)).reshape(K, -1)[best >= opt - 1e-12 * scale].all()
+
+
 def _islands(K=7):
     """Three hot spots far apart on an empty sea."""
     prior = np.zeros((40, 60))
