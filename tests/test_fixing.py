@@ -221,3 +221,26 @@ def test_bnb_node_fixing_keeps_the_optimum_on_the_exact_graph(seed, monkeypatch)
     plain = solve(problem, "bnb")
     assert fixed.objective == pytest.approx(plain.objective, abs=1e-12)
     assert fixed.walk.nodes == plain.walk.nodes or fixed.objective == pytest.approx(plain.objective, abs=1e-12)
+
+
+@pytest.mark.parametrize("limit", [0.0, 1e-3])
+def test_a_time_limited_bidirectional_fixing_stops_early_and_keeps_the_optimum(limit):
+    """With no time to spare the element-memory DP stops after one DSSR round and skips the joins at every step;
+    the pairs it keeps still hold the optimal walk, and the solve through it is still optimal."""
+    from uavsearch.models.fixing import state_fixing
+
+    problem = build_problem(dense_instance(1), 8)
+    opt = solve(problem, "bnb")
+    keep, info = state_fixing(problem, method="bidirectional", time_limit=limit)
+    record = info["elementary"]
+    assert record["iterations"] == 1 and record["joined_every_step"] is False
+    S = problem.structure
+    state = None
+    for k, node in zip(opt.walk.steps, opt.walk.nodes):
+        v = problem.index_of(node)
+        h = NO_HEADING if state is None else next(j for j in range(6) if S.neighbours[state, j] == v)
+        assert keep[k - 1, S.state(v, h)], (k, v)
+        state = v
+    r = solve(problem, "highs", "flow-fixed-bidirectional", SolveOptions(time_limit=30))
+    assert r.status == Status.OPTIMAL and r.objective == pytest.approx(opt.objective, rel=1e-9)
+    assert r.extra["fixing"]["elementary"]["joined_every_step"] is True      # 15 s of fixing is plenty at K = 8

@@ -37,6 +37,10 @@ TEAM_SMOOTHING = 0.85
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3
 
+#: The share of a solve's time limit a formulation's own presolve may take (``flow-fixed-bidirectional``'s element-memory
+#: DP stops its rounds there, ``models/fixing.py``); the solver has the rest.
+FIXING_SHARE = 1 / 2
+
 #: The longest time limit accepted (a week): beyond it a limit is a typo, and timers overflow.
 MAX_TIME_LIMIT = 7 * 24 * 3600.0
 
@@ -61,6 +65,6 @@ MAX_MISSION_STEPS = 10_000
 #: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
 RESULT_SCHEMA_VERSION = "1"
 
-__all__ = ["DEFAULT_FORMULATION", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
+__all__ = ["DEFAULT_FORMULATION", "FIXING_SHARE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
            "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
            "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_MASTER_SHARE"]

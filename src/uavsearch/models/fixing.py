@@ -51,7 +51,8 @@ BIDIRECTIONAL_FIXING = {"labels": 256, "words": 4, "iterations": 40}
 FIXING_METHODS = ("pairwise", "elementary", "bidirectional")
 
 
-def state_fixing(problem, incumbent="auto", elementary: bool = False, method: str | None = None):
+def state_fixing(problem, incumbent="auto", elementary: bool = False, method: str | None = None,
+                 time_limit: float | None = None):
     """``(keep, info)``: the (K, num_states) pairs that can lie on a walk at least as good as the incumbent.
 
     ``incumbent`` is ``"auto"`` (the bound's own heuristics), a :class:`Walk`, or a
@@ -66,6 +67,8 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False, method: st
       :meth:`~uavsearch.native.bounds.ThroughBounds.use_search_root`), then the element-memory DP from both ends
       (:meth:`~uavsearch.native.bounds.ThroughBounds.tighten_bidirectional`, :data:`BIDIRECTIONAL_FIXING`): every
       pair's bound is the join of its best prefix and suffix labels, each remembered element paid once.
+      ``time_limit`` (seconds): its DSSR stops between rounds when the time is up, and the joins at every step run
+      only when the time left allows them (six rounds' worth); the bounds are valid whenever it stops.
     """
     if incumbent is None:
         raise InputError("incumbent", None, "bound-based state fixing needs an incumbent walk (or 'auto')")
@@ -102,7 +105,8 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False, method: st
     if method == "elementary":
         memory = tb.tighten_elementary(value, rel_tol=FIX_TOLERANCE, **ELEMENTARY_FIXING)
     elif method == "bidirectional":
-        memory = tb.tighten_bidirectional(value, rel_tol=FIX_TOLERANCE, **BIDIRECTIONAL_FIXING)
+        left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 0.0)
+        memory = tb.tighten_bidirectional(value, rel_tol=FIX_TOLERANCE, time_limit=left, **BIDIRECTIONAL_FIXING)
         if tb.walk_value > value:                      # the DSSR found a better walk: fix against it
             value, walk, source = tb.walk_value, tb.walk, "element-memory DP walk"
     keep = tb.keep(value, FIX_TOLERANCE)

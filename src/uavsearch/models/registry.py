@@ -30,6 +30,8 @@ class Formulation:
     turns: tuple[int, ...] = FIXED_WING_TURNS
     #: the native kernel groups its build runs (:mod:`uavsearch.native.warmup`): loaded before the build is timed
     kernels: tuple[str, ...] = ()
+    #: the build takes ``time_limit=`` (seconds it may take; None: no limit), and keeps to it
+    timed: bool = False
 
 
 def _flow_fixed(problem: SearchProblem, incumbent="auto") -> BILPSpec:
@@ -42,8 +44,8 @@ def _flow_fixed_elementary(problem: SearchProblem, incumbent="auto") -> BILPSpec
     return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed-elementary"), info)
 
 
-def _flow_fixed_bidirectional(problem: SearchProblem, incumbent="auto") -> BILPSpec:
-    keep, info = state_fixing(problem, incumbent, method="bidirectional")
+def _flow_fixed_bidirectional(problem: SearchProblem, incumbent="auto", time_limit: float | None = None) -> BILPSpec:
+    keep, info = state_fixing(problem, incumbent, method="bidirectional", time_limit=time_limit)
     return with_cutoff(build_flow(problem, entry_coverage=True, keep=keep, name="flow-fixed-bidirectional"), info)
 
 
@@ -76,7 +78,7 @@ _ALL = (
     Formulation("flow-fixed-bidirectional", _flow_fixed_bidirectional,
                 "flow-fixed on bnb's root prices and incumbent, fixed by the element-memory DP from both ends "
                 "(each pair: its best prefix and suffix labels joined)",
-                needs_incumbent=True, kernels=(*_DP, "elementary", "bidirectional")),
+                needs_incumbent=True, kernels=(*_DP, "elementary", "bidirectional"), timed=True),
     Formulation("paper-fixed", _paper_fixed,
                 "paper-reduced with bound-based fixing of (node, time) pairs and an objective cutoff (presolve)",
                 needs_incumbent=True, kernels=_DP),
@@ -130,13 +132,16 @@ def for_formulation(problem, name: str):
     return problem.with_turns(get_formulation(name).turns)
 
 
-def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto") -> BILPSpec:
-    """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound."""
+def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto",
+               time_limit: float | None = None) -> BILPSpec:
+    """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound,
+    ``time_limit`` (seconds the build may take) only by those that keep to one (``Formulation.timed``)."""
     from .. import validate
 
     validate.instance("problem", problem, SearchProblem, "a SearchProblem (build_problem)")
     f = get_formulation(formulation)
     problem = for_formulation(problem, formulation)
+    timed = {"time_limit": time_limit} if f.timed and time_limit is not None else {}
     if f.needs_incumbent:
-        return f.build(problem, incumbent)
-    return f.build(problem)
+        return f.build(problem, incumbent, **timed)
+    return f.build(problem, **timed)

@@ -17,6 +17,7 @@ step) a fixed wing cannot see a cell at both ``k`` and ``k + j`` for
 from __future__ import annotations
 
 import copy
+import time
 
 import numpy as np
 import scipy.sparse as sp
@@ -545,14 +546,16 @@ class ThroughBounds:
                 "merges": res.merges, "seconds": res.seconds, "bound": float(res.bound)}
 
     def tighten_bidirectional(self, incumbent: float, labels: int, words: int, iterations: int,
-                              rel_tol: float = 1e-9, k_mid: int | None = None) -> dict:
+                              rel_tol: float = 1e-9, k_mid: int | None = None, time_limit: float | None = None) -> dict:
         """Lower :attr:`bound` by the element-memory DP from both ends (:mod:`.bidirectional`): forward and backward
         labels joined at ``k_mid``, every state's bound the least of the pairwise one and of each DSSR iteration's
         :meth:`~.bidirectional.BidirectionalBound.through_values` (walks worth more than ``incumbent`` less ``2
         rel_tol`` of the mass).  A DSSR maximiser better than ``incumbent`` is offered as the incumbent (:attr:`walk`,
         :attr:`walk_value`; the caller fixes against it, and the bounds are valid for the walks better than it: the
         returned ``incumbent``).  Returns what the DP did; ``{}`` (bounds unchanged) when its
-        labels would not fit in memory even with one word, or the horizon is too short to cut (``K < 2``)."""
+        labels would not fit in memory even with one word, or the horizon is too short to cut (``K < 2``).
+        ``time_limit`` (seconds): DSSR stops between rounds when it is up, and the joins at every step run only when
+        the time left is at least six rounds' worth (``joined_every_step`` in the record)."""
         from .bidirectional import BidirectionalBound
 
         if self.bm.K < 2:
@@ -565,22 +568,32 @@ class ThroughBounds:
                 if words == 1:
                     return {}
                 words //= 2                               # a large graph: less memory rather than none
+        t0 = time.perf_counter()
         tol = 2 * rel_tol * max(self.total, 1e-300)
         through = self.bound.copy()
-        res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=incumbent - tol, through=through)
+        # DSSR checks the clock after each round: its own share leaves room for the joins below
+        dssr_limit = None if time_limit is None else time_limit / 2
+        res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=incumbent - tol, through=through,
+                      time_limit=dssr_limit)
         # a DSSR maximiser better than the incumbent is a real walk: the joins below prune against it
         if res.best_walk is not None and res.best_walk_value > incumbent:
             self._offer(res.best_walk)
             incumbent = max(incumbent, self.walk_value)
-        # the memory DSSR grew at the middle step, joined at every step
-        x = np.array(self.lam, dtype=np.float64)
-        x[res.memory] = self.bm.w[res.memory]
-        np.minimum(through, bb.through_all(self.bm.w, x, res.memory, incumbent - tol), out=through)
+        # the memory DSSR grew at the middle step, joined at every step (the full-horizon passes cost
+        # about five rounds at dense K = 16: run it when six rounds' worth of the time is left)
+        rounds = [h[2] for h in res.history]
+        last = rounds[-1] - (rounds[-2] if len(rounds) > 1 else 0.0) if rounds else 0.0
+        joined = time_limit is None or time_limit - (time.perf_counter() - t0) >= 6 * last
+        if joined:
+            x = np.array(self.lam, dtype=np.float64)
+            x[res.memory] = self.bm.w[res.memory]
+            np.minimum(through, bb.through_all(self.bm.w, x, res.memory, incumbent - tol), out=through)
         self.bound = through
         self.root_bound = min(self.root_bound, max(float(res.bound), incumbent))
         return {"memory": int(res.memory.size), "words": words, "iterations": res.iterations,
                 "labels": list(res.labels), "merges": list(res.merges), "seconds": res.seconds,
-                "bound": float(res.bound), "k_mid": res.k_mid, "incumbent": float(incumbent)}
+                "bound": float(res.bound), "k_mid": res.k_mid, "incumbent": float(incumbent),
+                "joined_every_step": bool(joined), "seconds_total": time.perf_counter() - t0}
 
     def keep(self, incumbent: float, rel_tol: float = 1e-9) -> np.ndarray:
         """``(K, n, Hs)`` bool: the pairs whose bound reaches ``incumbent`` (less ``rel_tol`` of the total mass)."""
