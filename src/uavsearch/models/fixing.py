@@ -43,8 +43,10 @@ FIX_TOLERANCE = 1e-9
 ELEMENTARY_FIXING = {"labels": 256, "words": 2, "iterations": 12}
 
 
-#: the element-memory DP from both ends of ``method="bidirectional"`` fixing (:mod:`uavsearch.native.bidirectional`)
-BIDIRECTIONAL_FIXING = {"labels": 256, "words": 4, "iterations": 40}
+#: the element-memory DP from both ends of ``method="bidirectional"`` fixing (:mod:`uavsearch.native.bidirectional`):
+#: labels per state, words of memory, DSSR rounds, elements added per round (24, not 8: dense K = 16 in half the time,
+#: the same pairs or fewer; docs/solvers.md)
+BIDIRECTIONAL_FIXING = {"labels": 256, "words": 4, "iterations": 40, "grow": 24}
 
 #: the through-state bounds a fixing may use: the pairwise DP (with its own prices), the backward element-memory
 #: DP on top, or bnb's root prices and incumbent with the element-memory DP from both ends, joined at every step

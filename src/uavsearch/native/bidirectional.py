@@ -47,6 +47,8 @@ from .elementary import _DEBRUIJN_TABLE, DSSR_ITERATIONS, GROW, LABEL_BYTES, Ele
 from .jit import load
 
 NEG = -np.inf
+#: middle states whose best join's walk each DSSR round evaluates as a candidate incumbent
+JOIN_WALKS = 32
 
 # the label rules are the backward DP's own (:func:`.elementary._insert`, :func:`.elementary._wsum`): bound to its
 # compiled helpers when the kernels load (:func:`kernels`)
@@ -269,6 +271,7 @@ class BidirectionalBound:
         jn(bm.n, bm.Hs, km, back.cw, _DEBRUIJN_TABLE, self.f_val[km], self.f_mem[km], self.f_cnt[km],
            back.lab_val[km], back.lab_mem[km], back.lab_cnt[km], jv, jf, jb)
         self.join_values = jv + const
+        self._join = (jv, jf, jb)
         self.const, self.suf, self.y, self.lb = const, suf, y, (NEG if lb is None else float(lb))
         best, arg = NEG, None
         if jv.size and np.isfinite(jv).any():
@@ -348,6 +351,21 @@ class BidirectionalBound:
         T[~np.isfinite(T)] = NEG
         return T
 
+    def join_walks(self, m: int) -> list[list[tuple[int, int]]]:
+        """The walks behind the best joins of the ``m`` middle states with the largest joins, after
+        :meth:`evaluate`: real walks, each a candidate incumbent (the labels pay nearly each element once, so the
+        best joins are nearly the best walks)."""
+        jv, jf, jb = self._join
+        flat = jv.ravel()
+        order = np.argsort(-flat, kind="stable")[:m]
+        walks = []
+        for i in order:
+            if not np.isfinite(flat[i]):
+                break
+            v, h = divmod(int(i), self.bm.Hs)
+            walks.append(self.walk_of(("join", v, h, int(jf[v, h]), int(jb[v, h]))))
+        return walks
+
     def forward_walk(self, v: int, h: int, label: int) -> list[tuple[int, int]]:
         """The prefix behind a forward label at ``k_mid``: its ``(step, node)`` waypoints from its root."""
         Hs, L = self.bm.Hs, self.L
@@ -378,11 +396,13 @@ class BidirectionalBound:
 
     def dssr(self, u, x, iterations: int = DSSR_ITERATIONS, grow: int = GROW, lb: float | None = None,
              time_limit: float | None = None, full_price: bool = True,
-             through: np.ndarray | None = None, rel_slack: float = 2e-9) -> BidirectionalResult:
+             through: np.ndarray | None = None, rel_slack: float = 2e-9,
+             candidates: bool = True) -> BidirectionalResult:
         """Grow the memory from empty by the elements the joined maximiser is credited beyond their value (see
         :meth:`~.elementary.ElementaryBound.dssr`); the least bound over the iterations, at least ``lb``.  A
         maximiser worth more than ``lb`` (a real walk) becomes the ``lb`` of the iterations after it, less
-        ``rel_slack`` of the mass (so that its own labels, and the states it passes, stay).
+        ``rel_slack`` of the mass (so that its own labels, and the states it passes, stay); with ``candidates``
+        the walks of the best joins at :data:`JOIN_WALKS` middle states are evaluated as well.
         ``through`` (``(K, n, Hs)``, with ``lb``): lowered in place after every DP to :meth:`through_values`."""
         bm = self.bm
         t0 = time.perf_counter()
@@ -408,10 +428,14 @@ class BidirectionalBound:
                 walk_value = NEG
                 break                                  # every label pruned: lb is the optimum's bound
             walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum())
-            if walk_value > best_walk_value:
-                best_walk, best_walk_value = walk, walk_value
-                if lb is not None and walk_value - slack > lb:
-                    lb = floor = walk_value - slack        # a real walk: prune against it from now on
+            # the maximiser and the walks of the best joins at other middle states: candidate incumbents
+            for cand in [walk] + (self.join_walks(JOIN_WALKS) if candidates else []):
+                value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in cand]))].sum())
+                if value > best_walk_value:
+                    best_walk, best_walk_value = cand, value
+            if best_walk_value > NEG:
+                if lb is not None and best_walk_value - slack > lb:
+                    lb = floor = best_walk_value - slack   # a real walk: prune against it from now on
             if best <= floor or (time_limit is not None and time.perf_counter() - t0 > time_limit):
                 break
             room = capacity - memory.size

@@ -546,7 +546,8 @@ class ThroughBounds:
                 "merges": res.merges, "seconds": res.seconds, "bound": float(res.bound)}
 
     def tighten_bidirectional(self, incumbent: float, labels: int, words: int, iterations: int,
-                              rel_tol: float = 1e-9, k_mid: int | None = None, time_limit: float | None = None) -> dict:
+                              rel_tol: float = 1e-9, k_mid: int | None = None, time_limit: float | None = None,
+                              grow: int | None = None) -> dict:
         """Lower :attr:`bound` by the element-memory DP from both ends (:mod:`.bidirectional`): forward and backward
         labels joined at ``k_mid``, every state's bound the least of the pairwise one and of each DSSR iteration's
         :meth:`~.bidirectional.BidirectionalBound.through_values` (walks worth more than ``incumbent`` less ``2
@@ -554,6 +555,7 @@ class ThroughBounds:
         :attr:`walk_value`; the caller fixes against it, and the bounds are valid for the walks better than it: the
         returned ``incumbent``).  Returns what the DP did; ``{}`` (bounds unchanged) when its
         labels would not fit in memory even with one word, or the horizon is too short to cut (``K < 2``).
+        ``grow``: elements added to the memory per DSSR round (default :data:`~.elementary.GROW`).
         ``time_limit`` (seconds): DSSR stops between rounds when it is up, and the joins at every step run only when
         the time left is at least six rounds' worth (``joined_every_step`` in the record)."""
         from .bidirectional import BidirectionalBound
@@ -574,7 +576,7 @@ class ThroughBounds:
         # DSSR checks the clock after each round: its own share leaves room for the joins below
         dssr_limit = None if time_limit is None else time_limit / 2
         res = bb.dssr(self.bm.w, self.lam, iterations=iterations, lb=incumbent - tol, through=through,
-                      time_limit=dssr_limit)
+                      time_limit=dssr_limit, **({} if grow is None else {"grow": int(grow)}))
         # a DSSR maximiser better than the incumbent is a real walk: the joins below prune against it
         if res.best_walk is not None and res.best_walk_value > incumbent:
             self._offer(res.best_walk)
