@@ -43,7 +43,8 @@ import numpy as np
 
 from . import elementary
 from .bounds import prefix_bounds
-from .elementary import _DEBRUIJN_TABLE, DSSR_ITERATIONS, GROW, LABEL_BYTES, ElementaryBound, root_states
+from .elementary import (_DEBRUIJN_TABLE, DSSR_ITERATIONS, GROW, LABEL_BYTES, ElementaryBound, coverage, grown_memory,
+                         root_states)
 from .jit import load
 
 NEG = -np.inf
@@ -427,10 +428,10 @@ class BidirectionalBound:
             if walk is None:
                 walk_value = NEG
                 break                                  # every label pruned: lb is the optimum's bound
-            walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum())
+            walk_value = coverage(bm, u, walk)
             # the maximiser and the walks of the best joins at other middle states: candidate incumbents
             for cand in [walk] + (self.join_walks(JOIN_WALKS) if candidates else []):
-                value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in cand]))].sum())
+                value = coverage(bm, u, cand)
                 if value > best_walk_value:
                     best_walk, best_walk_value = cand, value
             if best_walk_value > NEG:
@@ -438,18 +439,10 @@ class BidirectionalBound:
                     lb = floor = best_walk_value - slack   # a real walk: prune against it from now on
             if best <= floor or (time_limit is not None and time.perf_counter() - t0 > time_limit):
                 break
-            room = capacity - memory.size
-            if room <= 0:
+            grown = grown_memory(bm, walk, u, x, memory, grow, capacity)
+            if grown is None:
                 break
-            runs = bm.runs(walk)
-            xm = np.clip(x, 0.0, u)
-            score = np.where(runs >= 2, xm * (runs - 1), np.where(runs == 0, u - xm, 0.0))
-            score[memory] = 0.0
-            cand = np.flatnonzero(score > 0)
-            if cand.size == 0:
-                break
-            cand = cand[np.argsort(-score[cand], kind="stable")][:min(grow, room)]
-            memory = np.concatenate([memory, cand])
+            memory = grown
         f, bk = self.fstats, self.bstats
         return BidirectionalResult(bound=best, k_mid=self.k_mid, memory=memory, walk=walk, walk_value=walk_value,
                                    best_walk=best_walk, best_walk_value=best_walk_value,

@@ -464,29 +464,43 @@ class ElementaryBound:
                 walk, walk_value = None, NEG
                 break                                          # every label pruned: lb is proved the optimum
             walk = self.walk(int(rk[i]), int(rv[i]), int(rh[i]), int(labels[i]))
-            walk_value = float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum()) if walk else 0.0
+            walk_value = coverage(bm, u, walk)
             if target is not None and best <= target:
                 break
             if time_limit is not None and time.perf_counter() - t0 > time_limit:
                 break
-            room = self.capacity - memory.size
-            if room <= 0:
-                break
-            # what the maximiser is credited for each element beyond its exact value: (u - x) + x runs against
-            # u [seen]: x (runs - 1) when seen more than once, u - x when not seen at all (the constant's slack)
-            runs = bm.runs(walk)
-            xm = np.clip(x, 0.0, u)
-            score = np.where(runs >= 2, xm * (runs - 1), np.where(runs == 0, u - xm, 0.0))
-            score[memory] = 0.0
-            cand = np.flatnonzero(score > 0)
-            if cand.size == 0:
-                break                                          # the maximiser counts nothing twice
-            cand = cand[np.argsort(-score[cand], kind="stable")][:min(grow, room)]
-            memory = np.concatenate([memory, cand])
+            grown = grown_memory(bm, walk, u, x, memory, grow, self.capacity)
+            if grown is None:
+                break                                          # no room, or the maximiser counts nothing twice
+            memory = grown
         return ElementaryResult(bound=best, root_values=best_vals if best_vals is not None else np.empty(0),
                                 memory=memory, walk=walk, walk_value=walk_value, iterations=it,
                                 labels=int(self.stats[0]), merges=int(self.stats[1]), pruned=int(self.stats[3]), max_labels=int(self.stats[2]),
                                 seconds=time.perf_counter() - t0, history=history)
+
+
+def coverage(bm, u, walk) -> float:
+    """The mass ``u`` a walk (``(step, node)`` waypoints) covers, each element once."""
+    return float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum()) if walk else 0.0
+
+
+def grown_memory(bm, walk, u, x, memory, grow: int, capacity: int):
+    """DSSR's rule (one home for the backward DP and :mod:`.bidirectional`): ``memory`` and the at most ``grow``
+    elements (room permitting) on which the maximiser ``walk`` is credited most beyond their exact value, where
+    ``(u - x) + x runs`` stands against ``u [seen]``: ``x (runs - 1)`` when seen more than once, ``u - x`` when not
+    seen at all (the constant's slack).  ``None`` when there is no room or nothing to add."""
+    room = capacity - memory.size
+    if room <= 0:
+        return None
+    runs = bm.runs(walk)
+    xm = np.clip(x, 0.0, u)
+    score = np.where(runs >= 2, xm * (runs - 1), np.where(runs == 0, u - xm, 0.0))
+    score[memory] = 0.0
+    cand = np.flatnonzero(score > 0)
+    if cand.size == 0:
+        return None
+    cand = cand[np.argsort(-score[cand], kind="stable")][:min(grow, room)]
+    return np.concatenate([memory, cand])
 
 
 def root_states(problem, bm):
@@ -504,4 +518,5 @@ def root_states(problem, bm):
     return np.array(rk, dtype=np.int64), np.array(rv, dtype=np.int64), np.full(len(rk), h, dtype=np.int64)
 
 
-__all__ = ["DSSR_ITERATIONS", "ElementaryBound", "ElementaryResult", "GROW", "LABELS", "WORDS", "root_states"]
+__all__ = ["DSSR_ITERATIONS", "ElementaryBound", "ElementaryResult", "GROW", "LABELS", "WORDS", "coverage",
+           "grown_memory", "root_states"]
