@@ -78,7 +78,8 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False, method: st
     if method not in FIXING_METHODS:
         raise InputError("fixing method", method, f"must be one of {', '.join(FIXING_METHODS)}")
     t0 = time.perf_counter()
-    tb = ThroughBounds(problem, iterations=0 if method == "bidirectional" else 40)
+    # the bidirectional fixing takes bnb's root prices below instead of the bound's own subgradient steps
+    tb = ThroughBounds(problem, **({"iterations": 0} if method == "bidirectional" else {}))
     source = "dp-heuristics"
     if method == "bidirectional":
         from ..native.search import BranchAndBound

@@ -132,6 +132,14 @@ def for_formulation(problem, name: str):
     return problem.with_turns(get_formulation(name).turns)
 
 
+def build_budget(time_limit: float | None, spent: float = 0.0) -> float | None:
+    """The seconds a timed formulation's build may take within a solve's ``time_limit`` (``spent`` of it already
+    gone): :data:`~uavsearch.defaults.FIXING_SHARE` of what is left; None without a limit."""
+    from ..defaults import FIXING_SHARE
+
+    return None if time_limit is None else FIXING_SHARE * max(time_limit - float(spent), 0.0)
+
+
 def build_spec(problem: SearchProblem, formulation: str = DEFAULT_FORMULATION, incumbent="auto",
                time_limit: float | None = None) -> BILPSpec:
     """The spec of ``formulation``; ``incumbent`` is used (and required) only by formulations that fix by bound,

@@ -43,8 +43,8 @@ import numpy as np
 
 from . import elementary
 from .bounds import prefix_bounds
-from .elementary import (_DEBRUIJN_TABLE, DSSR_ITERATIONS, GROW, LABEL_BYTES, ElementaryBound, coverage, grown_memory,
-                         root_states)
+from .elementary import (_DEBRUIJN_TABLE, DSSR_ITERATIONS, GROW, LABEL_BYTES, ElementaryBound, best_labels, coverage,
+                         grown_memory, root_states)
 from .jit import load
 
 NEG = -np.inf
@@ -227,12 +227,12 @@ class BidirectionalBound:
                 acc[ok] |= nxt[nbr[ok, slot]]
         return out.reshape(bm.K * bm.n, self.nw)
 
-    def _completion(self, y, seed):
-        """``suf[k, v, h]`` for ``k <= k_mid``: the pairwise DP (prices ``y``) from the state to ``k_mid``, seeded at
-        ``k_mid`` by ``seed`` (the best backward label of each middle state)."""
+    def _completion(self, seed):
+        """``suf[k, v, h]`` for ``k <= k_mid``: the pairwise DP from the state to ``k_mid`` in the labels' currency (the
+        rewards and overlaps of the backward DP's prefix bound: memory elements at their price, paid per run, a
+        bound), seeded at ``k_mid`` by ``seed`` (the best backward label of each middle state)."""
         bm = self.bm
-        r = (bm.reward_op @ y).reshape(bm.K, bm.n)
-        ov = (bm.overlap_op @ y).reshape(bm.K - 1, bm.n, bm.H) if bm.pairwise else None
+        r, ov = self.back.prefix_ops
         suf = np.full((self.k_mid + 1, bm.n, bm.Hs), NEG)
         suf[self.k_mid] = seed
         for k in range(self.k_mid - 1, -1, -1):
@@ -241,39 +241,44 @@ class BidirectionalBound:
         suf[~np.isfinite(suf)] = NEG
         return suf
 
+    def _forward_labels(self, top, starts, suf, lb_labels) -> None:
+        """The forward DP to step ``top`` from the roots ``starts``, on the backward DP's operators and memory."""
+        bm, back, a = self.bm, self.back, self.back.a
+        fdp, _ = kernels()
+        self.stats[:] = 0
+        fdp(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["alive_pen"], back.r, back.ov, back.cptr, back.cbit,
+            back.cw, back.cmask, self._relf(back.cmask), top, _DEBRUIJN_TABLE, *starts, suf, lb_labels,
+            self.f_val, self.f_mem, self.f_cnt, self.f_slot, self.f_idx, self._mem, self.stats)
+        self.fstats, self.bstats = self.stats.copy(), back.stats.copy()
+
+    def _join_at(self, k):
+        """``(value, forward label, backward label)`` of the best join of every state at step ``k`` (without the
+        constant)."""
+        bm, back = self.bm, self.back
+        _, jn = kernels()
+        jv = np.empty((bm.n, bm.Hs))
+        jf = np.empty((bm.n, bm.Hs), dtype=np.int64)
+        jb = np.empty((bm.n, bm.Hs), dtype=np.int64)
+        jn(bm.n, bm.Hs, k, back.cw, _DEBRUIJN_TABLE, self.f_val[k], self.f_mem[k], self.f_cnt[k],
+           back.lab_val[k], back.lab_mem[k], back.lab_cnt[k], jv, jf, jb)
+        return jv, jf, jb
+
     def evaluate(self, u, x, memory, lb=None) -> tuple[float, tuple]:
         """One bidirectional DP; returns the bound (without ``lb``) and its argmax: ``("join", v, h, f, b)`` or
         ``("back", root index, label)``, or ``None`` when every label was pruned."""
-        bm, back, K, km = self.bm, self.back, self.bm.K, self.k_mid
+        bm, back, km = self.bm, self.back, self.k_mid
         rk, rv, rh = self.starts
         late = rk > km
         const = back.evaluate(u, x, memory, km, lb=lb)
         lb_labels = NEG if lb is None else float(lb) - const
-        bstats = back.stats.copy()
         # the forward side's completion bound: seeded by the best backward label of every middle state
-        L = back.L
-        bmask = np.arange(L)[None, None, :] < back.lab_cnt[km][..., None]
-        seed = np.where(bmask, back.lab_val[km], NEG).max(axis=2)
-        xm = np.clip(np.asarray(x, dtype=np.float64), 0.0, u)
-        y = xm.copy()                                 # memory elements at their price, paid per run: a bound
-        suf = self._completion(y, seed) if lb is not None else np.zeros((km + 1, bm.n, bm.Hs))
-        relf = self._relf(back.cmask)
-        fdp, jn = kernels()
-        a = back.a
-        self.stats[:] = 0
+        suf = (self._completion(best_labels(back.lab_val[km], back.lab_cnt[km])) if lb is not None
+               else np.zeros((km + 1, bm.n, bm.Hs)))
         early = ~late
-        fdp(K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["alive_pen"], back.r, back.ov, back.cptr, back.cbit,
-            back.cw, back.cmask, relf, km, _DEBRUIJN_TABLE, rk[early], rv[early], rh[early], suf, lb_labels,
-            self.f_val, self.f_mem, self.f_cnt, self.f_slot, self.f_idx, self._mem, self.stats)
-        self.fstats, self.bstats = self.stats.copy(), bstats
-        jv = np.empty((bm.n, bm.Hs))
-        jf = np.empty((bm.n, bm.Hs), dtype=np.int64)
-        jb = np.empty((bm.n, bm.Hs), dtype=np.int64)
-        jn(bm.n, bm.Hs, km, back.cw, _DEBRUIJN_TABLE, self.f_val[km], self.f_mem[km], self.f_cnt[km],
-           back.lab_val[km], back.lab_mem[km], back.lab_cnt[km], jv, jf, jb)
+        self._forward_labels(km, (rk[early], rv[early], rh[early]), suf, lb_labels)
+        jv, jf, jb = self._join = self._join_at(km)
         self.join_values = jv + const
-        self._join = (jv, jf, jb)
-        self.const, self.suf, self.y, self.lb = const, suf, y, (NEG if lb is None else float(lb))
+        self.const, self.suf, self.lb = const, suf, (NEG if lb is None else float(lb))
         best, arg = NEG, None
         if jv.size and np.isfinite(jv).any():
             i = int(np.argmax(jv))
@@ -296,28 +301,13 @@ class BidirectionalBound:
         if not self.full:
             raise ValueError("through_all needs a BidirectionalBound(full=True)")
         bm, back, K = self.bm, self.back, self.bm.K
-        rk, rv, rh = self.starts
-        k_lo = int(rk.min()) if rk.size else 0
-        const = back.evaluate(u, x, memory, k_lo, lb=lb)
-        lb_labels = float(lb) - const
-        bmask = np.arange(self.L)[None, None, None, :] < back.lab_cnt[..., None]
-        suf = np.where(bmask, back.lab_val, NEG).max(axis=3)            # (K + 1, n, Hs): the best suffix label
-        relf = self._relf(back.cmask)
-        fdp, jn = kernels()
-        a = back.a
-        self.stats[:] = 0
-        fdp(K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["alive_pen"], back.r, back.ov, back.cptr, back.cbit,
-            back.cw, back.cmask, relf, K, _DEBRUIJN_TABLE, rk, rv, rh, suf, lb_labels,
-            self.f_val, self.f_mem, self.f_cnt, self.f_slot, self.f_idx, self._mem, self.stats)
-        self.fstats, self.bstats = self.stats.copy(), back.stats.copy()
+        rk = self.starts[0]
+        const = back.evaluate(u, x, memory, int(rk.min()) if rk.size else 0, lb=lb)
+        # (K + 1, n, Hs): the best suffix label of every state, the forward labels' completion bound
+        self._forward_labels(K, self.starts, best_labels(back.lab_val, back.lab_cnt), float(lb) - const)
         T = np.full((K, bm.n, bm.Hs), NEG)
-        jv = np.empty((bm.n, bm.Hs))
-        jf = np.empty((bm.n, bm.Hs), dtype=np.int64)
-        jb = np.empty((bm.n, bm.Hs), dtype=np.int64)
         for k in range(1, K + 1):
-            jn(bm.n, bm.Hs, k, back.cw, _DEBRUIJN_TABLE, self.f_val[k], self.f_mem[k], self.f_cnt[k],
-               back.lab_val[k], back.lab_mem[k], back.lab_cnt[k], jv, jf, jb)
-            T[k - 1] = jv + const
+            T[k - 1] = self._join_at(k)[0] + const
         T[~np.isfinite(T)] = NEG
         return T
 
@@ -337,17 +327,13 @@ class BidirectionalBound:
             raise ValueError("through_values needs a DP run with lb (the completion bounds)")
         bm, back, km, K = self.bm, self.back, self.k_mid, self.bm.K
         T = np.full((K, bm.n, bm.Hs), NEG)
-        fm = np.arange(self.L)[None, None, None, :] < self.f_cnt[..., None]
-        fbest = np.where(fm, self.f_val, NEG).max(axis=3)
+        fbest = best_labels(self.f_val, self.f_cnt)
         T[:km - 1] = fbest[1:km] + self.suf[1:km] + self.const
         T[km - 1] = self.join_values
         if km < K:
-            r = (bm.reward_op @ self.y).reshape(K, bm.n)
-            ov = (bm.overlap_op @ self.y).reshape(K - 1, bm.n, bm.H) if bm.pairwise else None
-            seed = fbest[km].reshape(-1)
-            F = prefix_bounds(self.problem, bm, r, ov, back._arcs, seed=(km, seed))
-            bm_ = np.arange(self.L)[None, None, None, :] < back.lab_cnt[km + 1:, ..., None]
-            bbest = np.where(bm_, back.lab_val[km + 1:], NEG).max(axis=3)
+            r, ov = back.prefix_ops
+            F = prefix_bounds(self.problem, bm, r, ov, back._arcs, seed=(km, fbest[km].reshape(-1)))
+            bbest = best_labels(back.lab_val[km + 1:], back.lab_cnt[km + 1:])
             T[km:] = F[km:].reshape(K - km, bm.n, bm.Hs) + bbest + self.const
         T[~np.isfinite(T)] = NEG
         return T
@@ -434,9 +420,8 @@ class BidirectionalBound:
                 value = coverage(bm, u, cand)
                 if value > best_walk_value:
                     best_walk, best_walk_value = cand, value
-            if best_walk_value > NEG:
-                if lb is not None and best_walk_value - slack > lb:
-                    lb = floor = best_walk_value - slack   # a real walk: prune against it from now on
+            if lb is not None and best_walk_value - slack > lb:
+                lb = floor = best_walk_value - slack       # a real walk: prune against it from now on
             if best <= floor or (time_limit is not None and time.perf_counter() - t0 > time_limit):
                 break
             grown = grown_memory(bm, walk, u, x, memory, grow, capacity)

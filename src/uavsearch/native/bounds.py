@@ -395,14 +395,17 @@ class ThroughBounds:
         self.lam = w.copy() if lam is None else lam        # the root prices (w: no prices)
         B = plain
         if lam is not None:
-            V, r, ov = self._dp(lam)
-            priced = float((w - lam).sum()) + self._forward(r, ov) + self._stack(V)
-            B = np.minimum(plain, priced)
+            B = np.minimum(plain, self._priced(lam))
         B[~np.isfinite(B)] = NEG
         self.bound = B.reshape(K, n, bm.Hs)
         self.root_bound = float(B.max(initial=NEG))
 
     # -- the two passes ---------------------------------------------------------------------------------------
+    def _priced(self, lam) -> np.ndarray:
+        """``(K, n * Hs)``: the priced bound ``sum(w - lam) + F_lam + V_lam`` of every pair (prices ``0 <= lam <= w``)."""
+        V, r, ov = self._dp(lam)
+        return float((self.bm.w - lam).sum()) + self._forward(r, ov) + self._stack(V)
+
     def _dp(self, u):
         bm = self.bm
         V, r = bm.value_to_go(u, 0 if self.start_state else 1)
@@ -515,8 +518,7 @@ class ThroughBounds:
             self._offer(search.best_path)
         lam = np.asarray(search.lam, dtype=np.float64)
         if not np.array_equal(lam, w):
-            V, r, ov = self._dp(lam)
-            priced = float((w - lam).sum()) + self._forward(r, ov) + self._stack(V)
+            priced = self._priced(lam)
             priced[~np.isfinite(priced)] = NEG
             self.bound = np.minimum(self.bound, priced.reshape(self.bound.shape))
             self.lam = lam

@@ -348,6 +348,7 @@ class ElementaryBound:
         self.memory, self.cmask, self.ov = memory, cmask, ov
         pre = self._zeros_pre
         self.lb = NEG if lb is None else float(lb)
+        self.prefix_ops = None
         if lb is not None:
             # a bound on every prefix, in the same currency as the labels: the pairwise DP forward with the prices
             # outside the memory and the memory elements at their price (a remembered element is paid at most once
@@ -356,6 +357,7 @@ class ElementaryBound:
             y[memory] = xm[memory]
             r2 = (bm.reward_op @ y).reshape(bm.K, bm.n)
             ov2 = (bm.overlap_op @ y).reshape(bm.K - 1, bm.n, bm.H) if bm.pairwise else None
+            self.prefix_ops = (r2, ov2)           # these prices' rewards and overlaps (:mod:`.bidirectional`)
             F = prefix_bounds(self.problem, bm, r2, ov2, self._arcs)
             pre = np.zeros((bm.K + 1, bm.n, bm.Hs))
             pre[1:] = F.reshape(bm.K, bm.n, bm.Hs)
@@ -384,10 +386,7 @@ class ElementaryBound:
     def state_values(self) -> np.ndarray:
         """``V[k, v, h]``: the best label of every state after :meth:`evaluate` (``-inf`` where none), the
         constant included: a bound on what steps ``k+1 .. K`` add from the state."""
-        L = self.L
-        mask = np.arange(L)[None, None, None, :] < self.lab_cnt[..., None]
-        V = np.where(mask, self.lab_val, NEG).max(axis=3)
-        return V + self.const
+        return best_labels(self.lab_val, self.lab_cnt) + self.const
 
     def through_values(self) -> np.ndarray:
         """``T[k-1, v, h]``, after :meth:`evaluate` with ``lb``: a bound on the coverage of every walk in state
@@ -479,6 +478,13 @@ class ElementaryBound:
                                 seconds=time.perf_counter() - t0, history=history)
 
 
+def best_labels(lab_val, lab_cnt) -> np.ndarray:
+    """The best label value of every state (``-inf`` where it has none): ``lab_val[..., :lab_cnt]`` maximised over
+    its last axis."""
+    held = np.arange(lab_val.shape[-1]) < lab_cnt[..., None]
+    return np.where(held, lab_val, NEG).max(axis=-1)
+
+
 def coverage(bm, u, walk) -> float:
     """The mass ``u`` a walk (``(step, node)`` waypoints) covers, each element once."""
     return float(u[np.unique(np.concatenate([bm.seen(k, v) for k, v in walk]))].sum()) if walk else 0.0
@@ -518,5 +524,5 @@ def root_states(problem, bm):
     return np.array(rk, dtype=np.int64), np.array(rv, dtype=np.int64), np.full(len(rk), h, dtype=np.int64)
 
 
-__all__ = ["DSSR_ITERATIONS", "ElementaryBound", "ElementaryResult", "GROW", "LABELS", "WORDS", "coverage",
-           "grown_memory", "root_states"]
+__all__ = ["DSSR_ITERATIONS", "ElementaryBound", "ElementaryResult", "GROW", "LABELS", "WORDS", "best_labels",
+           "coverage", "grown_memory", "root_states"]

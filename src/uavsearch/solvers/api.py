@@ -7,9 +7,10 @@ from dataclasses import replace
 
 from ..errors import InputError, UavsearchError
 from .. import validate
-from ..models.registry import DEFAULT_FORMULATION, FORMULATIONS, build_spec, for_formulation, get_formulation
+from ..models.registry import (DEFAULT_FORMULATION, FORMULATIONS, build_budget, build_spec, for_formulation,
+                               get_formulation)
 from ..problem.walk import check_walk, make_walk, walk_objective
-from ..defaults import FIXING_SHARE, MIN_SOLVER_SECONDS
+from ..defaults import MIN_SOLVER_SECONDS
 from .registry import get_backend
 from .result import PROOF_GAP, Primal, SolveOptions, SolveResult, Status, Termination, relative_gap, termination_of
 
@@ -114,8 +115,8 @@ def solve(problem, solver: str = "bnb", formulation: str = DEFAULT_FORMULATION,
 
         kernel_seconds = sum(warm_up(kernels).values())
     t0 = time.perf_counter()
-    budget = None if options.time_limit is None else FIXING_SHARE * max(options.time_limit - float(spent), 0.0)
-    spec = spec if spec is not None else build_spec(problem, formulation, time_limit=budget)
+    spec = spec if spec is not None else build_spec(problem, formulation,
+                                                    time_limit=build_budget(options.time_limit, spent))
     t_spec = time.perf_counter() - t0
     if options.time_limit is not None:
         # the time limit bounds the whole solve: what the model's build (and any shared build, ``spent``) took

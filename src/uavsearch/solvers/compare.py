@@ -59,8 +59,8 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
     """
     from tqdm import tqdm
 
-    from ..defaults import FIXING_SHARE
     from ..models import build_spec
+    from ..models.registry import build_budget
     from .api import solve
     from .lp_bound import root_lp_bound
     from .registry import get_backend_class
@@ -92,9 +92,9 @@ def compare(problem, solvers: list[str], formulations: list[str], options: Solve
             native = get_backend_class(solver).native
             if not native and form not in specs:
                 t0 = time.perf_counter()
-                # a formulation's own presolve keeps to its share of the limit (defaults.FIXING_SHARE), as in solve()
-                budget = None if options.time_limit is None else FIXING_SHARE * options.time_limit
-                specs[form] = build_team_spec(problem, form) if team else build_spec(problem, form, time_limit=budget)
+                # a formulation's own presolve keeps to its share of the limit, as in solve()
+                specs[form] = (build_team_spec(problem, form) if team
+                               else build_spec(problem, form, time_limit=build_budget(options.time_limit)))
                 if without:
                     specs[form] = specs[form].without(*without)
                 build_time[form] = time.perf_counter() - t0
