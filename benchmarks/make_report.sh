@@ -6,12 +6,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" != "--report" ]; then
   # 1. The comparison: 5 seeds x K in {6..14} x dense/scattered; bnb and every MILP backend on
-  #    paper-corrected, flow and flow-fixed; a 10 s limit per run (the paper's available time K x 20 s
-  #    would take days for the formulations that do not finish); three seeds of each solver that has one
-  #    (MIPLIB 2017's performance variability; about 2 hours).
+  #    paper-corrected, flow, flow-fixed and flow-fixed-bidirectional; a 10 s limit per run (the paper's available
+  #    time K x 20 s would take days for the formulations that do not finish); three seeds of each solver that has
+  #    one (MIPLIB 2017's performance variability; about 2 hours).
   uavsearch sweep --db results/comparison.sqlite --seeds 5 --K 6,8,10,12,14 \
-      --formulations paper-corrected,flow,flow-fixed --solvers highs,scip,cpsat,cvxpy,bnb --time-limit 10 \
-      --solver-seeds 0,1,2 --workers 2 --budget 2.5
+      --formulations paper-corrected,flow,flow-fixed,flow-fixed-bidirectional --solvers highs,scip,cpsat,cvxpy,bnb \
+      --time-limit 10 --solver-seeds 0,1,2 --workers 2 --budget 3
   # 2. The targets: flow-fixed on all 20 seeds, HiGHS at the paper's available time (K x 20 s),
   #    SCIP and CP-SAT at 60 s for K <= 10 on seeds 0-9.
   uavsearch sweep --db results/targets.sqlite --seeds 20 --K 6,8,10,12,14 --formulations flow-fixed \

@@ -1,14 +1,18 @@
 """Tables of ``measure_table1_fixed.py`` records: per solver, type and K, how many instances were proved within the
 limit (wall seconds, the fixing included), the seconds, the pairs kept and the fixing's and the solver's seconds.
+It reads ``measure_fixing_elementary.py``'s records too (HiGHS at 60 s, which they do not record).
 
-    python benchmarks/summarize_table1_fixed.py RECORDS.jsonl
+    python benchmarks/summarize_table1_fixed.py RECORDS.jsonl [RECORDS.jsonl ...]
 """
 import collections
 import json
 import statistics as st
 import sys
 
-rows = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
+rows = [json.loads(line) for path in sys.argv[1:] for line in open(path) if line.strip()]
+for r in rows:
+    r.setdefault("solver", "highs")
+    r.setdefault("time_limit", 60.0)
 groups = collections.defaultdict(list)
 for r in rows:
     groups[(r["formulation"], r["solver"], r["time_limit"], r["kind"], r["K"])].append(r)

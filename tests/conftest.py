@@ -69,3 +69,20 @@ def oracle():
         return cache[case_id, problem.turns]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def full_memory(problems, oracle):
+    """``full_memory(case)``: the case's problem, its enumerated optimum, its operators and the words of memory that
+    hold every element, for the element-memory DPs' "every element remembered is the optimum" tests (skips a case
+    with more elements than 8 words hold)."""
+    from uavsearch.native.bounds import StateBound
+
+    def get(case):
+        p = problems(case)
+        bm = StateBound(p)
+        if bm.E > 64 * 8:
+            pytest.skip("more elements than 8 words of memory")
+        return p, oracle(case.id, p)[0], bm, -(-bm.E // 64)
+
+    return get

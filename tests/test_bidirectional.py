@@ -40,17 +40,31 @@ def test_bidirectional_dp_is_a_bound_below_the_pairwise_dp(case, problems, oracl
 
 @pytest.mark.parametrize("case", [c for c in CASES if c.K >= 2 and ("scaled" in c.id or c.id.endswith(("-s1", "-s5")))],
                          ids=lambda c: c.id)
-def test_full_memory_without_merges_is_the_optimum(case, problems, oracle):
+def test_full_memory_without_merges_is_the_optimum(case, full_memory):
+    p, opt, bm, words = full_memory(case)
+    # DSSR off: one round from the whole memory (the ``memory`` DSSR starts from)
+    res = BidirectionalBound(bm, p, labels=4096, words=words).dssr(bm.w, bm.w, iterations=1, memory=np.arange(bm.E))
+    assert res.merges == (0, 0) and res.iterations == 1
+    assert np.array_equal(res.memory, np.arange(bm.E))
+    assert res.bound == pytest.approx(opt, rel=1e-9, abs=1e-15)
+
+
+def test_dssr_from_a_given_memory_stays_a_bound(problems, oracle):
+    """DSSR started from the heaviest elements (or run for one round on them: DSSR off) is still a bound, never above
+    the pairwise DP; a memory larger than the labels hold is refused."""
+    case = next(c for c in CASES if c.id.startswith("fixed-wing-dense") and "free" in c.id)
     p = problems(case)
     opt = oracle(case.id, p)[0]
     bm = StateBound(p)
-    if bm.E > 64 * 8:
-        pytest.skip("more elements than 8 words of memory")
-    words = -(-bm.E // 64)
-    bb = BidirectionalBound(bm, p, labels=4096, words=words)
-    b, _ = bb.evaluate(bm.w, bm.w, np.arange(bm.E))
-    assert bb.fstats[1] == 0 and bb.bstats[1] == 0                # no merges
-    assert b == pytest.approx(opt, rel=1e-9, abs=1e-15)
+    scale = max(float(bm.w.sum()), 1e-300)
+    pairwise = _pairwise_bound(p, bm, bm.w)
+    heaviest = np.argsort(-bm.w, kind="stable")[:64]
+    for iterations in (1, 6):
+        res = BidirectionalBound(bm, p, 16, 1).dssr(bm.w, bm.w, iterations=iterations, memory=heaviest)
+        assert opt - TOL * scale <= res.bound <= pairwise + TOL * scale
+        assert set(heaviest.tolist()) <= set(res.memory.tolist())
+    with pytest.raises(ValueError, match="capacity"):
+        BidirectionalBound(bm, p, 16, 1).dssr(bm.w, bm.w, memory=np.arange(65))
 
 
 def test_the_plain_python_kernels_give_the_compiled_labels():

@@ -59,13 +59,8 @@ def test_ng_sets_forget_and_stay_a_bound(case, problems, oracle):
 
 @pytest.mark.parametrize("case", [c for c in CASES if "scaled" in c.id or c.id.endswith(("-s1", "-s5", "-s7"))],
                          ids=lambda c: c.id)
-def test_full_memory_without_merges_is_the_optimum(case, problems, oracle):
-    p = problems(case)
-    opt = oracle(case.id, p)[0]
-    bm = StateBound(p)
-    if bm.E > 64 * 8:
-        pytest.skip("more elements than 8 words of memory")
-    words = -(-bm.E // 64)
+def test_full_memory_without_merges_is_the_optimum(case, full_memory):
+    p, opt, bm, words = full_memory(case)
     eb = ElementaryBound(bm, labels=4096, words=words)
     res = eb.dssr(bm.w, bm.w, root_states(p, bm), iterations=1, memory=np.arange(bm.E))
     assert res.merges == 0

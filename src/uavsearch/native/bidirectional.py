@@ -213,6 +213,11 @@ class BidirectionalBound:
         self.stats = np.zeros(4, dtype=np.int64)
         self.starts = root_states(problem, bm)
 
+    @property
+    def capacity(self) -> int:
+        """The most memory elements a label can hold (64 per word)."""
+        return 64 * self.nw
+
     def _relf(self, cmask):
         """``relf[(k-1) n + v]``: the memory elements some walk from ``v`` at step ``k`` sees at a later step."""
         bm = self.bm
@@ -384,8 +389,8 @@ class BidirectionalBound:
     def dssr(self, u, x, iterations: int = DSSR_ITERATIONS, grow: int = GROW, lb: float | None = None,
              time_limit: float | None = None, full_price: bool = True,
              through: np.ndarray | None = None, rel_slack: float = 2e-9,
-             candidates: bool = True) -> BidirectionalResult:
-        """Grow the memory from empty by the elements the joined maximiser is credited beyond their value (see
+             candidates: bool = True, memory=None) -> BidirectionalResult:
+        """Grow the memory from ``memory`` (default: empty) by the elements the joined maximiser is credited beyond their value (see
         :meth:`~.elementary.ElementaryBound.dssr`); the least bound over the iterations, at least ``lb``.  A
         maximiser worth more than ``lb`` (a real walk) becomes the ``lb`` of the iterations after it, less
         ``rel_slack`` of the mass (so that its own labels, and the states it passes, stay); with ``candidates``
@@ -393,12 +398,14 @@ class BidirectionalBound:
         ``through`` (``(K, n, Hs)``, with ``lb``): lowered in place after every DP to :meth:`through_values`."""
         bm = self.bm
         t0 = time.perf_counter()
-        memory = np.zeros(0, dtype=np.int64)
+        capacity = self.capacity
+        memory = np.zeros(0, dtype=np.int64) if memory is None else np.unique(np.asarray(memory, dtype=np.int64))
+        if memory.size > capacity:
+            raise ValueError(f"memory set of {memory.size} elements > capacity {capacity}")
         history, walk, walk_value, it, best = [], None, NEG, 0, np.inf
         best_walk, best_walk_value = None, NEG
         slack = rel_slack * max(float(np.sum(u)), 1e-300)
         floor = NEG if lb is None else float(lb)
-        capacity = 64 * self.nw
         for it in range(1, max(iterations, 1) + 1):  # noqa: B007 (reported)
             xe = np.array(x, dtype=np.float64)
             if full_price and memory.size:
