@@ -232,6 +232,7 @@ def _entries():
     add("ascent", "time_limit", number(0, lo_open=True, optional=True, hi=604800),
         lambda w, v: ascent(w.team, w.team_walks, time_limit=v))
     add("ascent", "rounds", integer(1, 1000), lambda w, v: ascent(w.team, w.team_walks, rounds=v))
+    add("ascent", "block", integer(1, 2), lambda w, v: ascent(w.team, w.team_walks, block=v))
 
     from uavsearch.solvers import SolveOptions, solve
 

@@ -11,7 +11,7 @@ from uavsearch.problem import FreeStart
 from uavsearch.problem.team import build_team, team_of
 from uavsearch.scenario import Platform, dense_instance
 from uavsearch.solvers import solve
-from uavsearch.solvers.team import ascent, sequential
+from uavsearch.solvers.team import ASCENT_ROUNDS, ascent, sequential
 
 PICK = [c for c in CASES if c.id.endswith(("free-s1", "state-s2", "reloc-s5", "free-s7", "scaled1e-06-s22"))]
 #: the quick suite runs the first case; the slow set all of them
@@ -86,6 +86,48 @@ def test_ascent_keeps_the_plan_feasible_and_never_loses(case):
         assert value == pytest.approx(team.objective(walks), rel=1e-12, abs=1e-15)
         assert seq.objective * (1 - 1e-12) <= value <= best * (1 + 1e-12) + 1e-15, name
         assert 1 <= rounds
+
+
+@pytest.mark.parametrize("case", CASES_MARKED)
+def test_the_pair_ascent_ends_where_no_pair_can_do_better(case):
+    """ascent(block=2) re-plans every pair jointly: its plan is feasible, never worse than the one given, at most the
+    enumerated optimum, and (when it stops by itself) a local optimum: no pair re-planned on what the others leave
+    covers more.  A team no larger than the block is the joint solve's work and comes back as it was."""
+    from uavsearch.solvers.team import _replan
+
+    for name, team in _teams(case):
+        seq, _ = _plan(team)
+        walks, value, rounds = ascent(team, seq.walks, block=2)
+        if len(team.members) <= 2:
+            assert (walks, rounds) == (list(seq.walks), 0), name
+            continue
+        best = solve(team, "enumerate").objective
+        assert team.check(walks) == [], name
+        assert seq.objective * (1 - 1e-12) <= value <= best * (1 + 1e-12) + 1e-15, name
+        assert value == pytest.approx(team.objective(walks), rel=1e-12, abs=1e-15)
+        assert 1 <= rounds
+        if rounds == ASCENT_ROUNDS:
+            continue                                   # stopped by its round limit: no local optimum promised
+        for ids in [(0, 1), (0, 2), (1, 2)]:
+            new = _replan(team, walks, ids, None)
+            cand = list(walks)
+            for j, w in zip(ids, new):
+                cand[j] = w
+            assert team.objective(cand) <= value * (1 + 1e-12) + 1e-15, (name, ids)
+
+
+def test_the_pair_ascent_lifts_three_aircraft_above_the_single_ascent():
+    """Scattered-3, three fixed wings, K = 6 (measured: 0.49275 -> 0.50725): the sequential plan, which no aircraft
+    alone can improve, is improved by re-planning a pair jointly."""
+    from uavsearch.scenario import scattered_instance
+
+    team = build_team(scattered_instance(3), [Platform()] * 3, 6, dilated=False)
+    seq, _ = _plan(team)
+    one, v1, _ = ascent(team, seq.walks)
+    assert v1 == pytest.approx(seq.objective, rel=1e-12)
+    two, v2, _ = ascent(team, one, block=2)
+    assert team.check(two) == [] and v2 > v1 * (1 + 1e-3)
+    assert v2 == pytest.approx(team.objective(two), rel=1e-12)
 
 
 @pytest.mark.slow

@@ -127,15 +127,20 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     kernel_seconds = BranchAndBoundBackend.warm_up([g for m in team.members for g in groups_for(m, team=True)])
     t0 = time.perf_counter()
     search = TeamBranchAndBound(team, time_limit=options.time_limit, rel_gap=options.rel_gap)
-    # the first incumbent within half the limit, improved by the coordinate ascent within half of what is left;
-    # the search has the rest (the limit bounds the whole solve)
+    # the first incumbent within half the limit, improved by the coordinate ascent within half of what is left
+    # (each aircraft, then, from three aircraft on, each pair re-planned jointly); the search has the rest (the
+    # limit bounds the whole solve)
     seed = sequential(team, formulation, None if options.time_limit is None else 0.5 * options.time_limit)
     ascended = None
     if seed.walks is not None:
-        left = None if options.time_limit is None else 0.5 * (options.time_limit - (time.perf_counter() - t0))
+        t_a = time.perf_counter()
+        left = None if options.time_limit is None else 0.5 * (options.time_limit - (t_a - t0))
         walks, ascended = seed.walks, seed.objective
-        if left is None or left > MIN_SOLVER_SECONDS:        # the sequential plan may have used the limit up
-            walks, ascended, _ = ascent(team, seed.walks, left)
+        for block in ASCENT_BLOCKS:
+            rest = None if left is None else left - (time.perf_counter() - t_a)
+            if rest is not None and rest <= MIN_SOLVER_SECONDS:   # the sequential plan may have used the limit up
+                break
+            walks, ascended, _ = ascent(team, walks, rest, block=block)
         search.offer(team.paths(walks))
     t1 = time.perf_counter()
     if options.time_limit is not None:
@@ -220,27 +225,32 @@ def sequential(team, formulation: str | None = None, time_limit: float | None = 
                    termination=Termination.HEURISTIC, extra={"members_at_limit": at_limit} if time_limit else None)
 
 
-#: rounds of :func:`ascent` at most (each re-plans every aircraft once)
+#: rounds of :func:`ascent` at most (each re-plans every block of aircraft once)
 ASCENT_ROUNDS = 4
+#: the block sizes :func:`ascent` re-plans jointly: one aircraft (the single-aircraft bnb), or two (the team search)
+ASCENT_BLOCKS = (1, 2)
 
 
-def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_ROUNDS):
-    """Block coordinate ascent on a team plan: each aircraft in turn is re-planned optimally (bnb) on the map the
-    others leave, keeping clear of their (step, node) pairs under separation, and its new walk is kept when the
-    plan covers more.  Every plan it passes through is feasible and no worse than ``walks``; it stops after a round
-    without gain, after ``rounds`` rounds, or at ``time_limit``.  Returns ``(walks, value, rounds run)``: a
-    heuristic, no bound (a local optimum: no single aircraft can do better alone)."""
+def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_ROUNDS, block: int = 1):
+    """Block coordinate ascent on a team plan: each block of ``block`` aircraft in turn (every aircraft, or every
+    pair) is re-planned optimally on the map the others leave, keeping clear of their (step, node) pairs under
+    separation, and the new walks are kept when the plan covers more, for rounds until none gains.  A block of one
+    is the single-aircraft bnb; a pair is the team search (:class:`~uavsearch.native.team.TeamBranchAndBound`) on the
+    two residual problems, started from their current walks and, under ``time_limit``, given an equal share of
+    what is left of the round (stopped at it, its best plan is kept).  Every plan it passes through is feasible and
+    no worse than ``walks``; it stops after a round without gain, after ``rounds`` rounds, or at ``time_limit``.
+    Returns ``(walks, value, rounds run)``: a heuristic, no bound (a local optimum: no block can do better alone)."""
     from .. import validate
     from ..defaults import MAX_TIME_LIMIT
-    from ..problem.team import TeamProblem, residual
+    from ..problem.team import TeamProblem
     from ..problem.walk import Walk
-    from .api import solve
 
     validate.instance("team", team, TeamProblem, "a TeamProblem (build_team)")
     walks = validate.sequence("walks", walks, lambda f, v: validate.instance(f, v, Walk, "a Walk"),
                               min_len=len(team.members), max_len=len(team.members))
     time_limit = validate.number("time_limit", time_limit, 0, MAX_TIME_LIMIT, lo_open=True, allow_none=True)
     rounds = validate.integer("rounds", rounds, 1, 1000)
+    block = validate.integer("block", block, min(ASCENT_BLOCKS), max(ASCENT_BLOCKS))
     broken = team.check(walks)
     if broken:
         raise InputError("walks", broken[0], "the plan to improve must be feasible")
@@ -249,31 +259,55 @@ def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_RO
     best = team.objective(walks)
     done = 0
     n = len(team.members)
-    if n < 2:
-        return walks, best, 0
+    if n <= block:
+        return walks, best, 0                    # one block is the whole team: that is the joint solve's work
+    blocks = list(itertools.combinations(range(n), block))
     for done in range(1, rounds + 1):  # noqa: B007 (reported)
         improved = False
-        for j in range(n):
+        for b, ids in enumerate(blocks):
             left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
             if left is not None and left <= MIN_SOLVER_SECONDS:
                 return walks, best, done
-            others = walks[:j] + [None] + walks[j + 1:]
-            taken = [(wp.k, wp.node) for o in others if o is not None for wp in o.waypoints] \
-                if team.separation and team.same_lattice else []
-            try:
-                p = residual(team.members[j], team.sources[team.covered(others)], taken)
-            except InputError:
-                continue                           # the others leave this aircraft no walk: keep its own
-            r = solve(p, "bnb", DEFAULT_FORMULATION, SolveOptions(time_limit=left))
-            if r.walk is None:
+            share = None if left is None else max(left / (len(blocks) - b), MIN_SOLVER_SECONDS)
+            new = _replan(team, walks, ids, share)
+            if new is None:
                 continue
-            cand = walks[:j] + [r.walk] + walks[j + 1:]
+            cand = list(walks)
+            for j, w in zip(ids, new):
+                cand[j] = w
             value = team.objective(cand)
             if value > best * (1 + 1e-12) and not team.check(cand):
                 walks, best, improved = cand, value, True
         if not improved:
             break
     return walks, best, done
+
+
+def _replan(team, walks, ids: tuple, time_limit: float | None):
+    """The best walks of the aircraft ``ids`` on the map the others leave (their (step, node) pairs taken under
+    separation), from their current walks; ``None`` when the others leave one of them no walk."""
+    from ..native.team import TeamBranchAndBound
+    from ..problem.team import residual, team_of
+    from ..problem.walk import make_walk
+    from .api import solve
+
+    others = [None if j in ids else w for j, w in enumerate(walks)]
+    taken = [(wp.k, wp.node) for o in others if o is not None for wp in o.waypoints] \
+        if team.separation and team.same_lattice else []
+    covered = team.sources[team.covered(others)]
+    try:
+        members = [residual(team.members[j], covered, taken) for j in ids]
+    except InputError:
+        return None                                # the others leave an aircraft no walk: keep the block's own
+    if len(ids) == 1:
+        r = solve(members[0], "bnb", DEFAULT_FORMULATION, SolveOptions(time_limit=time_limit))
+        return None if r.walk is None else [r.walk]
+    sub = team_of(members, team.separation)
+    search = TeamBranchAndBound(sub, time_limit=time_limit)
+    search.offer(sub.paths([walks[j] for j in ids]))
+    search.solve()
+    return [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
+            for m, p in zip(sub.members, search.best_paths)]
 
 
 def enumerate_team(team) -> SolveResult:
