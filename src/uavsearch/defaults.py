@@ -33,6 +33,11 @@ PRICE_STEPS_TO_GO = 14
 #: 7-20 % fewer iterations to the same bound (five aircraft at dense K = 12, three at K = 10, seeds 0-2; docs/solvers.md).
 TEAM_SMOOTHING = 0.85
 
+#: The share of what a team solve's sequential plan leaves of its time limit that the coordinate ascent on it may
+#: take (``solvers/team.py::bnb_team``: each aircraft, then each pair re-planned); the search and the master have the
+#: rest.
+TEAM_ASCENT_SHARE = 1 / 2
+
 #: The share of a team solve's time limit the native search leaves for the set-packing master over the members'
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3
@@ -67,4 +72,4 @@ RESULT_SCHEMA_VERSION = "1"
 
 __all__ = ["DEFAULT_FORMULATION", "FIXING_SHARE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
            "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
-           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_MASTER_SHARE"]
+           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_ASCENT_SHARE", "TEAM_MASTER_SHARE"]

@@ -23,7 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..defaults import DEFAULT_FORMULATION, MIN_SOLVER_SECONDS, PROOF_GAP, TEAM_MASTER_SHARE
+from ..defaults import DEFAULT_FORMULATION, MIN_SOLVER_SECONDS, PROOF_GAP, TEAM_ASCENT_SHARE, TEAM_MASTER_SHARE
 from ..errors import InputError
 from .base import NativeBackend, register
 from .result import SolveOptions, SolveResult, Status, Termination, termination_of
@@ -134,7 +134,7 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     ascended = None
     if seed.walks is not None:
         t_a = time.perf_counter()
-        left = None if options.time_limit is None else 0.5 * (options.time_limit - (t_a - t0))
+        left = None if options.time_limit is None else TEAM_ASCENT_SHARE * (options.time_limit - (t_a - t0))
         walks, ascended = seed.walks, seed.objective
         for block in ASCENT_BLOCKS:
             rest = None if left is None else left - (time.perf_counter() - t_a)
