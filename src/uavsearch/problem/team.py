@@ -27,7 +27,7 @@ from .elements import Elements
 from .kinematics import WalkStructure
 from .problem import DEFAULT_TAU, SearchProblem, build_problem
 from .start import FreeStart, Start
-from .walk import Walk, check_walk, model_path
+from .walk import Walk, check_walk, make_walk, model_path
 
 #: a team of more than this many aircraft is refused (the joint model grows linearly, the enumeration
 #: exponentially; real searches fly a handful)
@@ -84,6 +84,12 @@ class TeamProblem:
     def paths(self, walks: list[Walk]) -> list[list[tuple[int, int]]]:
         """The walks as the native searches hold them: per member, ``(step, model index)`` of each waypoint."""
         return [list(zip(w.steps, model_path(m, w))) for m, w in zip(self.members, walks)]
+
+    def walks_of(self, paths) -> list[Walk]:
+        """The inverse of :meth:`paths`: a native search's ``(step, model index)`` per member as walks (step-0 start
+        states left out)."""
+        return [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
+                for m, p in zip(self.members, paths)]
 
     def objective(self, walks: list[Walk]) -> float:
         return float(self.weights[self.covered(walks)].sum())

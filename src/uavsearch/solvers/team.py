@@ -112,7 +112,6 @@ _SEARCH_MESSAGES = {Termination.INFEASIBLE: "search finished: no team plan", Ter
 
 def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResult:
     """The joint branch and bound; statuses as the single-aircraft ``bnb`` (a time limit is never optimal)."""
-    from ..problem.walk import make_walk
     from .api import enforce_supports
     from .bnb import BranchAndBoundBackend, native_outcome
     from ..native.team import TeamBranchAndBound
@@ -159,8 +158,7 @@ def bnb_team(team, options: SolveOptions, formulation: str | None) -> SolveResul
     t2 = time.perf_counter()
     walks = None
     if search.best_paths is not None:
-        walks = [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
-                 for m, p in zip(team.members, search.best_paths)]
+        walks = team.walks_of(search.best_paths)
     extra = {"root_bound": float(search.root_bound), "plain_root_bound": float(search.plain_root_bound),
              **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}),
              "sequential_objective": seed.objective, "ascent_objective": ascended,
@@ -236,8 +234,8 @@ def ascent(team, walks, time_limit: float | None = None, rounds: int = ASCENT_RO
     pair) is re-planned optimally on the map the others leave, keeping clear of their (step, node) pairs under
     separation, and the new walks are kept when the plan covers more, for rounds until none gains.  A block of one
     is the single-aircraft bnb; a pair is the team search (:class:`~uavsearch.native.team.TeamBranchAndBound`) on the
-    two residual problems, started from their current walks and, under ``time_limit``, given an equal share of
-    what is left of the round (stopped at it, its best plan is kept).  Every plan it passes through is feasible and
+    two residual problems, started from their current walks.  Under ``time_limit`` every block's solve is given an
+    equal share of what is left of the round (stopped at it, its best plan is kept).  Every plan it passes through is feasible and
     no worse than ``walks``; it stops after a round without gain, after ``rounds`` rounds, or at ``time_limit``.
     Returns ``(walks, value, rounds run)``: a heuristic, no bound (a local optimum: no block can do better alone)."""
     from .. import validate
@@ -288,7 +286,6 @@ def _replan(team, walks, ids: tuple, time_limit: float | None):
     separation), from their current walks; ``None`` when the others leave one of them no walk."""
     from ..native.team import TeamBranchAndBound
     from ..problem.team import residual, team_of
-    from ..problem.walk import make_walk
     from .api import solve
 
     others = [None if j in ids else w for j, w in enumerate(walks)]
@@ -306,8 +303,7 @@ def _replan(team, walks, ids: tuple, time_limit: float | None):
     search = TeamBranchAndBound(sub, time_limit=time_limit)
     search.offer(sub.paths([walks[j] for j in ids]))
     search.solve()
-    return [make_walk(m, [k for k, _ in p if k > 0], [v for k, v in p if k > 0])
-            for m, p in zip(sub.members, search.best_paths)]
+    return sub.walks_of(search.best_paths)
 
 
 def enumerate_team(team) -> SolveResult:
