@@ -114,7 +114,9 @@ BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
           "pairwise+lagrangian+python-search": dict(pairwise=True, lagrangian_iterations=40, compiled=False),
           # prices re-split by subgradient steps at every node of the first 6 waypoints (issue 10 ablation)
           "pairwise+lagrangian+node-prices": dict(pairwise=True, lagrangian_iterations=40, node_price_depth=6,
-                                                  node_price_iterations=3)}
+                                                  node_price_iterations=3),
+          # the search's state fixing switched off (it is on in every other variant; issue 24's eighth part)
+          "pairwise+lagrangian+no-state-fixing": dict(pairwise=True, lagrangian_iterations=40, state_fixing=False)}
 
 
 @pytest.mark.parametrize("bound", grid(list(BOUNDS), ["pairwise+lagrangian"]))
@@ -133,7 +135,8 @@ def test_native_bound_variants(benchmark, problem_cache, bound, K):
 
     bb, finished, proved = benchmark.pedantic(run, rounds=1, iterations=1)
     benchmark.extra_info.update({"status": "optimal" if finished else "feasible", "objective": bb.best_value,
-                                 "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K})
+                                 "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K,
+                                 "state_fixing": bb.state_fixing_result})
 
 
 @pytest.mark.parametrize("K", grid([14, 20, 24, 30], [4]))

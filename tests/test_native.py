@@ -54,6 +54,38 @@ def test_node_prices_keep_the_optimum(case, problems, oracle):
     assert finished and s.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
 
 
+def _states_of(p, walk):
+    """``(k, model node, heading slot)`` of every waypoint of an enumerated walk ``[(k, lattice id)]``."""
+    from uavsearch.problem.kinematics import NO_HEADING
+
+    prev = p.start_nodes[1] if p.start_nodes is not None else None
+    out = []
+    for k, node in walk:
+        i = p.index_of(node)
+        h = 0 if not p.fixed_wing else (NO_HEADING if prev is None else p.structure.step_heading(prev, i))
+        out.append((k, i, h))
+        prev = i
+    return out
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_state_fixing_keeps_the_optimal_walk(case, problems, oracle):
+    """State fixing after the root work, and again against every better walk found, kills only the (step, state)
+    pairs no walk better than the incumbent passes through: at the end every state of an enumerated optimal walk
+    still lives, the optimum is enumeration's, and the problem's own aliveness is untouched."""
+    p = problems(case)
+    best, walk, _ = oracle(case.id, p)
+    before = p.structure.alive.copy()
+    s = BranchAndBound(p)
+    finished, bound = s.solve()
+    assert finished and s.best_value == pytest.approx(best, rel=1e-9, abs=1e-15)
+    assert bound >= best - 1e-12 * max(float(p.elements.weights.sum()), 1e-300)
+    assert s.state_fixing_result is not None and s.state_fixing_result["states_kept"] >= len(walk)
+    for k, v, h in _states_of(p, walk):
+        assert s.bm.alive[k - 1, v, h], (k, v, h)
+    assert np.array_equal(p.structure.alive, before)
+
+
 def _search(p, **kw):
     s = BranchAndBound(p, **kw)
     finished, bound = s.solve()
@@ -70,7 +102,7 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
     p = problems(case)
     best, _, _ = oracle(case.id, p)
     for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False},
-               {"price_depth": p.K}, {"price_depth": p.K, "kept_prices": False}):
+               {"price_depth": p.K}, {"price_depth": p.K, "kept_prices": False}, {"state_fixing": False}):
         c, fc, _ = _search(p, compiled=True, **kw)
         py, fp, _ = _search(p, compiled=False, **kw)
         assert fc and fp
@@ -95,6 +127,10 @@ def test_compiled_search_beyond_enumeration(seed, K):
         py, fp, _ = _search(p, compiled=False, **kw)
         assert fc and fp and c.nodes == py.nodes, kw
         assert c.best_value == pytest.approx(py.best_value, rel=1e-12)
+        # state fixing against the incumbent, and again against the better walks found (the same pairs both ways)
+        fix_c, fix_py = c.state_fixing_result, py.state_fixing_result
+        assert fix_c == {**fix_py, "seconds": fix_c["seconds"]}
+        assert fix_c["states_kept"] < fix_c["states_alive"]
 
 
 @pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
@@ -142,3 +178,22 @@ def test_the_price_depth_is_one_rule_and_an_option():
     for bad in (-1, 10**6, "x"):
         with pytest.raises(InputError, match="price_depth"):
             solve(p, "bnb", options=SolveOptions(solver_options={"price_depth": bad}))
+
+
+def test_state_fixing_is_a_solver_option():
+    """``--solver-option state_fixing=false`` switches the search's state fixing off: the same optimum, no record of
+    it in the result; a value that is not a boolean is refused naming the option."""
+    from uavsearch.errors import InputError
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+    from uavsearch.solvers import SolveOptions, solve
+
+    p = build_problem(dense_instance(0), 10, dilated=False)
+    on = solve(p, "bnb")
+    off = solve(p, "bnb", options=SolveOptions(solver_options={"state_fixing": "false"}))
+    assert on.status.value == off.status.value == "optimal"
+    assert on.objective == pytest.approx(off.objective, rel=1e-12)
+    fixing = on.extra["state_fixing"]
+    assert 0 < fixing["states_kept"] < fixing["states_alive"] and "state_fixing" not in off.extra
+    with pytest.raises(InputError, match="state_fixing"):
+        solve(p, "bnb", options=SolveOptions(solver_options={"state_fixing": "maybe"}))

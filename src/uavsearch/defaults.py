@@ -42,6 +42,10 @@ TEAM_ASCENT_SHARE = 1 / 2
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3
 
+#: Bound-based fixing (the formulations' state fixing, ``models/fixing.py``, and the search's, ``native/search.py``):
+#: a (state, step) pair is kept when its bound reaches the incumbent less this share of the map's total mass.
+FIX_TOLERANCE = 1e-9
+
 #: The share of a solve's time limit a formulation's own presolve may take (``flow-fixed-bidirectional``'s element-memory
 #: DP stops its rounds there, ``models/fixing.py``); the solver has the rest.
 FIXING_SHARE = 1 / 2
@@ -70,6 +74,7 @@ MAX_MISSION_STEPS = 10_000
 #: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
 RESULT_SCHEMA_VERSION = "1"
 
-__all__ = ["DEFAULT_FORMULATION", "FIXING_SHARE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS",
-           "MAX_STATE_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED",
-           "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_ASCENT_SHARE", "TEAM_MASTER_SHARE"]
+__all__ = ["DEFAULT_FORMULATION", "FIXING_SHARE", "FIX_TOLERANCE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE",
+           "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_STATE_STEPS",
+           "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED", "PROOF_GAP",
+           "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_ASCENT_SHARE", "TEAM_MASTER_SHARE"]

@@ -29,14 +29,13 @@ from dataclasses import replace
 import numpy as np
 import scipy.sparse as sp
 
+from ..defaults import FIX_TOLERANCE
 from ..errors import InputError
 from ..native.bounds import ThroughBounds
 from ..problem.walk import Walk, walk_objective
 from .algebra import Rows, equation
 from .spec import BILPSpec, inf_array
 
-#: relative tolerance (of the total mass) below the incumbent that a pair's bound may fall and still be kept
-FIX_TOLERANCE = 1e-9
 
 
 #: the element-memory DP of ``elementary=True`` fixing: labels per state, 64-element words of memory, DSSR rounds
@@ -84,7 +83,7 @@ def state_fixing(problem, incumbent="auto", elementary: bool = False, method: st
     if method == "bidirectional":
         from ..native.search import BranchAndBound
 
-        root = BranchAndBound(problem, bound=tb.bm)
+        root = BranchAndBound(problem, bound=tb.bm, state_fixing=False)     # the fixing is done here
         root.prepare()
         before = tb.walk_value
         tb.use_search_root(root)

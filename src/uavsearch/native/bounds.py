@@ -63,7 +63,8 @@ class StateBound:
             self.overlap_op = sp.vstack(blocks, format="csr")
             # one matvec gives the rewards and the overlaps
             self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
-        self.alive = problem.structure.alive.reshape(self.K, self.n, self.Hs)
+        # its own copy: state fixing kills pairs in place (:meth:`kill_states`), never the problem's
+        self.alive = problem.structure.alive.reshape(self.K, self.n, self.Hs).copy()
         # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
         self.alive_pen = np.where(self.alive, 0.0, NEG)
         self.move_pen = np.where(self.valid, 0.0, NEG)
@@ -98,6 +99,29 @@ class StateBound:
         out.w = np.ascontiguousarray(w, dtype=np.float64)
         out._mark = np.zeros(self.E, dtype=bool)
         return out
+
+    def with_states(self, keep: np.ndarray) -> StateBound:
+        """The same operators with the (step, state) pairs outside ``keep`` (``(K, n, Hs)`` bool) dead: no walk of the
+        DP, the search or its roots passes through them (state fixing, :meth:`BranchAndBound._fix_states`), and the
+        compiled DP skips a node none of whose states lives at a step."""
+        keep = np.asarray(keep, dtype=bool).reshape(self.alive.shape)
+        out = copy.copy(self)
+        out.alive = self.alive & keep
+        out.alive_pen = np.where(out.alive, 0.0, NEG)
+        out._dp_alive = np.ascontiguousarray(out.alive_pen, dtype=np.float64)
+        out._kernel_arrays = None
+        out._mark = np.zeros(self.E, dtype=bool)
+        return out
+
+    def kill_states(self, dead: np.ndarray) -> None:
+        """The (step, state) pairs ``dead`` (``(K, n, Hs)`` bool) die in place: every DP and compiled search on these
+        operators, a running one included, sees it from its next pass (a search's state fixing against a better
+        incumbent).  The arrays are shared with the copies :meth:`with_weights` made of these operators, not with
+        those of :meth:`with_states`."""
+        dead = np.asarray(dead, dtype=bool).reshape(self.alive.shape)
+        self.alive &= ~dead
+        self.alive_pen[dead] = NEG
+        self._dp_alive[dead] = NEG
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
@@ -376,8 +400,12 @@ class ThroughBounds:
     method on the root bound (``iterations``), whose argmax walks double as incumbents.
     """
 
-    def __init__(self, problem, iterations: int = 40, traced_roots: int = 32, rollouts: int = 4) -> None:
-        bm = StateBound(problem, pairwise=True)
+    def __init__(self, problem, iterations: int = 40, traced_roots: int = 32, rollouts: int = 4,
+                 bound: StateBound | None = None) -> None:
+        # ``bound``: the problem's pairwise operators already built (a search's), else built here
+        bm = StateBound(problem, pairwise=True) if bound is None else bound
+        if not bm.pairwise and bm.K >= 2:
+            raise ValueError("ThroughBounds needs the pairwise operators")
         self.bm, self.problem = bm, problem
         K, n = bm.K, bm.n
         self.total = float(bm.w.sum())

@@ -16,8 +16,9 @@ The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBou
 * at walks of at most ``dp_depth`` waypoints the DP's argmax walk is evaluated exactly and offered;
 * ``forbid[k, v]`` removes waypoints (a team's separation: a node another aircraft holds at that step).
 
-The DFS stack lives in arrays the caller owns, so the loop stops after ``budget`` nodes and resumes where it
-stopped: the caller checks the clock and the shared incumbent between calls.  ``stats``: nodes, stack
+The DFS stack lives in arrays the caller owns, so the loop stops after ``budget`` nodes, or after the node that
+found a better walk, and resumes where it stopped: the caller checks the clock and the shared incumbent between
+calls, and fixes states against a better incumbent before the next node (as the Python search does).  ``stats``: nodes, stack
 pointer, done flag, best walk length, improved flag.
 """
 
@@ -115,6 +116,9 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx,
                    rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst)
             lev_i[sp] += 1
+            if stats[4]:                 # a better walk: back to the driver before the next node
+                stats[1] = sp
+                return
             continue
         # -- the node's bound: the backward DP on the rewards and overlaps of the uncovered weights (kept up
         # to date element by element), only on the cone of nodes the walk can still reach (within j moves of v
@@ -185,6 +189,9 @@ def dfs(moves, ops, settings, scratch, stack, budget):
         lev_n[d] = nc
         lev_i[d] = 0
         sp = d
+        if stats[4]:                     # the DP walk was better: back to the driver before the next node
+            stats[1] = sp
+            return
 
 
 def _threshold(best, rel_gap, eps):
@@ -334,6 +341,15 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
         rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
+            live = False
+            for hh in range(HEADING_SLOTS):
+                if alive_pen[kk - 1, v, hh] == 0.0:
+                    live = True
+                    break
+            if not live:                                 # no state of v lives at kk (state fixing): skip it
+                for hh in range(HEADING_SLOTS):
+                    V[kk, v, hh] = -np.inf
+                continue
             base = ((kk - 1) * n + v) * 6
             best_any = -np.inf
             for h in range(6):
@@ -344,10 +360,13 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
                 G[h] = g
                 best_any = max(best_any, g)
             for hin in range(6):
+                if alive_pen[kk - 1, v, hin] < 0.0:
+                    V[kk, v, hin] = -np.inf
+                    continue
                 b = G[turn_next[hin, 0]]
                 for ti in range(1, nt):
                     b = max(b, G[turn_next[hin, ti]])
-                V[kk, v, hin] = b + alive_pen[kk - 1, v, hin]
+                V[kk, v, hin] = b
             V[kk, v, 6] = best_any + alive_pen[kk - 1, v, 6]
     if k < 0:                                            # step 0 of a start state: no overlap, no aliveness
         for t in range(layer_end[-k]):

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import MIN_SOLVER_SECONDS, PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
+from ..defaults import FIX_TOLERANCE, MIN_SOLVER_SECONDS, PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
 from .beam import BEAM_WIDTH, beam_walk
@@ -104,7 +104,9 @@ class CompiledSearch:
         self.budget = 64
 
     def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
-            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None) -> None:
+            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None) -> None:
+        """``on_incumbent(value)``: called between chunks when the incumbent (this search's or the shared one) has
+        risen since the last call, before the next chunk runs (state fixing against it)."""
         bm = self.bm
         if not roots:
             return
@@ -116,6 +118,7 @@ class CompiledSearch:
         self.node_val[0] = value0
         stats = np.zeros(5, dtype=np.int64)
         best = np.zeros(1)
+        seen_best = NEG
         use_prices = lam is not None
         lam = lam if use_prices else self.u
         use_forbid = forbid is not None
@@ -157,6 +160,9 @@ class CompiledSearch:
                 self.pconst[0] = float((self.u - lu).sum())
             shared = search.shared.value if search.shared is not None else NEG
             best[0] = max(search.best_value, shared)
+            if on_incumbent is not None and best[0] > seen_best:
+                seen_best = best[0]
+                on_incumbent(seen_best)
             stats[4] = 0
             before = int(stats[0])
             t = time.perf_counter()
@@ -168,8 +174,10 @@ class CompiledSearch:
                 offer(float(best[0]), list(zip(self.best_k[:m].tolist(), self.best_v[:m].tolist())))
             if stats[2]:
                 return
-            # chunks of about 5 ms: the clock and the shared incumbent are looked at that often
-            self.budget = int(min(max(self.budget * 0.005 / max(dt, 1e-6), 16), 1 << 16))
+            # chunks of about 5 ms: the clock and the shared incumbent are looked at that often (a chunk that stopped
+            # at a better walk says nothing about the pace)
+            if not stats[4]:
+                self.budget = int(min(max(self.budget * 0.005 / max(dt, 1e-6), 16), 1 << 16))
 
 
 class KeptRewards:
@@ -224,7 +232,7 @@ class BranchAndBound(DepthFirstSearch):
                  kept_rewards: bool = True, cone: bool = True, kept_prices: bool = True, beam_width: int = BEAM_WIDTH,
                  greedy_starts: int = GREEDY_STARTS,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
-                 elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0,
+                 elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0, state_fixing: bool = True,
                  bound: StateBound | None = None) -> None:
         self.p = problem
         # ``bound``: the problem's operators already built (StateBound.with_weights), else built here
@@ -241,6 +249,12 @@ class BranchAndBound(DepthFirstSearch):
         self.elementary = (int(elementary_labels), int(elementary_words), int(elementary_iterations),
                            int(elementary_ng) or None)
         self.elementary_result = None
+        # state fixing after the root work (:meth:`_fix_states`); what it kept, once done
+        self.state_fixing = bool(state_fixing)
+        self.state_fixing_result: dict | None = None
+        self._through: np.ndarray | None = None       # the pairs' through-state bounds, kept to fix again
+        self._fixed_at = NEG                          # the incumbent value fixed against last
+        self._refix_pending = False
         self.w = self.bm.w
         # tolerances relative to the map's total mass: the same search on a map of mass 1e-6 as on mass 1
         self.eps = 1e-13 * max(float(self.w.sum()), 1e-300)
@@ -326,6 +340,8 @@ class BranchAndBound(DepthFirstSearch):
             self.best_value, self.best_path = value, list(path)
             self.improvements.append((value, self.best_path))
             self._publish(value)
+            # the Python search fixes states against it before its next node, where the compiled one does
+            self._refix_pending = self._through is not None
 
     # -- incumbents -----------------------------------------------------------------------------------------
     def greedy(self, starts=None) -> list[tuple[int, int]] | None:
@@ -420,7 +436,8 @@ class BranchAndBound(DepthFirstSearch):
 
         self._kernel.run(self, roots, self.counts, self.w, 0.0, lambda value, walk: self._offer(walk, value),
                          lam=self.lam if self.use_prices else None, price_depth=self.price_depth,
-                         dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1)
+                         dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1,
+                         on_incumbent=self._refix_states if self._through is not None else None)
 
     def prepare(self) -> list:
         """The root work: greedy incumbent, root prices, and the roots ``(bound, k0, v, h)``, best first."""
@@ -441,6 +458,9 @@ class BranchAndBound(DepthFirstSearch):
         if b:
             self._offer(b)
         self._tighten_root_prices(roots_fn)
+        if self.state_fixing and self.best_path and (self.bm.pairwise or self.K < 2):
+            self._fix_states()
+            starts = self._start_arrays()             # the root states still alive
         lam, const = self._priced()
         V, r = self.bm.value_to_go(lam, 0 if self.p.start_nodes is not None else 1)
         roots = roots_fn(V, r, const)
@@ -448,6 +468,39 @@ class BranchAndBound(DepthFirstSearch):
             roots = self._elementary_roots(starts, roots)
         self.root_bound = roots[0][0] if roots else NEG
         return roots
+
+    def _fix_states(self) -> None:
+        """State fixing: every (step, state) pair through which no walk can beat the incumbent dies.
+
+        A pair's bound is :class:`~.bounds.ThroughBounds`' (the pairwise DP forward into it plus backward out of it,
+        the smaller of the plain and the root-priced one); a pair below the incumbent (less ``1e-9`` of the mass)
+        is on no walk better than it, so removing it loses no such walk, and every walk at least as good as the
+        incumbent keeps all its pairs.  The search's DPs then run on the pairs left (:meth:`StateBound.with_states`):
+        the same nodes, each one cheaper (the compiled DP skips the dead nodes of every step).  A bound reported on
+        a time limit stays a bound: what was fixed out is worth less than the incumbent."""
+        from .bounds import ThroughBounds
+
+        t0 = time.perf_counter()
+        tb = ThroughBounds(self.p, iterations=0, traced_roots=0, rollouts=0, bound=self.bm)
+        tb.use_search_root(self)
+        alive = int(self.bm.alive.sum())
+        self._through, self._fixed_at = tb.bound, self.best_value
+        self.bm = self.bm.with_states(tb.keep(self.best_value, FIX_TOLERANCE))
+        self._kernel = None
+        self.state_fixing_result = {"states_alive": alive, "states_kept": int(self.bm.alive.sum()),
+                                    "refixed": 0, "seconds": time.perf_counter() - t0}
+
+    def _refix_states(self, value: float) -> None:
+        """State fixing again against a better incumbent ``value``: the same through-state bounds, a higher bar.
+        The pairs below it die in place (the compiled search reads the same arrays), between chunks of nodes."""
+        if value <= self._fixed_at:
+            return
+        self._fixed_at = value
+        dead = self.bm.alive & (self._through < value - FIX_TOLERANCE * max(float(self.w.sum()), 1e-300))
+        if dead.any():
+            self.bm.kill_states(dead)
+            self.state_fixing_result["refixed"] += 1
+            self.state_fixing_result["states_kept"] = int(self.bm.alive.sum())
 
     def _elementary_roots(self, starts, roots):
         """Each root's bound capped by the element-memory DP's, re-sorted best first.
@@ -497,6 +550,9 @@ class BranchAndBound(DepthFirstSearch):
 
     def _node(self, path, value, k, v, h, cap=np.inf):
         """A node (its bound ``cap``, from its parent: no child's bound needs to exceed it)."""
+        if self._refix_pending:
+            self._refix_pending = False
+            self._refix_states(self.best_value)
         self.nodes += 1
         walk = [p for p in path if p[0] > 0]
         if k == self.K:

@@ -46,8 +46,9 @@ COLUMNS_PER_PRICING = 4
 #: greedy walk (the Python greedy from 16 roots was two thirds of the pricing time; the search's first dive and its
 #: DP walks find the incumbent: the master converges to the same bound in 0.85 s instead of 2.4 s for two aircraft
 #: at dense-0 K = 10, 2.1 instead of 3.8 s for three, 16.7 instead of 27.6 s for five at K = 12); no node fixing
-#: and the operators built once per group (:meth:`_Group.bound`), which had been half of the pricing time
-PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0, "greedy_starts": 0}
+#: and the operators built once per group (:meth:`_Group.bound`), which had been half of the pricing time; no state
+#: fixing (a pricing search has no incumbent at its root, and explores a handful of nodes)
+PRICING_OPTIONS = {"lagrangian_iterations": 0, "beam_width": 0, "greedy_starts": 0, "state_fixing": False}
 
 
 @dataclass

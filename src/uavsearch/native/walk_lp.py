@@ -232,7 +232,7 @@ def walk_lp_bound(problem, time_limit: float | None = None,
     from .search import BranchAndBound
 
     t0 = time.perf_counter()
-    bb = BranchAndBound(problem)
+    bb = BranchAndBound(problem, state_fixing=False)        # the LP over every root state's walks
     bm, w, E = bb.bm, bb.w, bb.bm.E
     bb.prepare()                                   # greedy incumbent and the subgradient prices: the start
     start = bb._start_arrays()

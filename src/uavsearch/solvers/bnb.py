@@ -57,6 +57,7 @@ class BranchAndBoundBackend(NativeBackend):
         "beam_width": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
         "lagrangian_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
         "price_depth": lambda f, v: validate.from_text(validate.integer, v, f, 0, MAX_K),
+        "state_fixing": lambda f, v: validate.from_text(validate.boolean, v, f),
     }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
@@ -97,6 +98,7 @@ class BranchAndBoundBackend(NativeBackend):
             solver_version=self.version(), termination=termination,
             message="search finished" if finished else "time limit reached",
             extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver),
+                   **({"state_fixing": solver.state_fixing_result} if solver.state_fixing_result else {}),
                    **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}), "plain_root_bound": float(solver.plain_root_bound),
                    "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
                    "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
