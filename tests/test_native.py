@@ -27,6 +27,30 @@ def test_compiled_and_numpy_dp_agree(case, problems):
         assert np.allclose(a[np.isfinite(a)], b[np.isfinite(b)])
 
 
+@pytest.mark.skipif(not _dp_kernels.HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("case", PICK, ids=lambda c: c.id)
+def test_compiled_and_numpy_dp_agree_with_states_fixed(case, problems):
+    """Random (step, state) pairs killed, whole nodes at some steps among them (which the compiled DP skips, leaving
+    its buffer's -inf): the compiled and the numpy DP still agree, and every value is at most the unfixed one."""
+    p = problems(case)
+    rng = np.random.default_rng(1)
+    u = p.elements.weights * (rng.random(p.elements.num_elements) < 0.8)
+    k_from = 0 if p.start_nodes is not None else 1
+    full = StateBound(p, compiled=True)
+    keep = rng.random(full.alive.shape) < 0.7
+    keep[:, rng.random(full.n) < 0.3, :] = False                        # whole nodes dead at every step
+    c, n = full.with_states(keep), StateBound(p, compiled=False).with_states(keep)
+    died = c.kill_states(rng.random(c.alive.shape) < 0.1)
+    n.kill_states(~c.alive)
+    assert died.shape == (p.K, p.n) and not (died & c.alive.any(axis=2)).any()
+    (Vc, _), (Vn, _), (Vf, _) = c.value_to_go(u, k_from), n.value_to_go(u, k_from), full.value_to_go(u, k_from)
+    for k in range(max(k_from - 1, 0), p.K + 1):
+        a, b, f = np.asarray(Vc[k]), np.asarray(Vn[k]), np.asarray(Vf[k])
+        assert np.array_equal(np.isinf(a), np.isinf(b))
+        assert np.allclose(a[np.isfinite(a)], b[np.isfinite(b)])
+        assert np.all(a <= f + 1e-12)
+
+
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
 def test_root_bounds_are_upper_bounds(case, problems, oracle):
     p = problems(case)

@@ -88,6 +88,7 @@ class StateBound:
         # what the compiled DP reads: the moves, the aliveness penalties, the turn rule, every node as its cone
         self._dp_nbr = self.nbr.astype(np.int64)
         self._dp_alive = np.ascontiguousarray(self.alive_pen, dtype=np.float64)
+        self._dp_node_live = self.alive.any(axis=2)          # (K, n): the nodes with a live state at each step
         self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(HEADING_SLOTS)], dtype=np.int64)
         self._all_nodes = np.arange(self.n, dtype=np.int64)
         self._all_layers = np.full(self.K + 2, self.n, dtype=np.int64)
@@ -109,19 +110,25 @@ class StateBound:
         out.alive = self.alive & keep
         out.alive_pen = np.where(out.alive, 0.0, NEG)
         out._dp_alive = np.ascontiguousarray(out.alive_pen, dtype=np.float64)
+        out._dp_node_live = out.alive.any(axis=2)
         out._kernel_arrays = None
         out._mark = np.zeros(self.E, dtype=bool)
         return out
 
-    def kill_states(self, dead: np.ndarray) -> None:
+    def kill_states(self, dead: np.ndarray) -> np.ndarray:
         """The (step, state) pairs ``dead`` (``(K, n, Hs)`` bool) die in place: every DP and compiled search on these
         operators, a running one included, sees it from its next pass (a search's state fixing against a better
         incumbent).  The arrays are shared with the copies :meth:`with_weights` made of these operators, not with
-        those of :meth:`with_states`."""
+        those of :meth:`with_states`.  Returns the ``(K, n)`` node-steps that lost their last live state (a caller's
+        DP buffers must hold ``-inf`` there, since the compiled DP skips them)."""
         dead = np.asarray(dead, dtype=bool).reshape(self.alive.shape)
         self.alive &= ~dead
         self.alive_pen[dead] = NEG
         self._dp_alive[dead] = NEG
+        live = self.alive.any(axis=2)
+        died = self._dp_node_live & ~live
+        self._dp_node_live &= live
+        return died
 
     def rewards(self, u: np.ndarray) -> np.ndarray:
         return (self.reward_op @ u).reshape(self.K, self.n)
@@ -153,8 +160,8 @@ class StateBound:
                 np.ascontiguousarray(ov, dtype=np.float64).reshape(-1)
             V = np.full((K + 1, n, self.Hs), NEG)
             kernel("dp")(V, np.ascontiguousarray(r, dtype=np.float64).reshape(-1), ov_flat, self._dp_alive,
-                           self._dp_nbr, self._turn_next, self.fixed, n, self.H, K, k_lo - 1, self._all_nodes,
-                           self._all_layers)
+                         self._dp_node_live, self._dp_nbr, self._turn_next, self.fixed, n, self.H, K, k_lo - 1,
+                         self._all_nodes, self._all_layers)
             return V, r
         V = {K: self.alive_pen[K - 1].copy()}
         for k in range(K - 1, max(k_from - 1, 0) - 1, -1):
@@ -289,6 +296,7 @@ class StateBound:
                 ov_t_arrays = (np.zeros(self.E + 1, dtype=i64), np.zeros(0, dtype=i64), np.zeros(0))
             self._kernel_arrays = dict(
                 nbr=self._dp_nbr, allowed=self.allowed, turns=self.turns_arr.astype(i64), alive_pen=self._dp_alive,
+                node_live=self._dp_node_live,
                 seen_ptr=np.concatenate(ptrs), seen_idx=np.concatenate(idxs) if idxs else np.zeros(0, dtype=i64),
                 rew_ptr=rew.indptr.astype(i64), rew_idx=rew.indices.astype(i64), rew_val=rew.data.astype(np.float64),
                 ov_ptr=ov_arrays[0], ov_idx=ov_arrays[1], ov_val=ov_arrays[2],

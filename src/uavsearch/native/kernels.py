@@ -35,7 +35,7 @@ from .jit import load
 #: The search's inputs by role, as named tuples (a swapped pair of arrays cannot pass silently):
 #: the moves of the state graph, the operators (who sees what, rewards and overlaps, and their transposes), the
 #: settings of this run, the scratch buffers of the DP and the kept rewards, and the stack the driver owns.
-Moves = namedtuple("Moves", "K n H fixed nbr allowed turn_next alive_pen")
+Moves = namedtuple("Moves", "K n H fixed nbr allowed turn_next alive_pen node_live")
 Operators = namedtuple("Operators", "seen_ptr seen_idx rew_ptr rew_idx rew_val ov_ptr ov_idx ov_val use_ov "
                                     "rew_t_ptr rew_t_idx rew_t_val ov_t_ptr ov_t_idx ov_t_val")
 Settings = namedtuple("Settings", "w lam use_prices price_depth dp_depth forbid use_forbid keep use_cone rel_gap eps "
@@ -47,7 +47,7 @@ Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h l
 
 def dfs(moves, ops, settings, scratch, stack, budget):
     """``budget`` more nodes of the search (see the module); every array is read or written in place."""
-    K, n, H, fixed, nbr, allowed, turn_next, alive_pen = moves
+    K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
     w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps, keep_prices = settings
@@ -152,14 +152,14 @@ def dfs(moves, ops, settings, scratch, stack, budget):
                     const += u[e] - le
                 _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
                            ov_ptr, ov_idx, ov_val, ovl)
-            _dp(Vl, rl, ovl, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
             alive = _lower(kid_b, kid_v, kid_h, nc, value + const, rl, Vl, k, n, _threshold(best[0], rel_gap, eps))
         if alive or walk_len <= dp_depth:
             if not keep:
                 # (ablation) the rewards and overlaps multiplied out at every node instead
                 _cone_rows(rew_ptr, rew_idx, rew_val, u, r, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx,
                            ov_val, ov)
-            _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            _dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
             if walk_len <= dp_depth:
                 _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v, alive_pen,
                               seen_ptr, seen_idx, w, mark, best, best_k, best_v, stats, eps)
@@ -317,20 +317,22 @@ def _cone_rows(rew_ptr, rew_idx, rew_val, x, r, cone, layer_end, k, K, n, H, use
                     ov[row] = s
 
 
-def _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
+def _dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end):
     """The backward pass of the longest-path bound (the numba version of ``StateBound``'s numpy one; one per
     platform) on flat ``r`` and ``ov`` (zeros without the pairwise overlap), steps ``K .. k + 1``, only on the cone
     (``V`` elsewhere is left as it was and never read).  ``V[k', v, h]`` is the best gain of steps ``k'+1..K`` from
     state ``(v, h)`` at step ``k'`` (``h`` = 0..5 heading in, 6 = none yet; a rotary wing has one slot).  With every
     node as the cone and ``k = -1`` it is the whole DP, step 0 included (a start state: no reward, overlap or
-    aliveness at step 0)."""
+    aliveness at step 0).  A node none of whose states lives at a step (``node_live[k' - 1, v]`` false: unreachable,
+    or fixed out) is skipped there: ``V`` must hold ``-inf`` at its states, as a buffer filled with ``-inf`` keeps
+    (its owner resets a node-step that dies later)."""
     if fixed:
-        _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end)
+        _dp_fixed(V, r, ov, alive_pen, node_live, nbr, turn_next, n, K, k, cone, layer_end)
     else:
-        _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end)
+        _dp_rotary(V, r, ov, alive_pen, node_live, nbr, n, H, K, k, cone, layer_end)
 
 
-def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
+def _dp_fixed(V, r, ov, alive_pen, node_live, nbr, turn_next, n, K, k, cone, layer_end):
     nt = turn_next.shape[1]
     for t in range(layer_end[K - k]):
         v = cone[t]
@@ -341,14 +343,7 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
         rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
-            live = False
-            for hh in range(HEADING_SLOTS):
-                if alive_pen[kk - 1, v, hh] == 0.0:
-                    live = True
-                    break
-            if not live:                                 # no state of v lives at kk (state fixing): skip it
-                for hh in range(HEADING_SLOTS):
-                    V[kk, v, hh] = -np.inf
+            if not node_live[kk - 1, v]:                 # no state of v lives at kk: V there stays -inf
                 continue
             base = ((kk - 1) * n + v) * 6
             best_any = -np.inf
@@ -384,7 +379,7 @@ def _dp_fixed(V, r, ov, alive_pen, nbr, turn_next, n, K, k, cone, layer_end):
             V[0, v, 6] = best_any
 
 
-def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
+def _dp_rotary(V, r, ov, alive_pen, node_live, nbr, n, H, K, k, cone, layer_end):
     for t in range(layer_end[K - k]):
         v = cone[t]
         V[K, v, 0] = alive_pen[K - 1, v, 0]
@@ -392,6 +387,8 @@ def _dp_rotary(V, r, ov, alive_pen, nbr, n, H, K, k, cone, layer_end):
         rk = kk * n
         for t in range(layer_end[kk - k]):
             v = cone[t]
+            if not node_live[kk - 1, v]:                 # dead at kk: V there stays -inf
+                continue
             base = ((kk - 1) * n + v) * H
             best = -np.inf
             for h in range(H):
@@ -472,10 +469,10 @@ def update_rewards(ids, w, sign, r, ov, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
                 ov[ov_t_idx[t]] += d * ov_t_val[t]
 
 
-def cone_dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, v, cone, dist, layer_end):
+def cone_dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, v, cone, dist, layer_end):
     """The backward DP from ``K`` to ``k + 1`` on the cone a walk in ``v`` at step ``k`` can reach."""
     _cone(nbr, v, K - k, cone, dist, layer_end)
-    _dp(V, r, ov, alive_pen, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+    _dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
 
 
 def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, roots_v, roots_h, width, out):

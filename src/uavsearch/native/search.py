@@ -76,12 +76,14 @@ class CompiledSearch:
         self.kernel = compiled("dfs")
         self.bm = bm
         self.a = a = bm.kernel_arrays()
-        self.moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"])
+        self.moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
+                           a["node_live"])
         self.ops = Operators(a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"], a["ov_ptr"],
                              a["ov_idx"], a["ov_val"], bm.pairwise, a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"],
                              a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
-        self.V, self.Vl = np.empty((K + 1, n, Hs)), np.empty((K + 1, n, Hs))
+        # -inf wherever the DP never writes (the node-steps with no live state, which it skips)
+        self.V, self.Vl = np.full((K + 1, n, Hs), NEG), np.full((K + 1, n, Hs), NEG)
         self.r, self.rl = np.empty(K * n), np.empty(K * n)
         # overlaps stay zero without the pairwise bound
         self.ov, self.ovl = np.zeros(max(K - 1, 1) * n * H), np.zeros(max(K - 1, 1) * n * H)
@@ -102,6 +104,12 @@ class CompiledSearch:
         self.best_v = np.zeros(K + 1, dtype=np.int64)
         self.no_forbid = np.zeros((1, 1), dtype=np.bool_)
         self.budget = 64
+
+    def forget(self, died: np.ndarray) -> None:
+        """The node-steps ``died`` (``(K, n)`` bool) lost their last live state: their values go back to ``-inf``,
+        which the DP, skipping them from now on, no longer writes."""
+        self.V[1:][died] = NEG
+        self.Vl[1:][died] = NEG
 
     def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
             price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None) -> None:
@@ -195,7 +203,7 @@ class KeptRewards:
         self.r = np.zeros(K * n)
         self.r2 = self.r.reshape(K, n)
         self.ov = np.zeros(max(K - 1, 1) * n * H)
-        self.V = np.empty((K + 1, n, bm.Hs))
+        self.V = np.full((K + 1, n, bm.Hs), NEG)             # -inf where the DP never writes (dead node-steps)
         self.cone = np.zeros(n, dtype=np.int64)
         self.dist = np.full(n, -1, dtype=np.int64)
         self.layer_end = np.zeros(K + 2, dtype=np.int64)
@@ -213,15 +221,15 @@ class KeptRewards:
     def value_to_go(self, k: int, v: int):
         """``(V, r)`` for a walk in ``v`` at step ``k``: ``V`` is valid on the nodes it can still reach."""
         bm, a = self.bm, self.a
-        self.dp_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
-                       bm.K, k, v, self.cone, self.dist, self.layer_end)
+        self.dp_kernel(self.V, self.r, self.ov, a["alive_pen"], a["node_live"], a["nbr"], a["turn_next"], bm.fixed,
+                       bm.n, bm.H, bm.K, k, v, self.cone, self.dist, self.layer_end)
         return self.V, self.r2
 
     def all_to_go(self):
         """``(V, r)`` at every state from step 1 on (``V[1..K]``): the bound of every root."""
         bm, a = self.bm, self.a
-        self.full_kernel(self.V, self.r, self.ov, a["alive_pen"], a["nbr"], a["turn_next"], bm.fixed, bm.n, bm.H,
-                         bm.K, 0, self.all_nodes, self.all_layers)
+        self.full_kernel(self.V, self.r, self.ov, a["alive_pen"], a["node_live"], a["nbr"], a["turn_next"], bm.fixed,
+                         bm.n, bm.H, bm.K, 0, self.all_nodes, self.all_layers)
         return self.V, self.r2
 
 
@@ -498,7 +506,9 @@ class BranchAndBound(DepthFirstSearch):
         self._fixed_at = value
         dead = self.bm.alive & (self._through < value - FIX_TOLERANCE * max(float(self.w.sum()), 1e-300))
         if dead.any():
-            self.bm.kill_states(dead)
+            died = self.bm.kill_states(dead)
+            if self._kernel is not None:
+                self._kernel.forget(died)
             self.state_fixing_result["refixed"] += 1
             self.state_fixing_result["states_kept"] = int(self.bm.alive.sum())
 
