@@ -11,6 +11,9 @@
   descendants use ``min(lam, u)``: at the first steps and wherever more than
   ``PRICE_STEPS_TO_GO`` steps are left (:func:`default_price_depth`), their
   priced rewards kept element by element as the plain ones are.
+* State fixing: after the root work, every (step, state) pair whose through-state bound
+  (:class:`~uavsearch.native.bounds.ThroughBounds` with the root prices) is below the incumbent dies, and again
+  against every better walk found (:meth:`BranchAndBound._fix_states`); the DPs then skip it.
 * Children explored best bound first; incremental coverage counts.
 * Incumbent: greedy one-step lookahead and a beam search (:mod:`.beam`), then
   the DP's argmax walk (evaluated exactly) at the nodes of the first waypoints,
