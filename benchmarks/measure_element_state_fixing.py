@@ -36,7 +36,7 @@ for seed in seeds:
             rec = tb.tighten_bidirectional(s.best_value, rel_tol=FIX_TOLERANCE, time_limit=LIMIT, **BIDIRECTIONAL_FIXING)
             if tb.walk is not None and tb.walk_value > s.best_value:
                 s._offer(tb.walk)
-            s._through = np.minimum(s._through, tb.bound)
+            s._through.bound = np.minimum(s._through.bound, tb.bound)
             s._fixed_at = -np.inf
             s._refix_states(s.best_value)
             lam, const = s._priced()

@@ -64,9 +64,8 @@ class StateBound:
             # one matvec gives the rewards and the overlaps
             self.joint_op = sp.vstack([self.reward_op, self.overlap_op], format="csr")
         # its own copy: state fixing kills pairs in place (:meth:`kill_states`), never the problem's
-        self.alive = problem.structure.alive.reshape(self.K, self.n, self.Hs).copy()
+        self._set_alive(problem.structure.alive.reshape(self.K, self.n, self.Hs).copy())
         # 0 / -inf penalties instead of masks, and flat gather indices, for the hot DP loop
-        self.alive_pen = np.where(self.alive, 0.0, NEG)
         self.move_pen = np.where(self.valid, 0.0, NEG)
         heads = np.arange(6)[None, :] if self.fixed else np.zeros((1, self.H), dtype=np.int64)
         self.flat_next = (self.nbr0 * self.Hs + heads).ravel()
@@ -87,8 +86,6 @@ class StateBound:
         self._kernel_arrays: dict | None = None         # built on first use (kernel_arrays)
         # what the compiled DP reads: the moves, the aliveness penalties, the turn rule, every node as its cone
         self._dp_nbr = self.nbr.astype(np.int64)
-        self._dp_alive = np.ascontiguousarray(self.alive_pen, dtype=np.float64)
-        self._dp_node_live = self.alive.any(axis=2)          # (K, n): the nodes with a live state at each step
         self._turn_next = np.array([[(h + t) % 6 for t in self.turns] for h in range(HEADING_SLOTS)], dtype=np.int64)
         self._all_nodes = np.arange(self.n, dtype=np.int64)
         self._all_layers = np.full(self.K + 2, self.n, dtype=np.int64)
@@ -107,13 +104,18 @@ class StateBound:
         compiled DP skips a node none of whose states lives at a step."""
         keep = np.asarray(keep, dtype=bool).reshape(self.alive.shape)
         out = copy.copy(self)
-        out.alive = self.alive & keep
-        out.alive_pen = np.where(out.alive, 0.0, NEG)
-        out._dp_alive = np.ascontiguousarray(out.alive_pen, dtype=np.float64)
-        out._dp_node_live = out.alive.any(axis=2)
+        out._set_alive(self.alive & keep)
         out._kernel_arrays = None
         out._mark = np.zeros(self.E, dtype=bool)
         return out
+
+    def _set_alive(self, alive: np.ndarray) -> None:
+        """Take ``alive`` (``(K, n, Hs)`` bool, owned) and what the DPs derive from it: the 0 / -inf penalties and, per
+        step, the nodes with a live state (``(K, n)``), which the compiled DP alone visits."""
+        self.alive = alive
+        self.alive_pen = np.where(alive, 0.0, NEG)
+        self._dp_alive = np.ascontiguousarray(self.alive_pen, dtype=np.float64)
+        self._dp_node_live = alive.any(axis=2)
 
     def kill_states(self, dead: np.ndarray) -> np.ndarray:
         """The (step, state) pairs ``dead`` (``(K, n, Hs)`` bool) die in place: every DP and compiled search on these

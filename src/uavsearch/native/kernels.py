@@ -18,8 +18,8 @@ The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBou
 
 The DFS stack lives in arrays the caller owns, so the loop stops after ``budget`` nodes, or after the node that
 found a better walk, and resumes where it stopped: the caller checks the clock and the shared incumbent between
-calls, and fixes states against a better incumbent before the next node (as the Python search does).  ``stats``: nodes, stack
-pointer, done flag, best walk length, improved flag.
+calls, and fixes states against a better incumbent before the next node (as the Python search does).  ``stats``:
+nodes, stack pointer, done flag, best walk length, improved flag.
 """
 
 from __future__ import annotations

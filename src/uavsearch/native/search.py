@@ -263,7 +263,7 @@ class BranchAndBound(DepthFirstSearch):
         # state fixing after the root work (:meth:`_fix_states`); what it kept, once done
         self.state_fixing = bool(state_fixing)
         self.state_fixing_result: dict | None = None
-        self._through: np.ndarray | None = None       # the pairs' through-state bounds, kept to fix again
+        self._through = None                          # the pairs' ThroughBounds, kept to fix again
         self._fixed_at = NEG                          # the incumbent value fixed against last
         self._refix_pending = False
         self.w = self.bm.w
@@ -484,8 +484,8 @@ class BranchAndBound(DepthFirstSearch):
         """State fixing: every (step, state) pair through which no walk can beat the incumbent dies.
 
         A pair's bound is :class:`~.bounds.ThroughBounds`' (the pairwise DP forward into it plus backward out of it,
-        the smaller of the plain and the root-priced one); a pair below the incumbent (less ``1e-9`` of the mass)
-        is on no walk better than it, so removing it loses no such walk, and every walk at least as good as the
+        the smaller of the plain and the root-priced one); a pair below the incumbent (less ``FIX_TOLERANCE`` of the
+        mass) is on no walk better than it, so removing it loses no such walk, and every walk at least as good as the
         incumbent keeps all its pairs.  The search's DPs then run on the pairs left (:meth:`StateBound.with_states`):
         the same nodes, each one cheaper (the compiled DP skips the dead nodes of every step).  A bound reported on
         a time limit stays a bound: what was fixed out is worth less than the incumbent."""
@@ -495,7 +495,7 @@ class BranchAndBound(DepthFirstSearch):
         tb = ThroughBounds(self.p, iterations=0, traced_roots=0, rollouts=0, bound=self.bm)
         tb.use_search_root(self)
         alive = int(self.bm.alive.sum())
-        self._through, self._fixed_at = tb.bound, self.best_value
+        self._through, self._fixed_at = tb, self.best_value
         self.bm = self.bm.with_states(tb.keep(self.best_value, FIX_TOLERANCE))
         self._kernel = None
         self.state_fixing_result = {"states_alive": alive, "states_kept": int(self.bm.alive.sum()),
@@ -507,7 +507,7 @@ class BranchAndBound(DepthFirstSearch):
         if value <= self._fixed_at:
             return
         self._fixed_at = value
-        dead = self.bm.alive & (self._through < value - FIX_TOLERANCE * max(float(self.w.sum()), 1e-300))
+        dead = self.bm.alive & ~self._through.keep(value, FIX_TOLERANCE)
         if dead.any():
             died = self.bm.kill_states(dead)
             if self._kernel is not None:
