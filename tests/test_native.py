@@ -122,11 +122,12 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
     """The compiled depth-first search visits the same nodes as the Python one and ends with the same optimum
     (every case: fixed and rotary wing, free start, relocation, start state, scaled maps), with and without the
     pairwise overlap and the prices, the prices at every depth too (their rewards kept element by element or
-    multiplied out at each node)."""
+    multiplied out at each node), and with fitted price bands (:mod:`uavsearch.native.bands`)."""
     p = problems(case)
     best, _, _ = oracle(case.id, p)
     for kw in ({}, {"pairwise": False}, {"lagrangian_iterations": 0, "dp_incumbent": False},
-               {"price_depth": p.K}, {"price_depth": p.K, "kept_prices": False}, {"state_fixing": False}):
+               {"price_depth": p.K}, {"price_depth": p.K, "kept_prices": False}, {"state_fixing": False},
+               {"price_bands": True}, {"price_bands": True, "kept_prices": False}):
         c, fc, _ = _search(p, compiled=True, **kw)
         py, fp, _ = _search(p, compiled=False, **kw)
         assert fc and fp
@@ -141,12 +142,12 @@ def test_compiled_search_is_the_python_search(case, problems, oracle):
 def test_compiled_search_beyond_enumeration(seed, K):
     """Dense maps past enumeration's reach: the compiled and the Python search prove the same optimum in the same
     number of nodes (the kept rewards and overlaps, plain and priced, updated element by element, do not drift),
-    with the prices to depth 3 and at every depth."""
+    with the prices to depth 3, at every depth, and in fitted price bands."""
     from uavsearch.problem import build_problem
     from uavsearch.scenario import dense_instance
 
     p = build_problem(dense_instance(seed), K)
-    for kw in ({}, {"price_depth": K}):
+    for kw in ({}, {"price_depth": K}, {"price_bands": True}):
         c, fc, _ = _search(p, compiled=True, **kw)
         py, fp, _ = _search(p, compiled=False, **kw)
         assert fc and fp and c.nodes == py.nodes, kw

@@ -28,6 +28,19 @@ MIN_SOLVER_SECONDS = 0.05
 PRICE_DEPTH_MIN = 3
 PRICE_STEPS_TO_GO = 14
 
+#: Price bands (``native/bands.py``): from K = ``BAND_MIN_K`` on, bnb fits one price vector per band of
+#: ``BAND_STEPS`` steps to ``BAND_SAMPLES`` of the nodes ``BAND_DIVES`` random dives down its tree meet there
+#: (``BAND_ITERATIONS`` subgradient steps each), and uses it where it cuts the plain bound's excess over the
+#: incumbent on those samples by ``BAND_MIN_GAIN`` or more (docs/solvers.md, "Price bands").
+BAND_MIN_K = 22
+BAND_STEPS = 6
+BAND_DIVES = 400
+BAND_SAMPLES = 60
+BAND_ITERATIONS = 20
+BAND_MIN_GAIN = 0.05
+#: ... and under a time limit the fit stops after this share of it (the bands fitted so far are used).
+BAND_TIME_SHARE = 0.1
+
 #: Wentges' smoothing of the team master's column generation (``native/team_lp.py``, ``native/team_bp.py``): each
 #: iteration also prices ``TEAM_SMOOTHING * best + (1 - TEAM_SMOOTHING) * current`` duals.  0.85 rather than 0.5:
 #: 7-20 % fewer iterations to the same bound (five aircraft at dense K = 12, three at K = 10, seeds 0-2; docs/solvers.md).

@@ -5,8 +5,9 @@ The same search as the Python one of :class:`~uavsearch.solvers.bnb.BranchAndBou
 
 * a node's bound is the pairwise-overlap longest path of :class:`~uavsearch.native.bounds.StateBound`
   on the uncovered weights ``u`` (``value + r[k, v'] + V[k+1](v', h')`` for each child), capped by its
-  parent's bound, and at steps ``k < price_depth`` also the priced one
-  ``value + sum(u - min(lam, u)) + r_lam[k, v'] + V_lam[k+1](v', h')``;
+  parent's bound, and at steps ``k`` with a price band ``b = band[k] >= 0`` also the priced one
+  ``value + sum(u - min(lam_b, u)) + r_lam_b[k, v'] + V_lam_b[k+1](v', h')`` (:mod:`uavsearch.native.bands`: one
+  price vector ``lam_b`` per band of steps; by default the root prices at ``k < price_depth``);
 * the rewards ``r`` and overlaps ``ov`` of ``u`` are kept up to date as waypoints cover and give back
   elements (:func:`_count`, through the operators' columns; the driver recomputes them exactly between
   chunks), and the DP runs from ``K`` back to ``k + 1`` only on the cone of nodes within ``j`` moves of the
@@ -38,7 +39,7 @@ from .jit import load
 Moves = namedtuple("Moves", "K n H fixed nbr allowed turn_next alive_pen node_live")
 Operators = namedtuple("Operators", "seen_ptr seen_idx rew_ptr rew_idx rew_val ov_ptr ov_idx ov_val use_ov "
                                     "rew_t_ptr rew_t_idx rew_t_val ov_t_ptr ov_t_idx ov_t_val")
-Settings = namedtuple("Settings", "w lam use_prices price_depth dp_depth forbid use_forbid keep use_cone rel_gap eps "
+Settings = namedtuple("Settings", "w lam use_prices band dp_depth forbid use_forbid keep use_cone rel_gap eps "
                                   "keep_prices")
 Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu lamw pconst cone dist layer_end")
 Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h lev_n lev_i node_k node_v node_h "
@@ -50,7 +51,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
-    w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps, keep_prices = settings
+    w, lam, use_prices, band, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps, keep_prices = settings
     counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, lamw, pconst, cone, dist, layer_end = scratch
     (roots_b, roots_k, roots_v, roots_h, lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
      best, best_k, best_v, stats) = stack
@@ -122,13 +123,14 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             continue
         # -- the node's bound: the backward DP on the rewards and overlaps of the uncovered weights (kept up
         # to date element by element), only on the cone of nodes the walk can still reach (within j moves of v
-        # at step k + j).  At steps k < price_depth a child's bound is the smaller of the plain and the priced
+        # at step k + j).  At steps with a price band a child's bound is the smaller of the plain and the priced
         # one; the priced DP runs first there, and the plain one only when a child survives it (or the DP-walk
         # incumbent needs it): a child no bound keeps is pruned whatever the other says.
         if use_cone:
             _cone(nbr, v, K - k, cone, dist, layer_end)
         walk_len = d - 1 if node_k[1] == 0 else d
-        priced = use_prices and k < price_depth
+        bi = band[k] if use_prices else -1     # the price band of the node's step (-1: the plain bound alone)
+        priced = bi >= 0
         cap = b
         hin = h if fixed else 0
         nc = 0
@@ -142,18 +144,19 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             nc += 1
         alive = True
         if priced:
+            rlb, ovlb = rl[bi], ovl[bi]
             if keep_prices:
-                const = pconst[0]
+                const = pconst[bi]
             else:
                 const = 0.0
                 for e in range(E):
-                    le = lam[e] if lam[e] < u[e] else u[e]
+                    le = lam[bi, e] if lam[bi, e] < u[e] else u[e]
                     lamu[e] = le
                     const += u[e] - le
-                _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rl, cone, layer_end, k, K, n, H, use_ov,
-                           ov_ptr, ov_idx, ov_val, ovl)
-            _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
-            alive = _lower(kid_b, kid_v, kid_h, nc, value + const, rl, Vl, k, n, _threshold(best[0], rel_gap, eps))
+                _cone_rows(rew_ptr, rew_idx, rew_val, lamu, rlb, cone, layer_end, k, K, n, H, use_ov,
+                           ov_ptr, ov_idx, ov_val, ovlb)
+            _dp(Vl, rlb, ovlb, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            alive = _lower(kid_b, kid_v, kid_h, nc, value + const, rlb, Vl, k, n, _threshold(best[0], rel_gap, eps))
         if alive or walk_len <= dp_depth:
             if not keep:
                 # (ablation) the rewards and overlaps multiplied out at every node instead
@@ -233,8 +236,9 @@ def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, 
            ov_t_ptr, ov_t_idx, ov_t_val, sign, keep_prices, lamw, rl, ovl, pconst):
     """Count (``sign = 1``) or take back (``-1``) the sightings of waypoint ``p``; an element that becomes covered
     (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to, and with
-    ``keep_prices`` its price ``lamw = min(lam, w)`` leaves (re-enters) the priced ``rl``, ``ovl`` and its
-    ``w - lamw`` the priced bound's constant ``pconst[0]``.  Returns the mass newly covered."""
+    ``keep_prices`` its price ``lamw[b] = min(lam[b], w)`` in every price band ``b`` leaves (re-enters) that band's
+    priced ``rl[b]``, ``ovl[b]`` and its ``w - lamw[b]`` the band's constant ``pconst[b]``.  Returns the mass newly
+    covered."""
     gain = 0.0
     for q in range(seen_ptr[p], seen_ptr[p + 1]):
         e = seen_idx[q]
@@ -252,17 +256,20 @@ def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, 
                 continue
             d = -sign * we
             if keep_prices:
-                dl = -sign * lamw[e]
-                pconst[0] -= sign * (we - lamw[e])
+                nb = lamw.shape[0]
+                for b in range(nb):
+                    pconst[b] -= sign * (we - lamw[b, e])
                 for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                     row, x = rew_t_idx[t], rew_t_val[t]
                     r[row] += d * x
-                    rl[row] += dl * x
+                    for b in range(nb):
+                        rl[b, row] -= sign * lamw[b, e] * x
                 if use_ov:
                     for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
                         row, x = ov_t_idx[t], ov_t_val[t]
                         ov[row] += d * x
-                        ovl[row] += dl * x
+                        for b in range(nb):
+                            ovl[b, row] -= sign * lamw[b, e] * x
                 continue
             for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                 r[rew_t_idx[t]] += d * rew_t_val[t]
@@ -550,12 +557,184 @@ def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, 
     return val[best]
 
 
+def dives(moves, ops, w, lamw, rl, ovl, pconst, band, use_prices, roots_k, roots_v, roots_h, thr, ndives, seed,
+          counts, u, r, ov, V, Vl, cone, dist, layer_end, out_k0, out_k, out_v, out_h, out_val, out_path):
+    """Random dives down the search tree, for the samples of :mod:`uavsearch.native.bands`: from a random root, a
+    random child among those whose bound (the search's: the plain one, and the priced one at steps with a band)
+    beats ``thr``, until none does.  Every node a dive passes at steps ``k <= K - 2`` is a sample: its walk's
+    first step ``out_k0``, its step, node, heading, value and waypoints (``out_path[s, k']``, -1 off the walk).
+    The kept rewards ``r``, ``ov`` (and the bands' ``rl``, ``ovl``, ``pconst``) must be those of ``counts``
+    (nothing covered) on entry, and are again on return.  Returns the number of samples."""
+    K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
+    (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
+     rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
+    np.random.seed(seed)
+    pk = np.empty(K + 2, dtype=np.int64)
+    pv = np.empty(K + 2, dtype=np.int64)
+    kid_b = np.empty(H)
+    kid_v = np.empty(H, dtype=np.int64)
+    kid_h = np.empty(H, dtype=np.int64)
+    nroots = roots_k.shape[0]
+    ns = 0
+    for _ in range(ndives):
+        i = np.random.randint(nroots)
+        k, v, h = roots_k[i], roots_v[i], roots_h[i]
+        k0 = k
+        value = 0.0
+        m = 0
+        if k > 0:
+            value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
+                            rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
+                            pconst)
+        pk[m] = k
+        pv[m] = v
+        m += 1
+        while k <= K - 2 and ns < out_k.shape[0]:
+            out_k0[ns], out_k[ns], out_v[ns], out_h[ns], out_val[ns] = k0, k, v, h, value
+            out_path[ns, :] = -1
+            for j in range(m):
+                out_path[ns, pk[j]] = pv[j]
+            ns += 1
+            _cone(nbr, v, K - k, cone, dist, layer_end)
+            hin = h if fixed else 0
+            nc = 0
+            for slot in range(H):
+                v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
+                if v2 < 0:
+                    continue
+                kid_b[nc] = np.inf
+                kid_v[nc] = v2
+                kid_h[nc] = slot if fixed else 0
+                nc += 1
+            _dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+            _lower(kid_b, kid_v, kid_h, nc, value, r, V, k, n, -np.inf)
+            bi = band[k] if use_prices else -1
+            if bi >= 0:
+                _dp(Vl, rl[bi], ovl[bi], alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+                _lower(kid_b, kid_v, kid_h, nc, value + pconst[bi], rl[bi], Vl, k, n, -np.inf)
+            alive = 0
+            for c in range(nc):
+                if kid_b[c] > thr:
+                    alive += 1
+            if alive == 0:
+                break
+            pick = np.random.randint(alive)
+            for c in range(nc):
+                if kid_b[c] > thr:
+                    if pick == 0:
+                        break
+                    pick -= 1
+            k, v, h = k + 1, kid_v[c], kid_h[c]
+            value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
+                            rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
+                            pconst)
+            pk[m] = k
+            pv[m] = v
+            m += 1
+        for j in range(m - 1, -1, -1):
+            if pk[j] > 0:
+                _count(seen_ptr, seen_idx, (pk[j] - 1) * n + pv[j], counts, u, w, r, ov, use_ov, True, rew_t_ptr,
+                       rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, use_prices, lamw, rl, ovl, pconst)
+        if ns >= out_k.shape[0]:
+            break
+    return ns
+
+
+def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, counts, mark, lu, rl, ovl, Vl, cone,
+              dist, layer_end, g, bounds):
+    """The priced bound of each sample node (:func:`dives`) at the prices ``lamw = min(lam, w)``: ``value +
+    sum_{e uncovered} (w_e - lamw_e)`` plus its priced longest path, into ``bounds``; returns the sum of
+    ``bound - target`` over the samples above ``target``, and into ``g`` the sum of their subgradients (the
+    pairwise count of the priced DP's maximiser from the node, less one, at each uncovered element priced below
+    its weight; zero elsewhere).  ``counts`` must be zeros on entry, and is again on return."""
+    K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
+    (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
+     rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
+    E = w.shape[0]
+    g[:] = 0.0
+    total = 0.0
+    for s in range(s_k.shape[0]):
+        k, v, h, value = s_k[s], s_v[s], s_h[s], s_val[s]
+        for t in range(max(s_k0[s], 1), k + 1):
+            p = (t - 1) * n + s_path[s, t]
+            for q in range(seen_ptr[p], seen_ptr[p + 1]):
+                counts[seen_idx[q]] += 1
+        const = 0.0
+        for e in range(E):
+            if counts[e] == 0:
+                lu[e] = lamw[e]
+                const += w[e] - lamw[e]
+            else:
+                lu[e] = 0.0
+        _cone(nbr, v, K - k, cone, dist, layer_end)
+        _cone_rows(rew_ptr, rew_idx, rew_val, lu, rl, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx, ov_val,
+                   ovl)
+        _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
+        best, bv, bh = -np.inf, -1, -1
+        hin = h if fixed else 0
+        for slot in range(H):
+            v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
+            if v2 < 0:
+                continue
+            val = Vl[k + 1, v2, slot if fixed else 0]
+            if val == -np.inf:
+                continue
+            val += rl[k * n + v2]
+            if val > best:
+                best, bv, bh = val, v2, (slot if fixed else 0)
+        bounds[s] = value + const + best if bv >= 0 else -np.inf
+        if bv >= 0 and bounds[s] > target:
+            total += bounds[s] - target
+            for e in range(E):
+                if counts[e] == 0 and lamw[e] < w[e] * (1 - 1e-12):
+                    g[e] -= 1.0
+            # the maximiser from the node: its first waypoint, then the moves the DP takes (overlaps subtracted)
+            kk, vv, hh = k + 1, bv, bh
+            prev = -1
+            while True:
+                p = (kk - 1) * n + vv
+                if prev >= 0:
+                    for q in range(seen_ptr[prev], seen_ptr[prev + 1]):
+                        mark[seen_idx[q]] = True
+                for q in range(seen_ptr[p], seen_ptr[p + 1]):
+                    e = seen_idx[q]
+                    if counts[e] == 0 and not mark[e]:
+                        g[e] += 1.0
+                if prev >= 0:
+                    for q in range(seen_ptr[prev], seen_ptr[prev + 1]):
+                        mark[seen_idx[q]] = False
+                if kk == K:
+                    break
+                nb, nv2, nh2 = -np.inf, -1, -1
+                hin = hh if fixed else 0
+                base = ((kk - 1) * n + vv) * H
+                for slot in range(H):
+                    v2 = _next_node(nbr, allowed, fixed, vv, hin, slot)
+                    if v2 < 0:
+                        continue
+                    val = Vl[kk + 1, v2, slot if fixed else 0]
+                    if val == -np.inf:
+                        continue
+                    val += rl[kk * n + v2] - ovl[base + slot]
+                    if val > nb:
+                        nb, nv2, nh2 = val, v2, (slot if fixed else 0)
+                if nv2 < 0:
+                    break
+                prev = p
+                kk, vv, hh = kk + 1, nv2, nh2
+        for t in range(max(s_k0[s], 1), k + 1):
+            p = (t - 1) * n + s_path[s, t]
+            for q in range(seen_ptr[p], seen_ptr[p + 1]):
+                counts[seen_idx[q]] -= 1
+    return total
+
+
 _HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed",
             "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
-    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp`, :func:`beam` or ``dp``,
-    the full DP), by the one loader (:mod:`.jit`)."""
-    table = load(__name__, globals(), ("dfs", "update_rewards", "cone_dp", "beam"), _HELPERS)
+    """The compiled kernel ``name`` (:func:`dfs`, :func:`update_rewards`, :func:`cone_dp`, :func:`beam`,
+    :func:`dives`, :func:`band_eval` or ``dp``, the full DP), by the one loader (:mod:`.jit`)."""
+    table = load(__name__, globals(), ("dfs", "update_rewards", "cone_dp", "beam", "dives", "band_eval"), _HELPERS)
     return table["_dp" if name == "dp" else name]

@@ -33,9 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import FIX_TOLERANCE, MIN_SOLVER_SECONDS, PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
+from ..defaults import BAND_MIN_K, FIX_TOLERANCE, MIN_SOLVER_SECONDS, PRICE_DEPTH_MIN, PRICE_STEPS_TO_GO
 from ..problem.kinematics import NO_HEADING
 from ..problem.walk import make_walk
+from .bands import PriceBands, fit_price_bands
 from .beam import BEAM_WIDTH, beam_walk
 from .bounds import NEG, NoStep, StateBound, StepSize, subgradient
 from .elementary import DSSR_ITERATIONS, WORDS as ELEMENTARY_WORDS
@@ -87,11 +88,12 @@ class CompiledSearch:
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
         # -inf wherever the DP never writes (the node-steps with no live state, which it skips)
         self.V, self.Vl = np.full((K + 1, n, Hs), NEG), np.full((K + 1, n, Hs), NEG)
-        self.r, self.rl = np.empty(K * n), np.empty(K * n)
+        self.r = np.empty(K * n)
         # overlaps stay zero without the pairwise bound
-        self.ov, self.ovl = np.zeros(max(K - 1, 1) * n * H), np.zeros(max(K - 1, 1) * n * H)
-        self.u, self.lamu, self.lamw = np.empty(E), np.empty(E), np.empty(E)
-        self.pconst = np.zeros(1)
+        self.ov = np.zeros(max(K - 1, 1) * n * H)
+        self.u, self.lamu = np.empty(E), np.empty(E)
+        # per price band (:mod:`.bands`): its kept priced rewards and overlaps, its prices min(lam, w), its constant
+        self._band_buffers(1)
         self.mark = np.zeros(E, dtype=np.bool_)
         self.cone = np.zeros(n, dtype=np.int64)
         self.dist = np.full(n, -1, dtype=np.int64)
@@ -108,6 +110,15 @@ class CompiledSearch:
         self.no_forbid = np.zeros((1, 1), dtype=np.bool_)
         self.budget = 64
 
+    def _band_buffers(self, B: int) -> None:
+        K, n, H, E = self.bm.K, self.bm.n, self.bm.H, self.bm.E
+        if getattr(self, "rl", None) is not None and self.rl.shape[0] == B:
+            return
+        self.rl = np.empty((B, K * n))
+        self.ovl = np.zeros((B, max(K - 1, 1) * n * H))
+        self.lamw = np.empty((B, E))
+        self.pconst = np.zeros(B)
+
     def forget(self, died: np.ndarray) -> None:
         """The node-steps ``died`` (``(K, n)`` bool) lost their last live state: their values go back to ``-inf``,
         which the DP, skipping them from now on, no longer writes."""
@@ -115,9 +126,12 @@ class CompiledSearch:
         self.Vl[1:][died] = NEG
 
     def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
-            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None) -> None:
-        """``on_incumbent(value)``: called between chunks when the incumbent (this search's or the shared one) has
-        risen since the last call, before the next chunk runs (state fixing against it)."""
+            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None,
+            bands=None) -> None:
+        """``lam``: the prices of the nodes at steps ``k < price_depth``, or ``bands``
+        (:class:`~.bands.PriceBands`): a price vector per band of steps.  ``on_incumbent(value)``: called between
+        chunks when the incumbent (this search's or the shared one) has risen since the last call, before the next
+        chunk runs (state fixing against it)."""
         bm = self.bm
         if not roots:
             return
@@ -130,8 +144,14 @@ class CompiledSearch:
         stats = np.zeros(5, dtype=np.int64)
         best = np.zeros(1)
         seen_best = NEG
-        use_prices = lam is not None
-        lam = lam if use_prices else self.u
+        if bands is None and lam is not None:
+            from .bands import PriceBands
+
+            bands = PriceBands.single(lam, price_depth, bm.K)
+        use_prices = bands is not None and bool((bands.band_of >= 0).any())
+        lam = bands.lams if use_prices else self.u[None, :]
+        band_of = bands.band_of if use_prices else np.full(bm.K + 1, -1, dtype=np.int64)
+        self._band_buffers(lam.shape[0])
         use_forbid = forbid is not None
         forbid = forbid if use_forbid else self.no_forbid
         nk, nv, nh = self.node
@@ -142,9 +162,9 @@ class CompiledSearch:
             self.layer_end[:] = bm.n
         moves, ops = self.moves, self.ops
         # the priced rewards kept up to date as the plain ones are (with keep), for the priced bound below the root
-        keep_prices = use_prices and self.keep and self.keep_prices and price_depth > 0
-        np.minimum(lam, w, out=self.lamw)
-        settings = Settings(w, lam, use_prices, price_depth, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
+        keep_prices = use_prices and self.keep and self.keep_prices
+        np.minimum(lam, w[None, :], out=self.lamw)
+        settings = Settings(w, lam, use_prices, band_of, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
                             float(search.rel_gap), float(search.eps), keep_prices)
         scratch = Scratch(counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
                           self.lamw, self.pconst, self.cone, self.dist, self.layer_end)
@@ -164,11 +184,11 @@ class CompiledSearch:
             if bm.pairwise:
                 self.ov[:] = bm.overlap_op @ self.u
             if keep_prices:
-                lu = np.where(counts == 0, self.lamw, 0.0)
-                self.rl[:] = bm.reward_op @ lu
+                lu = np.where(counts[None, :] == 0, self.lamw, 0.0)
+                self.rl[:] = (bm.reward_op @ lu.T).T
                 if bm.pairwise:
-                    self.ovl[:] = bm.overlap_op @ lu
-                self.pconst[0] = float((self.u - lu).sum())
+                    self.ovl[:] = (bm.overlap_op @ lu.T).T
+                self.pconst[:] = (self.u[None, :] - lu).sum(axis=1)
             shared = search.shared.value if search.shared is not None else NEG
             best[0] = max(search.best_value, shared)
             if on_incumbent is not None and best[0] > seen_best:
@@ -244,7 +264,7 @@ class BranchAndBound(DepthFirstSearch):
                  greedy_starts: int = GREEDY_STARTS,
                  elementary_labels: int = 0, elementary_words: int = ELEMENTARY_WORDS,
                  elementary_iterations: int = DSSR_ITERATIONS, elementary_ng: int = 0, state_fixing: bool = True,
-                 bound: StateBound | None = None) -> None:
+                 price_bands: bool | None = None, bound: StateBound | None = None) -> None:
         self.p = problem
         # ``bound``: the problem's operators already built (StateBound.with_weights), else built here
         self.bm = StateBound(problem, pairwise) if bound is None else bound
@@ -288,6 +308,12 @@ class BranchAndBound(DepthFirstSearch):
         self.use_prices = lagrangian_iterations > 0
         # the steps k < price_depth whose nodes take the smaller of the plain and the priced bound
         self.price_depth = default_price_depth(problem.K) if price_depth is None else int(price_depth)
+        # price bands (:mod:`.bands`): one price vector per band of steps, fitted after the root work; by default
+        # from K = BAND_MIN_K on, unless price_depth is given (which sets where the root prices are used)
+        if price_bands is None:
+            price_bands = problem.K >= BAND_MIN_K and price_depth is None
+        self.price_bands = bool(price_bands) and self.use_prices
+        self.bands: PriceBands | None = None
         # node prices: subgradient steps at the first waypoints, warm-started from the parent's prices
         self.node_price_depth = node_price_depth
         self.node_price_iterations = node_price_iterations
@@ -314,10 +340,11 @@ class BranchAndBound(DepthFirstSearch):
     def _uncovered(self) -> np.ndarray:
         return np.where(self.counts == 0, self.w, 0.0)
 
-    def _priced(self) -> tuple[np.ndarray, float]:
-        """Node prices ``min(lam, u)`` and the constant ``sum max(0, u - lam)`` of the Lagrangian bound."""
+    def _priced(self, lam: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Node prices ``min(lam, u)`` and the constant ``sum max(0, u - lam)`` of the Lagrangian bound (``lam``: the
+        root prices unless given)."""
         u = self._uncovered()
-        lam = np.minimum(self.lam, u)
+        lam = np.minimum(self.lam if lam is None else lam, u)
         return lam, float((u - lam).sum())
 
     def _tighten_root_prices(self, roots_fn) -> None:
@@ -446,7 +473,7 @@ class BranchAndBound(DepthFirstSearch):
             self._kernel = CompiledSearch(self.bm, **self._kernel_options)
 
         self._kernel.run(self, roots, self.counts, self.w, 0.0, lambda value, walk: self._offer(walk, value),
-                         lam=self.lam if self.use_prices else None, price_depth=self.price_depth,
+                         bands=self._bands() if self.use_prices else None,
                          dp_depth=self.dp_incumbent_depth if self.dp_incumbent else -1,
                          on_incumbent=self._refix_states if self._through is not None else None)
 
@@ -478,7 +505,15 @@ class BranchAndBound(DepthFirstSearch):
         if self.elementary[0] > 0 and roots:
             roots = self._elementary_roots(starts, roots)
         self.root_bound = roots[0][0] if roots else NEG
+        if self.price_bands and roots:
+            self.bands = fit_price_bands(self, roots)
         return roots
+
+    def _bands(self) -> PriceBands:
+        """The price vector of each step's nodes: the fitted bands, or the root prices at ``k < price_depth``."""
+        if self.bands is None:
+            self.bands = PriceBands.single(self.lam, self.price_depth, self.K)
+        return self.bands
 
     def _fix_states(self) -> None:
         """State fixing: every (step, state) pair through which no walk can beat the incumbent dies.
@@ -588,9 +623,10 @@ class BranchAndBound(DepthFirstSearch):
             Vl, rl, const = pre
             priced = True
         else:
-            priced = self.use_prices and k < self.price_depth
+            lam_k = self._bands().lam_at(k) if self.use_prices else None
+            priced = lam_k is not None
             if priced:
-                lam, const = self._priced()
+                lam, const = self._priced(lam_k)
                 Vl, rl = self.bm.value_to_go(lam, k + 1)
         try:
             self._children(path, value, k, v, h, V, r, Vl if priced else None, rl if priced else None,

@@ -58,6 +58,7 @@ class BranchAndBoundBackend(NativeBackend):
         "lagrangian_iterations": lambda f, v: validate.from_text(validate.integer, v, f, 0, 100_000),
         "price_depth": lambda f, v: validate.from_text(validate.integer, v, f, 0, MAX_K),
         "state_fixing": lambda f, v: validate.from_text(validate.boolean, v, f),
+        "price_bands": lambda f, v: validate.from_text(validate.boolean, v, f),
     }
     description = "native branch and bound with a pairwise-overlap longest-path bound (exact)"
 
@@ -99,11 +100,24 @@ class BranchAndBoundBackend(NativeBackend):
             message="search finished" if finished else "time limit reached",
             extra={"root_bound": float(solver.root_bound), **_elementary_extra(solver),
                    **({"state_fixing": solver.state_fixing_result} if solver.state_fixing_result else {}),
+                   **({"price_bands": _bands_extra(solver.bands)} if solver.bands is not None and solver.bands.record
+                      else {}),
                    **({"kernel_seconds": kernel_seconds} if kernel_seconds else {}), "plain_root_bound": float(solver.plain_root_bound),
                    "nodes_kept": problem.n, "nodes_before_fixing": full.n, **fixing,
                    "workers": options.threads, **({"worker_nodes": solver.worker_nodes}
                                                    if solver.worker_nodes else {})},
         )
+
+
+def _bands_extra(bands) -> dict:
+    """What the price bands' fit did (:mod:`uavsearch.native.bands`), for the result's ``extra``."""
+    rec = bands.record
+    return {"bands": [{"steps": list(b["steps"]), "samples": b["samples"], "used": b["used"],
+                       **({"plain_excess": float(b["plain_excess"])} if "plain_excess" in b else {}),
+                       **({"band_excess": float(b["band_excess"])} if "band_excess" in b else {})}
+                      for b in rec["bands"]],
+            "samples": rec["samples"], "dives": rec["dives"], "iterations": rec["iterations"],
+            "seconds": float(rec["seconds"]), "price_vectors": int(bands.lams.shape[0])}
 
 
 def _elementary_extra(solver) -> dict:
