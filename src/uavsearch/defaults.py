@@ -35,9 +35,11 @@ PRICE_STEPS_TO_GO = 14
 BAND_MIN_K = 22
 BAND_STEPS = 6
 BAND_DIVES = 400
-BAND_SAMPLES = 60
-BAND_ITERATIONS = 20
+BAND_SAMPLES = 120
+BAND_ITERATIONS = 30
 BAND_MIN_GAIN = 0.05
+#: ... aiming at this share below the incumbent (bounds pushed right onto it would be pruned or kept by rounding).
+BAND_AIM_BELOW = 1e-4
 #: ... and under a time limit the fit stops after this share of it (the bands fitted so far are used).
 BAND_TIME_SHARE = 0.1
 

@@ -18,7 +18,8 @@ subgradient run per node.  Price bands are in between: the steps ``1..K - 2`` ar
   beats the incumbent, until none does.  Every node such a dive passes is a node the search visits unless a better
   incumbent prunes it first.
 * **Fit.** For a band's samples ``S``, minimise ``sum_{s in S} max(0, B_s(lam) - z)`` over ``0 <= lam <= w``, ``z``
-  the incumbent: the nodes already pruned are left alone, the others are pushed below ``z``.  Its subgradient is the
+  a little below the incumbent (``BAND_AIM_BELOW`` of it): the nodes already pruned are left alone, the others are
+  pushed below ``z``.  Its subgradient is the
   sum of the samples' own (the pairwise count of each one's priced maximiser, less one, at its uncovered elements
   priced below their weight; :func:`~.kernels.band_eval`).  Polyak steps toward 0 from the root prices.
 * **Use.** A band's prices are used (the search's bound there is the smaller of the plain and the band-priced one)
@@ -37,7 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..defaults import BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_SAMPLES, BAND_STEPS, BAND_TIME_SHARE
+from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_SAMPLES, BAND_STEPS,
+                        BAND_TIME_SHARE)
 
 NEG = -np.inf
 
@@ -56,6 +58,16 @@ class PriceBands:
         """The search without bands: the root prices ``lam`` at the steps ``k < price_depth``."""
         band_of = np.where(np.arange(K + 1) < price_depth, 0, -1).astype(np.int64)
         return cls(np.ascontiguousarray(np.atleast_2d(lam), dtype=np.float64), band_of)
+
+    def first_rows(self, n: int, H: int) -> np.ndarray:
+        """``(2, B)`` int64: the first reward row (``k n``) and overlap row (``k n H``) the nodes of each band read,
+        ``k`` the band's first step (the search keeps a band's priced rewards from there on, :func:`~.kernels._count`)."""
+        B, K = self.lams.shape[0], self.band_of.size - 1
+        first = np.full(B, K, dtype=np.int64)
+        for k in range(K, -1, -1):
+            if self.band_of[k] >= 0:
+                first[self.band_of[k]] = k
+        return np.ascontiguousarray(np.vstack([first * n, first * n * H]))
 
     def lam_at(self, k: int) -> np.ndarray | None:
         """The prices of the nodes at step ``k`` (``None``: the plain bound alone)."""
@@ -83,7 +95,6 @@ class _Kernels:
         self.layer_end = np.zeros(K + 2, dtype=np.int64)
         self.counts = np.zeros(E, dtype=np.int32)
         self.mark = np.zeros(E, dtype=np.bool_)
-        self.lu = np.empty(E)
         self.rl = np.zeros(K * n)
         self.ovl = np.zeros(max(K - 1, 1) * n * H)
         self.g = np.zeros(E)
@@ -110,7 +121,8 @@ class _Kernels:
         cap = ndives * max(K - 1, 1)
         out = (np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64),
                np.zeros(cap, dtype=np.int64), np.zeros(cap), np.full((cap, K + 1), -1, dtype=np.int64))
-        ns = compiled("dives")(self.moves, self.ops, w, lamw, rl, ovl, pconst, single.band_of, use_prices, rk, rv, rh,
+        ns = compiled("dives")(self.moves, self.ops, w, lamw, rl, ovl, pconst, single.first_rows(bm.n, bm.H),
+                               single.band_of, use_prices, rk, rv, rh,
                                float(target), int(ndives), int(seed), self.counts, u, r, ov, self.V, self.Vl, self.cone,
                                self.dist, self.layer_end, *out)
         return tuple(a[:ns] for a in out)
@@ -119,12 +131,16 @@ class _Kernels:
         """``(hinge sum, its subgradient, each sample's bound)`` at the prices ``lam`` (:func:`~.kernels.band_eval`)."""
         from .kernels import compiled
 
-        w = self.bm.w
+        bm = self.bm
+        w = bm.w
         lamw = np.minimum(lam, w)
+        self.rl[:] = bm.reward_op @ lamw
+        if bm.pairwise:
+            self.ovl[:] = bm.overlap_op @ lamw
         bounds = np.empty(samples[1].size)
         total = compiled("band_eval")(self.moves, self.ops, w, lamw, *samples, float(target), self.counts, self.mark,
-                                      self.lu, self.rl, self.ovl, self.Vl, self.cone, self.dist, self.layer_end,
-                                      self.g, bounds)
+                                      float((w - lamw).sum()), self.rl, self.ovl, self.Vl, self.cone, self.dist,
+                                      self.layer_end, self.g, bounds)
         return float(total), self.g.copy(), bounds
 
 
@@ -146,6 +162,9 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
     if not search.use_prices or target == NEG or K < 3:
         return None
     thr = target + search.eps
+    # the fit aims a little below the incumbent: the bounds it lowers then gather there, clear of the pruning
+    # threshold, where rounding would decide (the compiled and the Python search must prune the same nodes)
+    aim = target - BAND_AIM_BELOW * abs(target)
     live = [c for c in roots if c[0] > thr]
     if not live:
         return None
@@ -180,7 +199,7 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
         def evaluate(lam, smp=smp):
             if time.perf_counter() > deadline:
                 raise NoStep
-            total, g, _ = kern.evaluate(lam, smp, thr)
+            total, g, _ = kern.evaluate(lam, smp, aim)
             return total, g, None
 
         _, lam_b, _, _ = subgradient(root_lam.copy(), bm.w, evaluate, StepSize(), iterations, 1e-15 * base,

@@ -41,7 +41,7 @@ Operators = namedtuple("Operators", "seen_ptr seen_idx rew_ptr rew_idx rew_val o
                                     "rew_t_ptr rew_t_idx rew_t_val ov_t_ptr ov_t_idx ov_t_val")
 Settings = namedtuple("Settings", "w lam use_prices band dp_depth forbid use_forbid keep use_cone rel_gap eps "
                                   "keep_prices")
-Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu lamw pconst cone dist layer_end")
+Scratch = namedtuple("Scratch", "counts mark V Vl r rl ov ovl u lamu lamw pconst row0 cone dist layer_end")
 Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h lev_n lev_i node_k node_v node_h "
                             "node_val best best_k best_v stats")
 
@@ -52,7 +52,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
     w, lam, use_prices, band, dp_depth, forbid, use_forbid, keep, use_cone, rel_gap, eps, keep_prices = settings
-    counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, lamw, pconst, cone, dist, layer_end = scratch
+    counts, mark, V, Vl, r, rl, ov, ovl, u, lamu, lamw, pconst, row0, cone, dist, layer_end = scratch
     (roots_b, roots_k, roots_v, roots_h, lev_b, lev_v, lev_h, lev_n, lev_i, node_k, node_v, node_h, node_val,
      best, best_k, best_v, stats) = stack
     NEGINF = -np.inf
@@ -82,7 +82,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
             if k > 0:
                 p = (k - 1) * n + node_v[sp]
                 _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
-                       ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst)
+                       ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst, row0)
             sp -= 1
             lev_i[sp] += 1
             continue
@@ -100,7 +100,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
         gain = 0.0
         if k > 0:
             gain = _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr,
-                          rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, keep_prices, lamw, rl, ovl, pconst)
+                          rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, keep_prices, lamw, rl, ovl, pconst, row0)
         value = node_val[sp] + gain
         d = sp + 1
         node_k[d] = k
@@ -115,7 +115,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
                 stats[3] = _walk_of(node_k, node_v, d, best_k, best_v)
                 stats[4] = 1
             _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx,
-                   rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst)
+                   rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, keep_prices, lamw, rl, ovl, pconst, row0)
             lev_i[sp] += 1
             if stats[4]:                 # a better walk: back to the driver before the next node
                 stats[1] = sp
@@ -233,12 +233,13 @@ def _walk_of(node_k, node_v, d, out_k, out_v):
 
 
 def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, rew_t_idx, rew_t_val,
-           ov_t_ptr, ov_t_idx, ov_t_val, sign, keep_prices, lamw, rl, ovl, pconst):
+           ov_t_ptr, ov_t_idx, ov_t_val, sign, keep_prices, lamw, rl, ovl, pconst, row0):
     """Count (``sign = 1``) or take back (``-1``) the sightings of waypoint ``p``; an element that becomes covered
     (uncovered) leaves (re-enters) ``u`` and the rewards ``r`` and overlaps ``ov`` it contributes to, and with
     ``keep_prices`` its price ``lamw[b] = min(lam[b], w)`` in every price band ``b`` leaves (re-enters) that band's
-    priced ``rl[b]``, ``ovl[b]`` and its ``w - lamw[b]`` the band's constant ``pconst[b]``.  Returns the mass newly
-    covered."""
+    priced ``rl[b]``, ``ovl[b]`` and its ``w - lamw[b]`` the band's constant ``pconst[b]``, at the reward rows from
+    ``row0[0, b]`` and the overlap rows from ``row0[1, b]`` on (the rows of the steps after the band's first: all
+    its nodes read; the others are recomputed between chunks).  Returns the mass newly covered."""
     gain = 0.0
     for q in range(seen_ptr[p], seen_ptr[p + 1]):
         e = seen_idx[q]
@@ -255,22 +256,38 @@ def _count(seen_ptr, seen_idx, p, counts, u, w, r, ov, use_ov, keep, rew_t_ptr, 
             if not keep:
                 continue
             d = -sign * we
-            if keep_prices:
-                nb = lamw.shape[0]
-                for b in range(nb):
-                    pconst[b] -= sign * (we - lamw[b, e])
+            if keep_prices and lamw.shape[0] == 1:
+                # one band (the root prices): one pass updates the plain and the priced rewards
+                dl = -sign * lamw[0, e]
+                pconst[0] -= sign * (we - lamw[0, e])
+                rl0, ovl0 = rl[0], ovl[0]
                 for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                     row, x = rew_t_idx[t], rew_t_val[t]
                     r[row] += d * x
-                    for b in range(nb):
-                        rl[b, row] -= sign * lamw[b, e] * x
+                    rl0[row] += dl * x
                 if use_ov:
                     for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
                         row, x = ov_t_idx[t], ov_t_val[t]
                         ov[row] += d * x
-                        for b in range(nb):
-                            ovl[b, row] -= sign * lamw[b, e] * x
+                        ovl0[row] += dl * x
                 continue
+            if keep_prices:
+                # each band's priced rewards in a pass of their own, from the rows its nodes read
+                for b in range(lamw.shape[0]):
+                    lb = lamw[b, e]
+                    pconst[b] -= sign * (we - lb)
+                    dl = -sign * lb
+                    rlb, r0 = rl[b], row0[0, b]
+                    for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
+                        row = rew_t_idx[t]
+                        if row >= r0:
+                            rlb[row] += dl * rew_t_val[t]
+                    if use_ov:
+                        ovlb, o0 = ovl[b], row0[1, b]
+                        for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
+                            row = ov_t_idx[t]
+                            if row >= o0:
+                                ovlb[row] += dl * ov_t_val[t]
             for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
                 r[rew_t_idx[t]] += d * rew_t_val[t]
             if use_ov:
@@ -557,14 +574,15 @@ def beam(K, n, H, fixed, nbr, allowed, alive_pen, seen_ptr, seen_idx, w, V, k0, 
     return val[best]
 
 
-def dives(moves, ops, w, lamw, rl, ovl, pconst, band, use_prices, roots_k, roots_v, roots_h, thr, ndives, seed,
+def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k, roots_v, roots_h, thr, ndives, seed,
           counts, u, r, ov, V, Vl, cone, dist, layer_end, out_k0, out_k, out_v, out_h, out_val, out_path):
     """Random dives down the search tree, for the samples of :mod:`uavsearch.native.bands`: from a random root, a
     random child among those whose bound (the search's: the plain one, and the priced one at steps with a band)
     beats ``thr``, until none does.  Every node a dive passes at steps ``k <= K - 2`` is a sample: its walk's
     first step ``out_k0``, its step, node, heading, value and waypoints (``out_path[s, k']``, -1 off the walk).
-    The kept rewards ``r``, ``ov`` (and the bands' ``rl``, ``ovl``, ``pconst``) must be those of ``counts``
-    (nothing covered) on entry, and are again on return.  Returns the number of samples."""
+    The kept rewards ``r``, ``ov`` (and the bands' ``rl``, ``ovl``, ``pconst``, from the rows ``row0`` on, see
+    :func:`_count`) must be those of ``counts`` (nothing covered) on entry, and are again on return.  Returns the
+    number of samples."""
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
@@ -585,7 +603,7 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, band, use_prices, roots_k, roots
         if k > 0:
             value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
                             rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
-                            pconst)
+                            pconst, row0)
         pk[m] = k
         pv[m] = v
         m += 1
@@ -627,26 +645,52 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, band, use_prices, roots_k, roots
             k, v, h = k + 1, kid_v[c], kid_h[c]
             value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
                             rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
-                            pconst)
+                            pconst, row0)
             pk[m] = k
             pv[m] = v
             m += 1
         for j in range(m - 1, -1, -1):
             if pk[j] > 0:
                 _count(seen_ptr, seen_idx, (pk[j] - 1) * n + pv[j], counts, u, w, r, ov, use_ov, True, rew_t_ptr,
-                       rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, use_prices, lamw, rl, ovl, pconst)
+                       rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, use_prices, lamw, rl, ovl, pconst, row0)
         if ns >= out_k.shape[0]:
             break
     return ns
 
 
-def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, counts, mark, lu, rl, ovl, Vl, cone,
-              dist, layer_end, g, bounds):
+def _take_prices(seen_ptr, seen_idx, p, counts, lamw, w, rl, ovl, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
+                 ov_t_ptr, ov_t_idx, ov_t_val, sign):
+    """Waypoint ``p`` covers (``sign = 1``) or gives back (``-1``) its elements: an element newly covered leaves
+    the priced rewards ``rl`` and overlaps ``ovl`` of ``lamw`` (re-enters them); returns the change of the bound's
+    constant ``sum_{e uncovered} (w_e - lamw_e)``."""
+    dc = 0.0
+    for q in range(seen_ptr[p], seen_ptr[p + 1]):
+        e = seen_idx[q]
+        if sign > 0:
+            counts[e] += 1
+            change = counts[e] == 1
+        else:
+            counts[e] -= 1
+            change = counts[e] == 0
+        if change:
+            dl = -sign * lamw[e]
+            dc -= sign * (w[e] - lamw[e])
+            for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
+                rl[rew_t_idx[t]] += dl * rew_t_val[t]
+            if use_ov:
+                for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
+                    ovl[ov_t_idx[t]] += dl * ov_t_val[t]
+    return dc
+
+
+def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, counts, mark, const0, rl, ovl, Vl,
+              cone, dist, layer_end, g, bounds):
     """The priced bound of each sample node (:func:`dives`) at the prices ``lamw = min(lam, w)``: ``value +
     sum_{e uncovered} (w_e - lamw_e)`` plus its priced longest path, into ``bounds``; returns the sum of
     ``bound - target`` over the samples above ``target``, and into ``g`` the sum of their subgradients (the
     pairwise count of the priced DP's maximiser from the node, less one, at each uncovered element priced below
-    its weight; zero elsewhere).  ``counts`` must be zeros on entry, and is again on return."""
+    its weight; zero elsewhere).  ``rl``, ``ovl`` and ``const0`` are the priced rewards, overlaps and constant with
+    nothing covered (``counts`` zeros); each sample's prefix is taken off them and given back."""
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
@@ -655,20 +699,11 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
     total = 0.0
     for s in range(s_k.shape[0]):
         k, v, h, value = s_k[s], s_v[s], s_h[s], s_val[s]
+        const = const0
         for t in range(max(s_k0[s], 1), k + 1):
-            p = (t - 1) * n + s_path[s, t]
-            for q in range(seen_ptr[p], seen_ptr[p + 1]):
-                counts[seen_idx[q]] += 1
-        const = 0.0
-        for e in range(E):
-            if counts[e] == 0:
-                lu[e] = lamw[e]
-                const += w[e] - lamw[e]
-            else:
-                lu[e] = 0.0
+            const += _take_prices(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lamw, w, rl, ovl, use_ov,
+                                  rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
         _cone(nbr, v, K - k, cone, dist, layer_end)
-        _cone_rows(rew_ptr, rew_idx, rew_val, lu, rl, cone, layer_end, k, K, n, H, use_ov, ov_ptr, ov_idx, ov_val,
-                   ovl)
         _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         best, bv, bh = -np.inf, -1, -1
         hin = h if fixed else 0
@@ -722,15 +757,14 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
                     break
                 prev = p
                 kk, vv, hh = kk + 1, nv2, nh2
-        for t in range(max(s_k0[s], 1), k + 1):
-            p = (t - 1) * n + s_path[s, t]
-            for q in range(seen_ptr[p], seen_ptr[p + 1]):
-                counts[seen_idx[q]] -= 1
+        for t in range(k, max(s_k0[s], 1) - 1, -1):
+            _take_prices(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lamw, w, rl, ovl, use_ov,
+                         rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
     return total
 
 
-_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed",
-            "_dp_rotary", "_dp", "_dp_incumbent")
+_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_take_prices", "_cone", "_cone_rows",
+            "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):

@@ -166,8 +166,9 @@ class CompiledSearch:
         np.minimum(lam, w[None, :], out=self.lamw)
         settings = Settings(w, lam, use_prices, band_of, dp_depth, forbid, use_forbid, self.keep, self.use_cone,
                             float(search.rel_gap), float(search.eps), keep_prices)
+        row0 = bands.first_rows(bm.n, bm.H) if use_prices else np.zeros((2, 1), dtype=np.int64)
         scratch = Scratch(counts, self.mark, self.V, self.Vl, self.r, self.rl, self.ov, self.ovl, self.u, self.lamu,
-                          self.lamw, self.pconst, self.cone, self.dist, self.layer_end)
+                          self.lamw, self.pconst, row0, self.cone, self.dist, self.layer_end)
         stack = Stack(roots_b, roots_k, roots_v, roots_h, self.lev_b, self.lev_v, self.lev_h, self.lev_n, self.lev_i,
                       nk, nv, nh, self.node_val, best, self.best_k, self.best_v, stats)
         while True:
@@ -184,11 +185,12 @@ class CompiledSearch:
             if bm.pairwise:
                 self.ov[:] = bm.overlap_op @ self.u
             if keep_prices:
-                lu = np.where(counts[None, :] == 0, self.lamw, 0.0)
-                self.rl[:] = (bm.reward_op @ lu.T).T
-                if bm.pairwise:
-                    self.ovl[:] = (bm.overlap_op @ lu.T).T
-                self.pconst[:] = (self.u[None, :] - lu).sum(axis=1)
+                for b in range(self.lamw.shape[0]):
+                    lu = np.where(counts == 0, self.lamw[b], 0.0)
+                    self.rl[b] = bm.reward_op @ lu
+                    if bm.pairwise:
+                        self.ovl[b] = bm.overlap_op @ lu
+                    self.pconst[b] = float((self.u - lu).sum())
             shared = search.shared.value if search.shared is not None else NEG
             best[0] = max(search.best_value, shared)
             if on_incumbent is not None and best[0] > seen_best:
