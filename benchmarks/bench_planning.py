@@ -116,7 +116,9 @@ BOUNDS = {"overlap-ignoring": dict(pairwise=False, lagrangian_iterations=0),
           "pairwise+lagrangian+node-prices": dict(pairwise=True, lagrangian_iterations=40, node_price_depth=6,
                                                   node_price_iterations=3),
           # the search's state fixing switched off (it is on in every other variant; issue 24's eighth part)
-          "pairwise+lagrangian+no-state-fixing": dict(pairwise=True, lagrangian_iterations=40, state_fixing=False)}
+          "pairwise+lagrangian+no-state-fixing": dict(pairwise=True, lagrangian_iterations=40, state_fixing=False),
+          # price bands (native/bands.py) forced on below their default K (the ninth part)
+          "pairwise+lagrangian+price-bands": dict(pairwise=True, lagrangian_iterations=40, price_bands=True)}
 
 
 @pytest.mark.parametrize("bound", grid(list(BOUNDS), ["pairwise+lagrangian"]))
@@ -136,7 +138,9 @@ def test_native_bound_variants(benchmark, problem_cache, bound, K):
     bb, finished, proved = benchmark.pedantic(run, rounds=1, iterations=1)
     benchmark.extra_info.update({"status": "optimal" if finished else "feasible", "objective": bb.best_value,
                                  "bound": proved, "nodes": bb.nodes, "root_bound": bb.root_bound, "K": K,
-                                 "state_fixing": bb.state_fixing_result})
+                                 "state_fixing": bb.state_fixing_result,
+                                 "price_bands": (bb.bands.record if bb.bands is not None and bb.bands.record
+                                                 else None)})
 
 
 @pytest.mark.parametrize("K", grid([14, 20, 24, 30], [4]))

@@ -57,7 +57,7 @@ def test_band_eval_is_the_numpy_bound_and_dives_are_walks(case, problems):
     bm = s.bm
     kern = _Kernels(bm)
     thr = -1.0                                             # every child survives: the dives reach step K - 2
-    samples = kern.dives(roots, s.lam, s.price_depth, thr, 20, 3)
+    samples = kern.dives(roots, PriceBands.single(s.lam, s.price_depth, p.K), thr, 20, 3)
     s_k0, s_k, s_v, s_h, s_val, s_path = samples
     assert s_k.size > 0
     rng = np.random.default_rng(5)
@@ -109,3 +109,24 @@ def test_the_fit_records_what_it_did_and_is_an_option():
     assert on.extra["price_bands"]["price_vectors"] >= 1
     with pytest.raises(InputError, match="price_bands"):
         solve(p, "bnb", options=SolveOptions(solver_options={"price_bands": "maybe"}))
+
+
+def test_the_fit_is_the_same_on_one_process_or_two():
+    """The bands of a round are fitted independently, on two processes when the search has them: the same price
+    vectors and the same bands either way."""
+    from uavsearch.native.parallel import can_fork
+    from uavsearch.problem import build_problem
+    from uavsearch.scenario import dense_instance
+
+    if not can_fork():
+        pytest.skip("no fork")
+    p = build_problem(dense_instance(1), 12, dilated=False)
+    fits = []
+    for workers in (1, 2):
+        s = BranchAndBound(p)
+        roots = s.prepare()
+        s.workers = workers
+        fits.append(fit_price_bands(s, roots))
+    one, two = fits
+    assert one.record["rounds"] == two.record["rounds"] >= 1
+    assert np.array_equal(one.band_of, two.band_of) and np.array_equal(one.lams, two.lams)

@@ -37,6 +37,7 @@ BAND_STEPS = 6
 BAND_DIVES = 400
 BAND_SAMPLES = 120
 BAND_ITERATIONS = 30
+BAND_ROUNDS = 2
 BAND_MIN_GAIN = 0.05
 #: ... aiming at this share below the incumbent (bounds pushed right onto it would be pruned or kept by rounding).
 BAND_AIM_BELOW = 1e-4

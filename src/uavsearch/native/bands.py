@@ -33,13 +33,14 @@ changes which nodes are pruned, never what is proved.  The decision and the meas
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_SAMPLES, BAND_STEPS,
-                        BAND_TIME_SHARE)
+from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_ROUNDS, BAND_SAMPLES,
+                        BAND_STEPS, BAND_TIME_SHARE)
 
 NEG = -np.inf
 
@@ -99,21 +100,22 @@ class _Kernels:
         self.ovl = np.zeros(max(K - 1, 1) * n * H)
         self.g = np.zeros(E)
 
-    def dives(self, roots, lam, price_depth: int, target: float, ndives: int, seed: int):
+    def dives(self, roots, bands: PriceBands | None, target: float, ndives: int, seed: int):
         """The samples of :func:`~.kernels.dives` from ``roots`` (``(bound, k0, v, h)``), pruned against
-        ``target`` with the search's own bound (root prices ``lam`` at the steps ``k < price_depth``)."""
+        ``target`` with the search's own bound under ``bands`` (``None``: the plain bound alone)."""
         from .kernels import compiled
 
         bm, K = self.bm, self.bm.K
         w = bm.w
-        use_prices = lam is not None and price_depth > 0
-        single = PriceBands.single(w if lam is None else lam, price_depth if use_prices else 0, K)
-        lamw = np.minimum(single.lams, w[None, :])
+        use_prices = bands is not None and bool((bands.band_of >= 0).any())
+        if not use_prices:
+            bands = PriceBands.single(w, 0, K)
+        lamw = np.minimum(bands.lams, w[None, :])
         u = w.copy()
         r = np.ascontiguousarray(bm.reward_op @ w)
         ov = np.ascontiguousarray(bm.overlap_op @ w) if bm.pairwise else np.zeros(max(K - 1, 1) * bm.n * bm.H)
         rl = np.ascontiguousarray((bm.reward_op @ lamw.T).T)
-        ovl = np.ascontiguousarray((bm.overlap_op @ lamw.T).T) if bm.pairwise else np.zeros((1, ov.size))
+        ovl = np.ascontiguousarray((bm.overlap_op @ lamw.T).T) if bm.pairwise else np.zeros((lamw.shape[0], ov.size))
         pconst = (w[None, :] - lamw).sum(axis=1)
         rk = np.array([c[1] for c in roots], dtype=np.int64)
         rv = np.array([c[2] for c in roots], dtype=np.int64)
@@ -121,8 +123,8 @@ class _Kernels:
         cap = ndives * max(K - 1, 1)
         out = (np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64),
                np.zeros(cap, dtype=np.int64), np.zeros(cap), np.full((cap, K + 1), -1, dtype=np.int64))
-        ns = compiled("dives")(self.moves, self.ops, w, lamw, rl, ovl, pconst, single.first_rows(bm.n, bm.H),
-                               single.band_of, use_prices, rk, rv, rh,
+        ns = compiled("dives")(self.moves, self.ops, w, lamw, rl, ovl, pconst, bands.first_rows(bm.n, bm.H),
+                               bands.band_of, use_prices, rk, rv, rh,
                                float(target), int(ndives), int(seed), self.counts, u, r, ov, self.V, self.Vl, self.cone,
                                self.dist, self.layer_end, *out)
         return tuple(a[:ns] for a in out)
@@ -148,14 +150,75 @@ def _hinge(bounds: np.ndarray, target: float) -> float:
     return float(np.maximum(bounds - target, 0.0).sum())
 
 
+def _fit_band(kern, job, thr: float, aim: float, iterations: int, deadline: float):
+    """One band's fit (see the module) from its samples and first prices: ``(the plain bound's excess over the
+    incumbent, the excess with the fitted prices where they are smaller, the fitted prices)``; ``None`` prices
+    when the plain bound has no excess there."""
+    from .bounds import NoStep, StepSize, subgradient
+
+    _, smp, lam0 = job
+    bm = kern.bm
+    plain = kern.evaluate(bm.w, smp, thr)[2]
+    base = _hinge(plain, thr)
+    if base <= 0.0:
+        return base, 0.0, None
+
+    def evaluate(lam):
+        if time.perf_counter() > deadline:
+            raise NoStep
+        total, g, _ = kern.evaluate(lam, smp, aim)
+        return total, g, None
+
+    _, lam_b, _, _ = subgradient(lam0.copy(), bm.w, evaluate, StepSize(), iterations, 1e-15 * base, lambda: 0.0)
+    fitted = kern.evaluate(lam_b, smp, thr)[2]
+    return base, _hinge(np.minimum(plain, fitted), thr), lam_b
+
+
+def _run_jobs(fit, jobs, workers: int) -> list:
+    """``[fit(job) for job in jobs]``, on two processes when the search has them (the bands of a round are
+    independent: a forked child fits every second one and sends its results back; the same results either way)."""
+    from .parallel import can_fork
+
+    if workers < 2 or len(jobs) < 2 or not can_fork():
+        return [fit(job) for job in jobs]
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_fit_child, args=(fit, jobs[1::2], send), daemon=True)
+    child.start()
+    send.close()
+    try:
+        mine = [fit(job) for job in jobs[0::2]]
+        theirs = recv.recv()
+    finally:
+        child.join(timeout=5)
+        if child.is_alive():
+            child.terminate()
+    if isinstance(theirs, BaseException):
+        raise RuntimeError(f"a price-band fit failed: {theirs!r}")
+    out = [None] * len(jobs)
+    out[0::2], out[1::2] = mine, theirs
+    return out
+
+
+def _fit_child(fit, jobs, send) -> None:
+    try:
+        send.send([fit(job) for job in jobs])
+    except BaseException as exc:                          # report, never hang the parent
+        send.send(exc)
+    send.close()
+
+
 def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DIVES, samples: int = BAND_SAMPLES,
-                    iterations: int = BAND_ITERATIONS, min_gain: float = BAND_MIN_GAIN,
+                    iterations: int = BAND_ITERATIONS, min_gain: float = BAND_MIN_GAIN, rounds: int = BAND_ROUNDS,
                     seed: int = 0) -> PriceBands | None:
     """Price bands for a :class:`~.search.BranchAndBound` ``search`` after its root work (root prices, incumbent,
     state fixing), from its ranked ``roots`` (see the module); ``None`` when nothing is to be fitted (no incumbent,
-    no prices, no root above the incumbent).  Deterministic for a given ``seed``; under the search's time limit
+    no prices, no root above the incumbent).  Each of ``rounds`` rounds dives under the bands of the round before
+    (the first under the search's root prices at ``k < price_depth``) and fits each band from its prices there.
+    Deterministic for a given ``seed``, on one process or two (``search.workers``); under the search's time limit
     it stops after ``BAND_TIME_SHARE`` of it, with the bands fitted by then."""
-    from .bounds import NoStep, StepSize, subgradient
 
     bm, K = search.bm, search.K
     target = search.best_value
@@ -171,56 +234,61 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
     t0 = time.perf_counter()
     deadline = np.inf if search.time_limit is None else t0 + BAND_TIME_SHARE * search.time_limit
     kern = _Kernels(bm)
-    s_k0, s_k, s_v, s_h, s_val, s_path = kern.dives(live, search.lam, search.price_depth, thr, dives, seed)
     rng = np.random.default_rng(seed)
     root_lam = np.minimum(search.lam, bm.w)
-    # band 0: the root prices, kept (as without bands) at the steps k < price_depth no dive reached
-    lams, band_of, record_bands = [root_lam], np.full(K + 1, -1, dtype=np.int64), []
-    unsampled = np.zeros(K + 1, dtype=bool)
-    k_first = int(s_k.min()) if s_k.size else 1          # 1 for free starts, 0 from a start state
-    unsampled[k_first:K - 1] = True
-    for first in range(k_first, K - 1, steps):
-        last = min(first + steps - 1, K - 2)
-        idx = np.flatnonzero((s_k >= first) & (s_k <= last))
-        entry = {"steps": [first, last], "samples": int(idx.size), "used": False}
-        record_bands.append(entry)
-        if idx.size == 0 or time.perf_counter() > deadline:
-            continue
-        unsampled[first:last + 1] = False
-        if idx.size > samples:
-            idx = np.sort(rng.choice(idx, samples, replace=False))
-        smp = (s_k0[idx], s_k[idx], s_v[idx], s_h[idx], s_val[idx], np.ascontiguousarray(s_path[idx]))
-        plain = kern.evaluate(bm.w, smp, thr)[2]
-        base = _hinge(plain, thr)
-        entry["plain_excess"] = base
-        if base <= 0.0:
-            continue
-
-        def evaluate(lam, smp=smp):
-            if time.perf_counter() > deadline:
-                raise NoStep
-            total, g, _ = kern.evaluate(lam, smp, aim)
-            return total, g, None
-
-        _, lam_b, _, _ = subgradient(root_lam.copy(), bm.w, evaluate, StepSize(), iterations, 1e-15 * base,
-                                     lambda: 0.0)
-        fitted = kern.evaluate(lam_b, smp, thr)[2]
-        excess = _hinge(np.minimum(plain, fitted), thr)
-        entry["band_excess"] = excess
-        if excess <= (1.0 - min_gain) * base:
-            entry["used"] = True
-            band_of[first:last + 1] = len(lams)
-            lams.append(lam_b)
-    band_of[unsampled & (np.arange(K + 1) < search.price_depth)] = 0
-    # only the bands some step uses are kept (each costs the search an update of its rewards per covered element)
-    used = np.unique(band_of[band_of >= 0])
-    lams = [lams[b] for b in used]
-    band_of = np.where(band_of >= 0, np.searchsorted(used, np.maximum(band_of, 0)), -1).astype(np.int64)
-    if not lams:
-        lams = [root_lam]
-    record = {"bands": record_bands, "samples": int(s_k.size), "dives": int(dives), "iterations": int(iterations),
-              "seconds": time.perf_counter() - t0}
-    return PriceBands(np.ascontiguousarray(np.array(lams)), band_of, record)
+    bands = PriceBands.single(root_lam, search.price_depth, K)
+    record = {"samples": 0, "dives": int(dives) * rounds, "iterations": int(iterations), "rounds": 0}
+    for rnd in range(rounds):
+        if time.perf_counter() > deadline:
+            break
+        s_k0, s_k, s_v, s_h, s_val, s_path = kern.dives(live, bands, thr, dives, seed + rnd)
+        record["samples"] += int(s_k.size)
+        # band 0: the root prices, kept (as without bands) at the steps k < price_depth no dive reached
+        lams, band_of, record_bands = [root_lam], np.full(K + 1, -1, dtype=np.int64), []
+        unsampled = np.zeros(K + 1, dtype=bool)
+        k_first = int(s_k.min()) if s_k.size else 1          # 1 for free starts, 0 from a start state
+        unsampled[k_first:K - 1] = True
+        jobs = []
+        for first in range(k_first, K - 1, steps):
+            last = min(first + steps - 1, K - 2)
+            idx = np.flatnonzero((s_k >= first) & (s_k <= last))
+            entry = {"steps": [first, last], "samples": int(idx.size), "used": False}
+            record_bands.append(entry)
+            start = bands.lam_at(first)
+            if idx.size == 0 or time.perf_counter() > deadline:
+                if rnd > 0 and start is not None:             # the earlier round's band stays as it was
+                    band_of[first:last + 1] = len(lams)
+                    lams.append(start)
+                    entry["used"] = True
+                continue
+            unsampled[first:last + 1] = False
+            if idx.size > samples:
+                idx = np.sort(rng.choice(idx, samples, replace=False))
+            smp = (s_k0[idx], s_k[idx], s_v[idx], s_h[idx], s_val[idx], np.ascontiguousarray(s_path[idx]))
+            jobs.append((entry, smp, root_lam if start is None else start))
+        fit = functools.partial(_fit_band, kern, thr=thr, aim=aim, iterations=iterations, deadline=deadline)
+        for (entry, _, _), (base, excess, lam_b) in zip(jobs, _run_jobs(fit, jobs, search.workers)):
+            entry["plain_excess"] = base
+            if lam_b is None:
+                continue
+            entry["band_excess"] = excess
+            if excess <= (1.0 - min_gain) * base:
+                entry["used"] = True
+                first, last = entry["steps"]
+                band_of[first:last + 1] = len(lams)
+                lams.append(lam_b)
+        band_of[unsampled & (np.arange(K + 1) < search.price_depth)] = 0
+        # only the bands some step uses are kept (each costs the search an update of its rewards per covered
+        # element)
+        used = np.unique(band_of[band_of >= 0])
+        lams = [lams[b] for b in used] or [root_lam]
+        band_of = np.where(band_of >= 0, np.searchsorted(used, np.maximum(band_of, 0)), -1).astype(np.int64)
+        bands = PriceBands(np.ascontiguousarray(np.array(lams)), band_of)
+        record["bands"] = record_bands
+        record["rounds"] = rnd + 1
+    record["seconds"] = time.perf_counter() - t0
+    bands.record = record
+    return bands
 
 
 __all__ = ["PriceBands", "fit_price_bands"]

@@ -39,6 +39,7 @@ class DepthFirstSearch:
     INCUMBENT = "best_path"          # the attribute a parallel worker sends back with its value
     shared = shared_lock = None      # the incumbent value shared by parallel workers (set by run_search)
     worker_nodes: list[int] | None = None
+    workers = 1                      # the processes the run has (set by run_search before prepare)
 
     def _publish(self, value: float) -> None:
         """Tell the other workers of a parallel search about a better incumbent value."""
@@ -91,6 +92,7 @@ def run_search(search, workers: int = 1):
     worker (or no ``fork``) it runs in this process.  ``search`` ends with the best incumbent, its value and
     the total node count.
     """
+    search.workers = workers
     roots = search.prepare()
     if workers < 2 or len(roots) < 2 or not can_fork():
         finished = True
