@@ -96,6 +96,7 @@ class _Kernels:
         self.layer_end = np.zeros(K + 2, dtype=np.int64)
         self.counts = np.zeros(E, dtype=np.int32)
         self.mark = np.zeros(E, dtype=np.bool_)
+        self.lu = np.zeros(E)
         self.rl = np.zeros(K * n)
         self.ovl = np.zeros(max(K - 1, 1) * n * H)
         self.g = np.zeros(E)
@@ -141,8 +142,8 @@ class _Kernels:
             self.ovl[:] = bm.overlap_op @ lamw
         bounds = np.empty(samples[1].size)
         total = compiled("band_eval")(self.moves, self.ops, w, lamw, *samples, float(target), self.counts, self.mark,
-                                      float((w - lamw).sum()), self.rl, self.ovl, self.Vl, self.cone, self.dist,
-                                      self.layer_end, self.g, bounds)
+                                      self.lu, float((w - lamw).sum()), self.rl, self.ovl, self.Vl, self.cone,
+                                      self.dist, self.layer_end, self.g, bounds)
         return float(total), self.g.copy(), bounds
 
 

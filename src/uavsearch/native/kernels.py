@@ -658,51 +658,31 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k,
     return ns
 
 
-def _take_prices(seen_ptr, seen_idx, p, counts, lamw, w, rl, ovl, use_ov, rew_t_ptr, rew_t_idx, rew_t_val,
-                 ov_t_ptr, ov_t_idx, ov_t_val, sign):
-    """Waypoint ``p`` covers (``sign = 1``) or gives back (``-1``) its elements: an element newly covered leaves
-    the priced rewards ``rl`` and overlaps ``ovl`` of ``lamw`` (re-enters them); returns the change of the bound's
-    constant ``sum_{e uncovered} (w_e - lamw_e)``."""
-    dc = 0.0
-    for q in range(seen_ptr[p], seen_ptr[p + 1]):
-        e = seen_idx[q]
-        if sign > 0:
-            counts[e] += 1
-            change = counts[e] == 1
-        else:
-            counts[e] -= 1
-            change = counts[e] == 0
-        if change:
-            dl = -sign * lamw[e]
-            dc -= sign * (w[e] - lamw[e])
-            for t in range(rew_t_ptr[e], rew_t_ptr[e + 1]):
-                rl[rew_t_idx[t]] += dl * rew_t_val[t]
-            if use_ov:
-                for t in range(ov_t_ptr[e], ov_t_ptr[e + 1]):
-                    ovl[ov_t_idx[t]] += dl * ov_t_val[t]
-    return dc
-
-
-def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, counts, mark, const0, rl, ovl, Vl,
-              cone, dist, layer_end, g, bounds):
+def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, counts, mark, lu, const0, rl, ovl,
+              Vl, cone, dist, layer_end, g, bounds):
     """The priced bound of each sample node (:func:`dives`) at the prices ``lamw = min(lam, w)``: ``value +
     sum_{e uncovered} (w_e - lamw_e)`` plus its priced longest path, into ``bounds``; returns the sum of
     ``bound - target`` over the samples above ``target``, and into ``g`` the sum of their subgradients (the
     pairwise count of the priced DP's maximiser from the node, less one, at each uncovered element priced below
     its weight; zero elsewhere).  ``rl``, ``ovl`` and ``const0`` are the priced rewards, overlaps and constant with
-    nothing covered (``counts`` zeros); each sample's prefix is taken off them and given back."""
+    nothing covered (``counts`` zeros); each sample's prefix is taken off them and given back (:func:`_count` with
+    the prices as the weights; ``lu`` is its scratch)."""
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
     (seen_ptr, seen_idx, rew_ptr, rew_idx, rew_val, ov_ptr, ov_idx, ov_val, use_ov,
      rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val) = ops
     E = w.shape[0]
+    no_bands, no_const, no_rows = np.zeros((1, 1)), np.zeros(1), np.zeros((2, 1), dtype=np.int64)
     g[:] = 0.0
     total = 0.0
     for s in range(s_k.shape[0]):
         k, v, h, value = s_k[s], s_v[s], s_h[s], s_val[s]
-        const = const0
+        # the prefix covers the mass value, of which it takes lam_covered off the priced rewards
+        lam_covered = 0.0
         for t in range(max(s_k0[s], 1), k + 1):
-            const += _take_prices(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lamw, w, rl, ovl, use_ov,
-                                  rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0)
+            lam_covered += _count(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lu, lamw, rl, ovl, use_ov,
+                                  True, rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, False,
+                                  no_bands, no_bands, no_bands, no_const, no_rows)
+        const = const0 - (value - lam_covered)
         _cone(nbr, v, K - k, cone, dist, layer_end)
         _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
         best, bv, bh = -np.inf, -1, -1
@@ -758,13 +738,14 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
                 prev = p
                 kk, vv, hh = kk + 1, nv2, nh2
         for t in range(k, max(s_k0[s], 1) - 1, -1):
-            _take_prices(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lamw, w, rl, ovl, use_ov,
-                         rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0)
+            _count(seen_ptr, seen_idx, (t - 1) * n + s_path[s, t], counts, lu, lamw, rl, ovl, use_ov, True,
+                   rew_t_ptr, rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, -1.0, False, no_bands, no_bands,
+                   no_bands, no_const, no_rows)
     return total
 
 
-_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_take_prices", "_cone", "_cone_rows",
-            "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
+_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed",
+            "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
