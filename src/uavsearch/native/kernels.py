@@ -221,6 +221,27 @@ def _next_node(nbr, allowed, fixed, v, hin, slot):
     return nbr[v, slot]
 
 
+def _best_move(V, r, ov, base, nbr, allowed, fixed, n, H, k, v, h):
+    """The DP's best move out of state ``(v, h)`` at step ``k``: ``(value, v', h')`` maximising ``r[k n + v'] +
+    V[k + 1, v', h']`` less ``ov[base + slot]`` when ``base >= 0`` (``v' = -1``: no move); ties keep the first slot."""
+    best, bv, bh = -np.inf, -1, -1
+    hin = h if fixed else 0
+    for slot in range(H):
+        v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
+        if v2 < 0:
+            continue
+        h2 = slot if fixed else 0
+        val = V[k + 1, v2, h2]
+        if val == -np.inf:
+            continue
+        val += r[k * n + v2]
+        if base >= 0:
+            val -= ov[base + slot]
+        if val > best:
+            best, bv, bh = val, v2, h2
+    return best, bv, bh
+
+
 def _walk_of(node_k, node_v, d, out_k, out_v):
     """The walk of the stack's nodes ``1..d`` (step-0 start states left out) into ``out_k, out_v``; its length."""
     m = 0
@@ -440,20 +461,7 @@ def _dp_incumbent(V, r, nbr, allowed, fixed, n, H, K, k, v, h, d, node_k, node_v
     m = _walk_of(node_k, node_v, d, tk, tv)
     kk, vv, hh = k, v, h
     while kk < K:
-        bestg = -np.inf
-        av, ah = -1, -1
-        hin = hh if fixed else 0
-        for slot in range(H):
-            v2 = _next_node(nbr, allowed, fixed, vv, hin, slot)
-            if v2 < 0:
-                continue
-            val = V[kk + 1, v2, slot if fixed else 0]
-            if val == -np.inf:
-                continue
-            val += r[kk * n + v2]
-            if val > bestg:
-                bestg = val
-                av, ah = v2, (slot if fixed else 0)
+        _, av, ah = _best_move(V, r, r, -1, nbr, allowed, fixed, n, H, kk, vv, hh)
         if av < 0:
             return
         kk += 1
@@ -600,14 +608,17 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k,
         k0 = k
         value = 0.0
         m = 0
-        if k > 0:
-            value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
-                            rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
-                            pconst, row0)
-        pk[m] = k
-        pv[m] = v
-        m += 1
-        while k <= K - 2 and ns < out_k.shape[0]:
+        while True:
+            # the dive enters (k, v, h): its waypoint covers, and below step K - 1 the node is a sample
+            if k > 0:
+                value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
+                                rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
+                                pconst, row0)
+            pk[m] = k
+            pv[m] = v
+            m += 1
+            if k > K - 2 or ns >= out_k.shape[0]:
+                break
             out_k0[ns], out_k[ns], out_v[ns], out_h[ns], out_val[ns] = k0, k, v, h, value
             out_path[ns, :] = -1
             for j in range(m):
@@ -643,12 +654,6 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k,
                         break
                     pick -= 1
             k, v, h = k + 1, kid_v[c], kid_h[c]
-            value += _count(seen_ptr, seen_idx, (k - 1) * n + v, counts, u, w, r, ov, use_ov, True, rew_t_ptr,
-                            rew_t_idx, rew_t_val, ov_t_ptr, ov_t_idx, ov_t_val, 1.0, use_prices, lamw, rl, ovl,
-                            pconst, row0)
-            pk[m] = k
-            pv[m] = v
-            m += 1
         for j in range(m - 1, -1, -1):
             if pk[j] > 0:
                 _count(seen_ptr, seen_idx, (pk[j] - 1) * n + pv[j], counts, u, w, r, ov, use_ov, True, rew_t_ptr,
@@ -685,18 +690,7 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
         const = const0 - (value - lam_covered)
         _cone(nbr, v, K - k, cone, dist, layer_end)
         _dp(Vl, rl, ovl, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
-        best, bv, bh = -np.inf, -1, -1
-        hin = h if fixed else 0
-        for slot in range(H):
-            v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
-            if v2 < 0:
-                continue
-            val = Vl[k + 1, v2, slot if fixed else 0]
-            if val == -np.inf:
-                continue
-            val += rl[k * n + v2]
-            if val > best:
-                best, bv, bh = val, v2, (slot if fixed else 0)
+        best, bv, bh = _best_move(Vl, rl, ovl, -1, nbr, allowed, fixed, n, H, k, v, h)
         bounds[s] = value + const + best if bv >= 0 else -np.inf
         if bv >= 0 and bounds[s] > target:
             total += bounds[s] - target
@@ -720,19 +714,7 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
                         mark[seen_idx[q]] = False
                 if kk == K:
                     break
-                nb, nv2, nh2 = -np.inf, -1, -1
-                hin = hh if fixed else 0
-                base = ((kk - 1) * n + vv) * H
-                for slot in range(H):
-                    v2 = _next_node(nbr, allowed, fixed, vv, hin, slot)
-                    if v2 < 0:
-                        continue
-                    val = Vl[kk + 1, v2, slot if fixed else 0]
-                    if val == -np.inf:
-                        continue
-                    val += rl[kk * n + v2] - ovl[base + slot]
-                    if val > nb:
-                        nb, nv2, nh2 = val, v2, (slot if fixed else 0)
+                _, nv2, nh2 = _best_move(Vl, rl, ovl, ((kk - 1) * n + vv) * H, nbr, allowed, fixed, n, H, kk, vv, hh)
                 if nv2 < 0:
                     break
                 prev = p
@@ -744,8 +726,8 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
     return total
 
 
-_HELPERS = ("_threshold", "_lower", "_next_node", "_walk_of", "_count", "_cone", "_cone_rows", "_dp_fixed",
-            "_dp_rotary", "_dp", "_dp_incumbent")
+_HELPERS = ("_threshold", "_lower", "_next_node", "_best_move", "_walk_of", "_count", "_cone", "_cone_rows",
+            "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 
 def compiled(name: str = "dfs"):
