@@ -41,6 +41,7 @@ import numpy as np
 
 from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_ROUNDS, BAND_SAMPLES,
                         BAND_STEPS, BAND_TIME_SHARE)
+from .parallel import fork_map
 
 NEG = -np.inf
 
@@ -80,15 +81,10 @@ class _Kernels:
     """The search's operators and buffers for the dives and the fit (one aircraft, after state fixing)."""
 
     def __init__(self, bm) -> None:
-        from .kernels import Moves, Operators
+        from .kernels import search_inputs
 
         self.bm = bm
-        a = bm.kernel_arrays()
-        self.moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
-                           a["node_live"])
-        self.ops = Operators(a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"], a["ov_ptr"],
-                             a["ov_idx"], a["ov_val"], bm.pairwise, a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"],
-                             a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
+        self.moves, self.ops = search_inputs(bm)
         K, n, H, E = bm.K, bm.n, bm.H, bm.E
         self.V, self.Vl = np.full((K + 1, n, bm.Hs), NEG), np.full((K + 1, n, bm.Hs), NEG)
         self.cone = np.zeros(n, dtype=np.int64)
@@ -175,42 +171,6 @@ def _fit_band(kern, job, thr: float, aim: float, iterations: int, deadline: floa
     return base, _hinge(np.minimum(plain, fitted), thr), lam_b
 
 
-def _run_jobs(fit, jobs, workers: int) -> list:
-    """``[fit(job) for job in jobs]``, on two processes when the search has them (the bands of a round are
-    independent: a forked child fits every second one and sends its results back; the same results either way)."""
-    from .parallel import can_fork
-
-    if workers < 2 or len(jobs) < 2 or not can_fork():
-        return [fit(job) for job in jobs]
-    import multiprocessing as mp
-
-    ctx = mp.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_fit_child, args=(fit, jobs[1::2], send), daemon=True)
-    child.start()
-    send.close()
-    try:
-        mine = [fit(job) for job in jobs[0::2]]
-        theirs = recv.recv()
-    finally:
-        child.join(timeout=5)
-        if child.is_alive():
-            child.terminate()
-    if isinstance(theirs, BaseException):
-        raise RuntimeError(f"a price-band fit failed: {theirs!r}")
-    out = [None] * len(jobs)
-    out[0::2], out[1::2] = mine, theirs
-    return out
-
-
-def _fit_child(fit, jobs, send) -> None:
-    try:
-        send.send([fit(job) for job in jobs])
-    except BaseException as exc:                          # report, never hang the parent
-        send.send(exc)
-    send.close()
-
-
 def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DIVES, samples: int = BAND_SAMPLES,
                     iterations: int = BAND_ITERATIONS, min_gain: float = BAND_MIN_GAIN, rounds: int = BAND_ROUNDS,
                     seed: int = 0) -> PriceBands | None:
@@ -238,12 +198,13 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
     rng = np.random.default_rng(seed)
     root_lam = np.minimum(search.lam, bm.w)
     bands = PriceBands.single(root_lam, search.price_depth, K)
-    record = {"samples": 0, "dives": int(dives) * rounds, "iterations": int(iterations), "rounds": 0}
+    record = {"samples": 0, "dives": 0, "iterations": int(iterations), "rounds": 0}
     for rnd in range(rounds):
         if time.perf_counter() > deadline:
             break
         s_k0, s_k, s_v, s_h, s_val, s_path = kern.dives(live, bands, thr, dives, seed + rnd)
         record["samples"] += int(s_k.size)
+        record["dives"] += int(dives)
         # band 0: the root prices, kept (as without bands) at the steps k < price_depth no dive reached
         lams, band_of, record_bands = [root_lam], np.full(K + 1, -1, dtype=np.int64), []
         unsampled = np.zeros(K + 1, dtype=bool)
@@ -258,6 +219,7 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
             start = bands.lam_at(first)
             if idx.size == 0 or time.perf_counter() > deadline:
                 if rnd > 0 and start is not None:             # the earlier round's band stays as it was
+                    unsampled[first:last + 1] = False
                     band_of[first:last + 1] = len(lams)
                     lams.append(start)
                     entry["used"] = True
@@ -268,7 +230,7 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
             smp = (s_k0[idx], s_k[idx], s_v[idx], s_h[idx], s_val[idx], np.ascontiguousarray(s_path[idx]))
             jobs.append((entry, smp, root_lam if start is None else start))
         fit = functools.partial(_fit_band, kern, thr=thr, aim=aim, iterations=iterations, deadline=deadline)
-        for (entry, _, _), (base, excess, lam_b) in zip(jobs, _run_jobs(fit, jobs, search.workers)):
+        for (entry, _, _), (base, excess, lam_b) in zip(jobs, fork_map(fit, jobs, search.workers)):
             entry["plain_excess"] = base
             if lam_b is None:
                 continue

@@ -46,6 +46,17 @@ Stack = namedtuple("Stack", "roots_b roots_k roots_v roots_h lev_b lev_v lev_h l
                             "node_val best best_k best_v stats")
 
 
+def search_inputs(bm) -> tuple:
+    """``(Moves, Operators)`` of a :class:`~uavsearch.native.bounds.StateBound`'s kernel arrays: what the search, the
+    dives and the fit read."""
+    a = bm.kernel_arrays()
+    moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"], a["node_live"])
+    ops = Operators(a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"], a["ov_ptr"], a["ov_idx"],
+                    a["ov_val"], bm.pairwise, a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"], a["ov_t_ptr"],
+                    a["ov_t_idx"], a["ov_t_val"])
+    return moves, ops
+
+
 def dfs(moves, ops, settings, scratch, stack, budget):
     """``budget`` more nodes of the search (see the module); every array is read or written in place."""
     K, n, H, fixed, nbr, allowed, turn_next, alive_pen, node_live = moves
@@ -131,17 +142,7 @@ def dfs(moves, ops, settings, scratch, stack, budget):
         walk_len = d - 1 if node_k[1] == 0 else d
         bi = band[k] if use_prices else -1     # the price band of the node's step (-1: the plain bound alone)
         priced = bi >= 0
-        cap = b
-        hin = h if fixed else 0
-        nc = 0
-        for slot in range(H):
-            v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
-            if v2 < 0 or (use_forbid and forbid[k + 1, v2]):
-                continue
-            kid_b[nc] = cap
-            kid_v[nc] = v2
-            kid_h[nc] = slot if fixed else 0
-            nc += 1
+        nc = _children_of(nbr, allowed, fixed, k, v, h, b, forbid, use_forbid, kid_b, kid_v, kid_h)
         alive = True
         if priced:
             rlb, ovlb = rl[bi], ovl[bi]
@@ -219,6 +220,23 @@ def _next_node(nbr, allowed, fixed, v, hin, slot):
     if fixed and not allowed[hin, slot]:
         return -1
     return nbr[v, slot]
+
+
+def _children_of(nbr, allowed, fixed, k, v, h, cap, forbid, use_forbid, kid_b, kid_v, kid_h):
+    """The children of a node in state ``(v, h)`` at step ``k`` (the moves the turn rule allows, less the waypoints
+    ``forbid[k + 1, v']`` with ``use_forbid``) into ``kid_v, kid_h``, each with the bound ``cap`` to be lowered;
+    returns how many."""
+    hin = h if fixed else 0
+    nc = 0
+    for slot in range(nbr.shape[1]):
+        v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
+        if v2 < 0 or (use_forbid and forbid[k + 1, v2]):
+            continue
+        kid_b[nc] = cap
+        kid_v[nc] = v2
+        kid_h[nc] = slot if fixed else 0
+        nc += 1
+    return nc
 
 
 def _best_move(V, r, ov, base, nbr, allowed, fixed, n, H, k, v, h):
@@ -600,6 +618,7 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k,
     kid_b = np.empty(H)
     kid_v = np.empty(H, dtype=np.int64)
     kid_h = np.empty(H, dtype=np.int64)
+    no_forbid = np.zeros((1, 1), dtype=np.bool_)
     nroots = roots_k.shape[0]
     ns = 0
     for _ in range(ndives):
@@ -625,16 +644,7 @@ def dives(moves, ops, w, lamw, rl, ovl, pconst, row0, band, use_prices, roots_k,
                 out_path[ns, pk[j]] = pv[j]
             ns += 1
             _cone(nbr, v, K - k, cone, dist, layer_end)
-            hin = h if fixed else 0
-            nc = 0
-            for slot in range(H):
-                v2 = _next_node(nbr, allowed, fixed, v, hin, slot)
-                if v2 < 0:
-                    continue
-                kid_b[nc] = np.inf
-                kid_v[nc] = v2
-                kid_h[nc] = slot if fixed else 0
-                nc += 1
+            nc = _children_of(nbr, allowed, fixed, k, v, h, np.inf, no_forbid, False, kid_b, kid_v, kid_h)
             _dp(V, r, ov, alive_pen, node_live, nbr, turn_next, fixed, n, H, K, k, cone, layer_end)
             _lower(kid_b, kid_v, kid_h, nc, value, r, V, k, n, -np.inf)
             bi = band[k] if use_prices else -1
@@ -726,7 +736,7 @@ def band_eval(moves, ops, w, lamw, s_k0, s_k, s_v, s_h, s_val, s_path, target, c
     return total
 
 
-_HELPERS = ("_threshold", "_lower", "_next_node", "_best_move", "_walk_of", "_count", "_cone", "_cone_rows",
+_HELPERS = ("_threshold", "_lower", "_next_node", "_children_of", "_best_move", "_walk_of", "_count", "_cone", "_cone_rows",
             "_dp_fixed", "_dp_rotary", "_dp", "_dp_incumbent")
 
 

@@ -83,6 +83,39 @@ def can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and os.name == "posix" and not mp.current_process().daemon
 
 
+def fork_map(fn, jobs: list, workers: int = 1) -> list:
+    """``[fn(job) for job in jobs]``, on two processes when ``workers >= 2`` and ``fork`` is there: a forked child
+    takes every second job and sends its results back (so ``fn`` and its results must pickle; the results are the
+    same either way).  A failure in the child is raised here."""
+    if workers < 2 or len(jobs) < 2 or not can_fork():
+        return [fn(job) for job in jobs]
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_map_child, args=(fn, jobs[1::2], send), daemon=True)
+    child.start()
+    send.close()
+    try:
+        mine = [fn(job) for job in jobs[0::2]]
+        theirs = recv.recv()
+    finally:
+        child.join(timeout=5)
+        if child.is_alive():
+            child.terminate()
+    if isinstance(theirs, BaseException):
+        raise RuntimeError(f"a forked job failed: {theirs!r}")
+    out = [None] * len(jobs)
+    out[0::2], out[1::2] = mine, theirs
+    return out
+
+
+def _map_child(fn, jobs, send) -> None:
+    try:
+        send.send([fn(job) for job in jobs])
+    except BaseException as exc:                          # report, never hang the parent
+        send.send(exc)
+    send.close()
+
+
 def run_search(search, workers: int = 1):
     """Run a :class:`~uavsearch.solvers.bnb.BranchAndBound` (or a
     :class:`~uavsearch.native.team.TeamBranchAndBound`) on ``workers`` processes.

@@ -40,7 +40,7 @@ from .bands import PriceBands, fit_price_bands
 from .beam import BEAM_WIDTH, beam_walk
 from .bounds import NEG, NoStep, StateBound, StepSize, subgradient
 from .elementary import DSSR_ITERATIONS, WORDS as ELEMENTARY_WORDS
-from .kernels import Moves, Operators, Scratch, Settings, Stack
+from .kernels import Scratch, Settings, Stack, search_inputs
 from .parallel import DepthFirstSearch, SearchTimeout
 
 
@@ -79,12 +79,8 @@ class CompiledSearch:
 
         self.kernel = compiled("dfs")
         self.bm = bm
-        self.a = a = bm.kernel_arrays()
-        self.moves = Moves(bm.K, bm.n, bm.H, bm.fixed, a["nbr"], a["allowed"], a["turn_next"], a["alive_pen"],
-                           a["node_live"])
-        self.ops = Operators(a["seen_ptr"], a["seen_idx"], a["rew_ptr"], a["rew_idx"], a["rew_val"], a["ov_ptr"],
-                             a["ov_idx"], a["ov_val"], bm.pairwise, a["rew_t_ptr"], a["rew_t_idx"], a["rew_t_val"],
-                             a["ov_t_ptr"], a["ov_t_idx"], a["ov_t_val"])
+        self.a = bm.kernel_arrays()
+        self.moves, self.ops = search_inputs(bm)
         K, n, H, Hs, E = bm.K, bm.n, bm.H, bm.Hs, bm.E
         # -inf wherever the DP never writes (the node-steps with no live state, which it skips)
         self.V, self.Vl = np.full((K + 1, n, Hs), NEG), np.full((K + 1, n, Hs), NEG)
@@ -93,6 +89,7 @@ class CompiledSearch:
         self.ov = np.zeros(max(K - 1, 1) * n * H)
         self.u, self.lamu = np.empty(E), np.empty(E)
         # per price band (:mod:`.bands`): its kept priced rewards and overlaps, its prices min(lam, w), its constant
+        self.rl = None
         self._band_buffers(1)
         self.mark = np.zeros(E, dtype=np.bool_)
         self.cone = np.zeros(n, dtype=np.int64)
@@ -112,7 +109,7 @@ class CompiledSearch:
 
     def _band_buffers(self, B: int) -> None:
         K, n, H, E = self.bm.K, self.bm.n, self.bm.H, self.bm.E
-        if getattr(self, "rl", None) is not None and self.rl.shape[0] == B:
+        if self.rl is not None and self.rl.shape[0] == B:
             return
         self.rl = np.empty((B, K * n))
         self.ovl = np.zeros((B, max(K - 1, 1) * n * H))
@@ -125,13 +122,11 @@ class CompiledSearch:
         self.V[1:][died] = NEG
         self.Vl[1:][died] = NEG
 
-    def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, lam=None,
-            price_depth: int = 0, dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None,
-            bands=None) -> None:
-        """``lam``: the prices of the nodes at steps ``k < price_depth``, or ``bands``
-        (:class:`~.bands.PriceBands`): a price vector per band of steps.  ``on_incumbent(value)``: called between
-        chunks when the incumbent (this search's or the shared one) has risen since the last call, before the next
-        chunk runs (state fixing against it)."""
+    def run(self, search, roots, counts: np.ndarray, w: np.ndarray, value0: float, offer, bands=None,
+            dp_depth: int = -1, forbid: np.ndarray | None = None, on_incumbent=None) -> None:
+        """``bands`` (:class:`~.bands.PriceBands`): the price vector of each step's nodes (``None``: the plain bound
+        alone).  ``on_incumbent(value)``: called between chunks when the incumbent (this search's or the shared one)
+        has risen since the last call, before the next chunk runs (state fixing against it)."""
         bm = self.bm
         if not roots:
             return
@@ -144,10 +139,6 @@ class CompiledSearch:
         stats = np.zeros(5, dtype=np.int64)
         best = np.zeros(1)
         seen_best = NEG
-        if bands is None and lam is not None:
-            from .bands import PriceBands
-
-            bands = PriceBands.single(lam, price_depth, bm.K)
         use_prices = bands is not None and bool((bands.band_of >= 0).any())
         lam = bands.lams if use_prices else self.u[None, :]
         band_of = bands.band_of if use_prices else np.full(bm.K + 1, -1, dtype=np.int64)

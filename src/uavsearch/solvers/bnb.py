@@ -110,14 +110,9 @@ class BranchAndBoundBackend(NativeBackend):
 
 
 def _bands_extra(bands) -> dict:
-    """What the price bands' fit did (:mod:`uavsearch.native.bands`), for the result's ``extra``."""
-    rec = bands.record
-    return {"bands": [{"steps": list(b["steps"]), "samples": b["samples"], "used": b["used"],
-                       **({"plain_excess": float(b["plain_excess"])} if "plain_excess" in b else {}),
-                       **({"band_excess": float(b["band_excess"])} if "band_excess" in b else {})}
-                      for b in rec["bands"]],
-            "samples": rec["samples"], "dives": rec["dives"], "iterations": rec["iterations"],
-            "seconds": float(rec["seconds"]), "price_vectors": int(bands.lams.shape[0])}
+    """What the price bands' fit did (:mod:`uavsearch.native.bands`), for the result's ``extra``: its record and how
+    many price vectors the search keeps."""
+    return {**bands.record, "price_vectors": int(bands.lams.shape[0])}
 
 
 def _elementary_extra(solver) -> dict:
