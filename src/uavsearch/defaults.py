@@ -30,17 +30,13 @@ PRICE_STEPS_TO_GO = 14
 
 #: Price bands (``native/bands.py``): from K = ``BAND_MIN_K`` on, bnb fits one price vector per band of
 #: ``BAND_STEPS`` steps to ``BAND_SAMPLES`` of the nodes ``BAND_DIVES`` random dives down its tree meet there
-#: (``BAND_ITERATIONS`` subgradient steps each, ``BAND_ITERATIONS_LONG`` from K = ``BAND_LONG_K`` on, where the
-#: search is long enough to pay for them: dense K = 26 10 % faster, K = 24 even, K = 22 8 % slower), and uses it
-#: where it cuts the plain bound's excess over the incumbent on those samples by ``BAND_MIN_GAIN`` or more
-#: (docs/solvers.md, "Price bands").
+#: (``BAND_ITERATIONS`` subgradient steps each), and uses it where it cuts the plain bound's excess over the
+#: incumbent on those samples by ``BAND_MIN_GAIN`` or more (docs/solvers.md, "Price bands").
 BAND_MIN_K = 22
 BAND_STEPS = 6
 BAND_DIVES = 400
 BAND_SAMPLES = 120
 BAND_ITERATIONS = 30
-BAND_ITERATIONS_LONG = 60
-BAND_LONG_K = 24
 BAND_ROUNDS = 2
 BAND_MIN_GAIN = 0.05
 #: ... aiming at this share below the incumbent (bounds pushed right onto it would be pruned or kept by rounding).

@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_ITERATIONS_LONG, BAND_LONG_K, BAND_MIN_GAIN,
-                        BAND_ROUNDS, BAND_SAMPLES, BAND_STEPS, BAND_TIME_SHARE)
+from ..defaults import (BAND_AIM_BELOW, BAND_DIVES, BAND_ITERATIONS, BAND_MIN_GAIN, BAND_ROUNDS, BAND_SAMPLES,
+                        BAND_STEPS, BAND_TIME_SHARE)
 from .parallel import fork_map
 
 NEG = -np.inf
@@ -172,19 +172,16 @@ def _fit_band(kern, job, thr: float, aim: float, iterations: int, deadline: floa
 
 
 def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DIVES, samples: int = BAND_SAMPLES,
-                    iterations: int | None = None, min_gain: float = BAND_MIN_GAIN, rounds: int = BAND_ROUNDS,
+                    iterations: int = BAND_ITERATIONS, min_gain: float = BAND_MIN_GAIN, rounds: int = BAND_ROUNDS,
                     seed: int = 0) -> PriceBands | None:
     """Price bands for a :class:`~.search.BranchAndBound` ``search`` after its root work (root prices, incumbent,
     state fixing), from its ranked ``roots`` (see the module); ``None`` when nothing is to be fitted (no incumbent,
     no prices, no root above the incumbent).  Each of ``rounds`` rounds dives under the bands of the round before
-    (the first under the search's root prices at ``k < price_depth``) and fits each band from its prices there, by
-    ``iterations`` subgradient steps (``None``: ``BAND_ITERATIONS``, or ``BAND_ITERATIONS_LONG`` from K =
-    ``BAND_LONG_K`` on).  Deterministic for a given ``seed``, on one process or two (``search.workers``); under the
-    search's time limit it stops after ``BAND_TIME_SHARE`` of it, with the bands fitted by then."""
+    (the first under the search's root prices at ``k < price_depth``) and fits each band from its prices there.
+    Deterministic for a given ``seed``, on one process or two (``search.workers``); under the search's time limit
+    it stops after ``BAND_TIME_SHARE`` of it, with the bands fitted by then."""
 
     bm, K = search.bm, search.K
-    if iterations is None:
-        iterations = BAND_ITERATIONS_LONG if K >= BAND_LONG_K else BAND_ITERATIONS
     target = search.best_value
     if not search.use_prices or target == NEG or K < 3:
         return None
