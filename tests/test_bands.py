@@ -112,8 +112,8 @@ def test_the_fit_records_what_it_did_and_is_an_option():
 
 
 def test_the_fit_is_the_same_on_one_process_or_two():
-    """A round's dives (in two seeded halves) and its bands' fits run on two processes when the search has them
-    (the fits split by their cost): the same samples, price vectors and bands either way."""
+    """The bands of a round are fitted independently, on two processes when the search has them: the same price
+    vectors and the same bands either way."""
     from uavsearch.native.parallel import can_fork
     from uavsearch.problem import build_problem
     from uavsearch.scenario import dense_instance
@@ -130,33 +130,3 @@ def test_the_fit_is_the_same_on_one_process_or_two():
     one, two = fits
     assert one.record["rounds"] == two.record["rounds"] >= 1
     assert np.array_equal(one.band_of, two.band_of) and np.array_equal(one.lams, two.lams)
-    assert one.record["samples"] == two.record["samples"]
-
-
-def test_jobs_split_by_cost_keep_their_order():
-    """The longest-processing-time split: every job in one list, the dearest first to the lighter list; fork_map
-    returns the results in the jobs' order, on one process or two."""
-    from uavsearch.native.parallel import can_fork, fork_map, split_by_cost
-
-    assert split_by_cost([20.0, 14.0, 8.0]) == ([0], [1, 2])
-    assert split_by_cost([1.0, 1.0, 1.0, 1.0]) == ([0, 2], [1, 3])
-    assert split_by_cost([3.0]) == ([0], []) and split_by_cost([]) == ([], [])
-    rng = np.random.default_rng(2)
-    for _ in range(20):
-        costs = rng.uniform(0, 10, int(rng.integers(1, 9))).tolist()
-        a, b = split_by_cost(costs)
-        assert sorted(a + b) == list(range(len(costs)))
-        # the totals differ by at most the dearest job (the rule's guarantee for two lists)
-        ca, cb = sum(costs[i] for i in a), sum(costs[i] for i in b)
-        assert abs(ca - cb) <= max(costs) + 1e-12
-    jobs = list(range(7))
-    costs = [5.0, 1.0, 9.0, 2.0, 2.0, 7.0, 3.0]
-    want = [j * j for j in jobs]
-    assert fork_map(_square, jobs, 1, costs) == want
-    if can_fork():
-        assert fork_map(_square, jobs, 2, costs) == want and fork_map(_square, jobs, 2) == want
-
-
-def _square(x):
-    return x * x
-

@@ -143,15 +143,6 @@ class _Kernels:
         return float(total), self.g.copy(), bounds
 
 
-#: the second half of a round's dives is seeded this far from the first
-_SECOND_HALF_SEED = 7919
-
-
-def _dive(kern, roots, bands, thr: float, job):
-    """``job = (dives, seed)``: those dives' samples (:meth:`_Kernels.dives`)."""
-    return kern.dives(roots, bands, thr, *job)
-
-
 def _hinge(bounds: np.ndarray, target: float) -> float:
     return float(np.maximum(bounds - target, 0.0).sum())
 
@@ -211,12 +202,7 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
     for rnd in range(rounds):
         if time.perf_counter() > deadline:
             break
-        # the dives in two halves of their own seeds, one per process when the search has two (the same samples
-        # either way)
-        halves = [(dives - dives // 2, seed + rnd), (dives // 2, seed + rnd + _SECOND_HALF_SEED)]
-        parts = fork_map(functools.partial(_dive, kern, live, bands, thr), [h for h in halves if h[0] > 0],
-                         search.workers)
-        s_k0, s_k, s_v, s_h, s_val, s_path = (np.concatenate([part[i] for part in parts]) for i in range(6))
+        s_k0, s_k, s_v, s_h, s_val, s_path = kern.dives(live, bands, thr, dives, seed + rnd)
         record["samples"] += int(s_k.size)
         record["dives"] += int(dives)
         # band 0: the root prices, kept (as without bands) at the steps k < price_depth no dive reached
@@ -244,9 +230,7 @@ def fit_price_bands(search, roots, steps: int = BAND_STEPS, dives: int = BAND_DI
             smp = (s_k0[idx], s_k[idx], s_v[idx], s_h[idx], s_val[idx], np.ascontiguousarray(s_path[idx]))
             jobs.append((entry, smp, root_lam if start is None else start))
         fit = functools.partial(_fit_band, kern, thr=thr, aim=aim, iterations=iterations, deadline=deadline)
-        # a band's fit costs about its samples' DP lengths: the jobs split by that over the processes
-        costs = [float((K - smp[1]).sum()) for _, smp, _ in jobs]
-        for (entry, _, _), (base, excess, lam_b) in zip(jobs, fork_map(fit, jobs, search.workers, costs)):
+        for (entry, _, _), (base, excess, lam_b) in zip(jobs, fork_map(fit, jobs, search.workers)):
             entry["plain_excess"] = base
             if lam_b is None:
                 continue

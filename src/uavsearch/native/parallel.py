@@ -83,38 +83,19 @@ def can_fork() -> bool:
     return "fork" in mp.get_all_start_methods() and os.name == "posix" and not mp.current_process().daemon
 
 
-def split_by_cost(costs) -> tuple[list[int], list[int]]:
-    """The jobs' indices in two lists of about equal total cost: the dearest job first, each to the lighter list
-    (the longest-processing-time rule)."""
-    a, b, ca, cb = [], [], 0.0, 0.0
-    for i in sorted(range(len(costs)), key=lambda i: (-costs[i], i)):
-        if ca <= cb:
-            a.append(i)
-            ca += costs[i]
-        else:
-            b.append(i)
-            cb += costs[i]
-    return sorted(a), sorted(b)
-
-
-def fork_map(fn, jobs: list, workers: int = 1, costs=None) -> list:
+def fork_map(fn, jobs: list, workers: int = 1) -> list:
     """``[fn(job) for job in jobs]``, on two processes when ``workers >= 2`` and ``fork`` is there: a forked child
-    takes every second job (or, given the jobs' ``costs``, the lighter half of :func:`split_by_cost`) and sends its
-    results back (so ``fn`` and its results must pickle; the results are the same either way).  A failure in the
-    child is raised here."""
+    takes every second job and sends its results back (so ``fn`` and its results must pickle; the results are the
+    same either way).  A failure in the child is raised here."""
     if workers < 2 or len(jobs) < 2 or not can_fork():
         return [fn(job) for job in jobs]
-    if costs is None:
-        mine_at, theirs_at = list(range(0, len(jobs), 2)), list(range(1, len(jobs), 2))
-    else:
-        mine_at, theirs_at = split_by_cost(costs)
     ctx = mp.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_map_child, args=(fn, [jobs[i] for i in theirs_at], send), daemon=True)
+    child = ctx.Process(target=_map_child, args=(fn, jobs[1::2], send), daemon=True)
     child.start()
     send.close()
     try:
-        mine = [fn(jobs[i]) for i in mine_at]
+        mine = [fn(job) for job in jobs[0::2]]
         theirs = recv.recv()
     finally:
         child.join(timeout=5)
@@ -123,10 +104,7 @@ def fork_map(fn, jobs: list, workers: int = 1, costs=None) -> list:
     if isinstance(theirs, BaseException):
         raise RuntimeError(f"a forked job failed: {theirs!r}")
     out = [None] * len(jobs)
-    for i, r in zip(mine_at, mine):
-        out[i] = r
-    for i, r in zip(theirs_at, theirs):
-        out[i] = r
+    out[0::2], out[1::2] = mine, theirs
     return out
 
 
