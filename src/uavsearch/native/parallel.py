@@ -85,8 +85,8 @@ def can_fork() -> bool:
 
 def fork_map(fn, jobs: list, workers: int = 1) -> list:
     """``[fn(job) for job in jobs]``, on two processes when ``workers >= 2`` and ``fork`` is there: a forked child
-    takes every second job and sends its results back (so ``fn`` and its results must pickle; the results are the
-    same either way).  A failure in the child is raised here."""
+    takes every second job and sends its results back (the child inherits ``fn`` and the jobs by the fork, so only
+    the results must pickle; they are the same either way).  A failure in the child is raised here."""
     if workers < 2 or len(jobs) < 2 or not can_fork():
         return [fn(job) for job in jobs]
     ctx = mp.get_context("fork")
