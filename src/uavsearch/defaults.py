@@ -58,6 +58,15 @@ TEAM_ASCENT_SHARE = 1 / 2
 #: walks (``native/team_lp.py``), which certifies the best plan when the search stops at its own share.
 TEAM_MASTER_SHARE = 1 / 3
 
+#: Rank-1 cuts on element triples for the team's master (``native/team_cuts.py``): the rounds of separation, the
+#: heaviest covered elements the triples are drawn from, the cuts added per round, and how many cuts of a round one
+#: element may be in (the settings of the measurement that sized them, docs/solvers.md "Rank-1 cuts on element
+#: triples").
+CUT_ROUNDS = 3
+CUT_CANDIDATES = 150
+CUT_PER_ROUND = 100
+CUT_PER_ELEMENT = 3
+
 #: Bound-based fixing (the formulations' state fixing, ``models/fixing.py``, and the search's, ``native/search.py``):
 #: a (state, step) pair is kept when its bound reaches the incumbent less this share of the map's total mass.
 FIX_TOLERANCE = 1e-9
@@ -90,7 +99,8 @@ MAX_MISSION_STEPS = 10_000
 #: The version of the layout of every machine-readable result (``--json``, result CSVs): docs/results-format.md.
 RESULT_SCHEMA_VERSION = "1"
 
-__all__ = ["DEFAULT_FORMULATION", "FIXING_SHARE", "FIX_TOLERANCE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE",
-           "MAX_K", "MAX_LATTICE_NODES", "MAX_MISSION_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_STATE_STEPS",
-           "MAX_TIME_LIMIT", "MIN_CELL_SIZE", "MIN_SOLVER_SECONDS", "MIN_SPEED", "PROOF_GAP",
-           "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP", "TEAM_ASCENT_SHARE", "TEAM_MASTER_SHARE"]
+__all__ = ["CUT_CANDIDATES", "CUT_PER_ELEMENT", "CUT_PER_ROUND", "CUT_ROUNDS", "DEFAULT_FORMULATION", "FIXING_SHARE",
+           "FIX_TOLERANCE", "HEADING_SLOTS", "MAX_CELLS", "MAX_CELL_SIZE", "MAX_K", "MAX_LATTICE_NODES",
+           "MAX_MISSION_STEPS", "MAX_SENSOR_W", "MAX_SPEED", "MAX_STATE_STEPS", "MAX_TIME_LIMIT", "MIN_CELL_SIZE",
+           "MIN_SOLVER_SECONDS", "MIN_SPEED", "PROOF_GAP", "RESULT_SCHEMA_VERSION", "SECONDS_PER_STEP",
+           "TEAM_ASCENT_SHARE", "TEAM_MASTER_SHARE"]

@@ -171,6 +171,9 @@ class _Prices:
     def solve(self):
         return self.master.solve()
 
+    def clip(self, prices: np.ndarray) -> np.ndarray:
+        return np.minimum(prices, self.w)
+
 
 @dataclass(order=True)
 class _Node:

@@ -93,7 +93,8 @@ class WalkMaster:
             h.addRow(float(n), float(n), 0, np.zeros(0, dtype=np.int32), np.zeros(0))
         #: the rows before the element rows: the convexity rows, and any a subclass adds right after them
         self.base = len(self.sizes)
-        self.row_of = np.full(self.E, -1, dtype=np.int64)      # element -> its row (G + i), -1 while uncredited
+        self.row_of = np.full(self.E, -1, dtype=np.int64)      # element -> its row, -1 while uncredited
+        self.y_col = np.full(self.E, -1, dtype=np.int64)       # element -> its y's HiGHS column, -1 while uncredited
         self.elements: list[int] = []                          # the elements with a row, in row order
         self.n_cols = 0                                        # HiGHS columns: the y's and the x's, interleaved
         self.x_col: list[int] = []                             # the HiGHS column of each master column
@@ -111,13 +112,14 @@ class WalkMaster:
         fresh = idx[self.row_of[idx] < 0]
         if not fresh.size:
             return
-        h, G = self.h, self.base
+        h = self.h
         m = fresh.size
         h.addVars(m, np.zeros(m), np.ones(m))
         cols = np.arange(self.n_cols, self.n_cols + m, dtype=np.int32)
         h.changeColsCost(m, cols, -self.w[fresh] / self.scale)          # HiGHS minimises: -sum w y
+        self.y_col[fresh] = cols
         self.n_cols += m
-        first = G + len(self.elements)
+        first = h.getNumRow()
         starts = np.arange(m, dtype=np.int32)
         h.addRows(m, np.full(m, -self._inf), np.zeros(m), m, starts, cols, np.ones(m))
         self.row_of[fresh] = np.arange(first, first + m)
@@ -155,12 +157,17 @@ class WalkMaster:
         sol = h.getSolution()
         x = np.asarray(sol.col_value)[np.asarray(self.x_col, dtype=np.int64)]
         pi = self.w.copy()
-        G = self.base
         if self.elements:
             # the duals of the <= rows of a minimisation are <= 0: pi = -dual
-            dual = np.asarray(sol.row_dual)[G:G + len(self.elements)]
-            pi[np.asarray(self.elements)] = np.maximum(-dual, 0.0) * self.scale
+            els = np.asarray(self.elements)
+            dual = np.asarray(sol.row_dual)[self.row_of[els]]
+            pi[els] = np.maximum(-dual, 0.0) * self.scale
         return -float(h.getInfo().objective_function_value) * self.scale, pi, x
+
+    def clip(self, prices: np.ndarray) -> np.ndarray:
+        """Prices as the pricing takes them: the element prices in ``[0, w]`` (a subclass with more duals clips its
+        own, :class:`~.team_cuts.CutMaster`)."""
+        return np.minimum(prices, self.w)
 
     def mixture(self, x: np.ndarray, group: int = 0) -> list:
         """The master's optimum ``x`` (of its first ``len(x)`` columns) in ``group`` as ``(weight, payload)`` with
@@ -194,7 +201,6 @@ def generate(master: WalkMaster, price, add, bound: float, prices: np.ndarray, r
     left to certify), at ``max_iterations``, when ``expired()``, or when no new column comes in.
     """
     t0 = time.perf_counter() if t0 is None else t0
-    w = master.w
     lp, x, it, trace, converged = -np.inf, np.zeros(0), 0, [], False
     while it < max_iterations:
         it += 1
@@ -203,7 +209,7 @@ def generate(master: WalkMaster, price, add, bound: float, prices: np.ndarray, r
         for at in (pi, smoothing * prices + (1 - smoothing) * pi):
             b, cols = price(at)
             if b < bound:
-                bound, prices = b, np.minimum(at, w)
+                bound, prices = b, master.clip(at)
             new += cols
             if expired():
                 break
