@@ -136,12 +136,14 @@ def test_fixing_variants(benchmark, problem_cache, formulation, K):
                                  "solve_seconds": r.solve_seconds})
 
 
-@pytest.mark.parametrize("variant", ["search-root", "master", "branch-and-price"])
+@pytest.mark.parametrize("variant", ["search-root", "master", "master-with-cuts", "branch-and-price"])
 def test_team_bounds(benchmark, variant):
     """Teams: two fixed wings on dense-0 K = 10 (smoke: scattered-3 K = 4), from the coordinate ascent's plan: the
-    team search's root bound, the set-packing master over elementary walks, and branch and price on it (20 s)."""
+    team search's root bound, the set-packing master over elementary walks, the master with three rounds of rank-1
+    triple cuts priced exactly (SR cuts on), and branch and price on the master (20 s)."""
     from uavsearch.native.team import TeamBranchAndBound
     from uavsearch.native.team_bp import team_bp_bound
+    from uavsearch.native.team_cuts import team_cut_bound
     from uavsearch.native.team_lp import team_lp_bound
     from uavsearch.problem.team import build_team
     from uavsearch.solvers.team import ascent, sequential
@@ -162,6 +164,10 @@ def test_team_bounds(benchmark, variant):
         if variant == "master":
             r = team_lp_bound(team, plan=plan)
             return r.bound, {"iterations": r.iterations, "columns": r.columns}
+        if variant == "master-with-cuts":
+            r = team_cut_bound(team, plan=plan, rounds=3)
+            return r.bound, {"iterations": r.iterations, "columns": r.columns, "cuts": len(r.cuts),
+                             "without_cuts": r.without_cuts, "seconds": time.perf_counter() - t}
         r = team_bp_bound(team, plan=plan, time_limit=grid(20.0, 5.0))
         return r.bound, {"nodes": r.nodes, "open": r.open, "depth": r.depth, "closed": r.converged,
                          "seconds": time.perf_counter() - t}

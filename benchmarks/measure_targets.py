@@ -9,8 +9,9 @@ seeds 0-9), ``k24`` (dense K = 24, seeds 0-4, two processes, 480 s), ``scattered
 one process, 300 s: the best walks known, to tell the relaxation's gap from the incumbent's), ``beam-anytime``
 and ``beam24`` (K = 22 and 30 at 10 s, K = 24 proved: without and with the beam incumbent, interleaved), ``search``
 (compiled against Python search, dense K = 14/16, seeds 0-2), ``team10`` (two fixed wings, K = 10, seeds 0-9,
-two processes), ``team12`` (K = 12, seeds 0-2, 120 s).  A line already in OUT is not run again, so an
-interrupted run resumes where it stopped.
+two processes), ``team12`` (K = 12, seeds 0-2, 120 s); issue 24's ``team14`` (two fixed wings, K = 14, seeds
+0-9, 60 s), ``team3x10`` (three, K = 10, seeds 0-9, 60 s) and ``team5x12`` (five, K = 12, seeds 0-2, 60 s).
+A line already in OUT is not run again, so an interrupted run resumes where it stopped.
 """
 import json
 import os
@@ -65,7 +66,7 @@ def beam_ab(kind, K, seed, threads, limit, width):
     key = f"ab/{kind}/K{K}/s{seed}/t{threads}/lim{limit:g}/beam{width}"
     if key in done:
         return
-        t = time.perf_counter()
+    t = time.perf_counter()
     p, _ = fix_nodes(build_problem(instance(kind, seed), K))
     bb = BranchAndBound(p, time_limit=limit, beam_width=width)
     finished, bound = bb.solve(threads)
@@ -79,8 +80,7 @@ def search_variant(K, seed, compiled):
     key = f"search/dense/K{K}/s{seed}/{'compiled' if compiled else 'python'}"
     if key in done:
         return
-
-        p, _ = fix_nodes(build_problem(dense_instance(seed), K))
+    p, _ = fix_nodes(build_problem(dense_instance(seed), K))
     s = BranchAndBound(p, compiled=compiled)
     t = time.perf_counter()
     finished, bound = s.solve(1)
@@ -89,15 +89,15 @@ def search_variant(K, seed, compiled):
            nodes=s.nodes, seconds=dt, us_per_node=1e6 * dt / max(s.nodes, 1))
 
 
-def team(K, seed, threads, limit):
-    key = f"team/dense/K{K}/s{seed}/t{threads}/lim{limit:g}"
+def team(K, seed, threads, limit, aircraft=2):
+    key = f"team/dense/K{K}/s{seed}/t{threads}/lim{limit:g}" + (f"/A{aircraft}" if aircraft != 2 else "")
     if key in done:
         return
-    tm = build_team(dense_instance(seed), [Platform(), Platform()], K, dilated=False)
+    tm = build_team(dense_instance(seed), [Platform()] * aircraft, K, dilated=False)
     t = time.perf_counter()
     r = solve_team(tm, "bnb", options=SolveOptions(time_limit=limit, threads=threads))
     dt = time.perf_counter() - t
-    record(key, what="team", K=K, seed=seed, threads=threads, limit=limit, status=r.status.value,
+    record(key, what="team", aircraft=aircraft, K=K, seed=seed, threads=threads, limit=limit, status=r.status.value,
            objective=r.objective, bound=r.bound, gap=r.gap, root_bound=r.extra["root_bound"],
            sequential=r.extra["sequential_objective"], nodes=r.nodes, seconds=dt)
 
@@ -151,5 +151,14 @@ for g in groups:
     elif g == "team12":
         for s in range(3):
             team(12, s, 2, 120)
+    elif g == "team14":                                # issue 24: two aircraft, K = 14, seeds 0-9
+        for s in range(10):
+            team(14, s, 2, 60)
+    elif g == "team3x10":                              # issue 24: three aircraft, K = 10
+        for s in range(10):
+            team(10, s, 2, 60, aircraft=3)
+    elif g == "team5x12":                              # issue 24: five aircraft, K = 12, the gap after 60 s
+        for s in range(3):
+            team(12, s, 2, 60, aircraft=5)
     else:
         raise SystemExit(f"unknown group {g!r}")

@@ -13,7 +13,7 @@ for r in rows:
     if r["what"] == "search":
         groups[("search", r["K"], "compiled" if r["compiled"] else "python")].append(r)
     elif r["what"] == "team":
-        groups[("team", "dense", r["K"], r["threads"], r["limit"])].append(r)
+        groups[(f"team of {r.get('aircraft', 2)}", "dense", r["K"], r["threads"], r["limit"])].append(r)
     else:
         groups[("bnb", r["kind"], r["K"], r["threads"], r["limit"])].append(r)
 
@@ -39,7 +39,7 @@ for key, rs in sorted(groups.items(), key=lambda kv: tuple(str(x) for x in kv[0]
         statuses[r["status"]] += 1
     root_gap = [r["root_bound"] / r["objective"] - 1 for r in rs if r.get("objective")]
     gaps = [r["gap"] for r in rs if r.get("gap") is not None]
-    lines.append(f"| {'team of 2' if what == 'team' else 'bnb'} | {kind} {seeds(rs)} | {K} | {th} | {lim:g} s | "
+    lines.append(f"| {what} | {kind} {seeds(rs)} | {K} | {th} | {lim:g} s | "
                  f"{statistics.median(t):.2f} s | {min(t):.2f}-{max(t):.2f} s | "
                  f"{statistics.median(r['nodes'] for r in rs):,.0f} | "
                  f"{', '.join(f'{n} {s}' for s, n in sorted(statuses.items()))} | "
