@@ -40,8 +40,8 @@ import scipy.sparse as sp
 from ..defaults import CUT_CANDIDATES, CUT_PER_ELEMENT, CUT_PER_ROUND, CUT_ROUNDS, MIN_SOLVER_SECONDS, TEAM_SMOOTHING
 from .bounds import StateBound
 from .search import BranchAndBound
-from .team_lp import COLUMNS_PER_PRICING, PRICING_OPTIONS, TeamLPResult, _Group, check_master_args, groups_of, \
-    price_walk, team_lp_bound
+from .team_lp import PRICING_OPTIONS, TeamLPResult, _Group, check_master_args, groups_of, price_walk, pricing_outcome, \
+    team_lp_bound
 from .walk_lp import WalkMaster, generate
 
 
@@ -62,6 +62,7 @@ class CutMaster(WalkMaster):
         self.cuts = np.zeros((0, 3), dtype=np.int64)
         self.cut_rows: list[int] = []
         self._y = np.zeros(self.E)
+        self._incidence = None
 
     def _extra_rows(self, group: int, idx: np.ndarray, coef: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         c = cut_value(idx, self.cuts)
@@ -92,6 +93,13 @@ class CutMaster(WalkMaster):
         col = np.asarray(sol.col_value)
         self._y = np.where(self.y_col >= 0, col[np.maximum(self.y_col, 0)], 0.0)
         return value, np.concatenate([pi, sigma]), x
+
+    def incidence(self) -> sp.csr_matrix:
+        """Elements x cuts, 1 where the element is in the cut's triple (built again only when cuts were added)."""
+        if self._incidence is None or self._incidence.shape[1] != len(self.cuts):
+            r = np.repeat(np.arange(len(self.cuts)), 3)
+            self._incidence = sp.csr_matrix((np.ones(r.size), (self.cuts.ravel(), r)), shape=(self.E, len(self.cuts)))
+        return self._incidence
 
     def y(self) -> np.ndarray:
         """The last optimum's ``y`` (0 for the elements no column credits)."""
@@ -151,7 +159,7 @@ class CutPricing(BranchAndBound):
     def __init__(self, problem, pi: np.ndarray, M: sp.csr_matrix, sigma: np.ndarray, time_limit=None,
                  rel_gap: float = 0.0, bound=None) -> None:
         self.pi = np.ascontiguousarray(pi, dtype=np.float64)
-        self.M, self.Mt = M.tocsr(), M.T.tocsr()
+        self.M = M.tocsr()
         self.sigma = np.ascontiguousarray(sigma, dtype=np.float64)
         self.tc = np.zeros(self.sigma.size, dtype=np.int64)        # per cut: the elements of it the prefix has seen
         upper = self.pi + self.M @ self.sigma                       # the most an element can add
@@ -159,31 +167,26 @@ class CutPricing(BranchAndBound):
         super().__init__(problem, time_limit=time_limit, rel_gap=rel_gap, compiled=False, bound=bound,
                          **PRICING_OPTIONS)
 
-    def _cut_gain(self, new: np.ndarray, sign: int) -> float:
-        """Move the triples' counts by the elements ``new`` (all newly seen, or all newly unseen); the gain in ``f``."""
-        if not new.size or not self.sigma.size:
+    def _move(self, ids: np.ndarray, step: int) -> float:
+        """Move the triples' counts by ``step`` (+1 or -1) for each element of ``ids`` (all newly seen, or all newly
+        unseen); the change in ``f``'s cut part."""
+        if not ids.size or not self.sigma.size:
             return 0.0
-        rows = self.M[new]
-        c, a = np.unique(rows.indices, return_counts=True)
-        if not c.size:
-            return 0.0
-        m = self.tc[c]
-        if sign > 0:
-            self.tc[c] = m + a
-            return float(self.sigma[c] @ ((m + a + 1) // 2 - (m + 1) // 2))
-        self.tc[c] = m - a
-        return 0.0
+        c, a = np.unique(self.M[ids].indices, return_counts=True)
+        before = self.tc[c]
+        self.tc[c] = before + step * a
+        return float(self.sigma[c] @ ((self.tc[c] + 1) // 2 - (before + 1) // 2))
 
     def _add(self, k: int, v: int) -> float:
         idx = self.bm.seen(k, v)
         new = idx[self.counts[idx] == 0]
         self.counts[idx] += 1
-        return float(self.pi[new].sum()) + self._cut_gain(new, 1)
+        return float(self.pi[new].sum()) + self._move(new, 1)
 
     def _remove(self, k: int, v: int) -> None:
         idx = self.bm.seen(k, v)
         self.counts[idx] -= 1
-        self._cut_gain(idx[self.counts[idx] == 0], -1)
+        self._move(idx[self.counts[idx] == 0], -1)
 
     def _uncovered(self) -> np.ndarray:
         # per triple, what one more element of it can add at most: sigma with none or two seen, sigma / 2 with one
@@ -227,18 +230,10 @@ def price_under_cuts(g: _Group, pi: np.ndarray, cuts: np.ndarray, sigma: np.ndar
     t0 = time.perf_counter()
     bb = CutPricing(problem, pi_l, M, sig, time_limit=share, rel_gap=pricing_gap, bound=g.bound(shared))
     finished, pending = bb.solve(1)
-    stats["solves"] += 1
-    stats["cut_solves"] = stats.get("cut_solves", 0) + 1
-    stats["seconds"] += time.perf_counter() - t0
-    stats["nodes"] += bb.nodes
-    stats["at_limit"] += not finished
     found = bool(bb.best_path)
-    ub = bb.proved_bound(finished, found, pending)
-    if not found and finished:
-        return -np.inf, []
-    walks = [tuple((k, int(problem.nodes[v])) for k, v in path if k > 0)
-             for _, path in bb.improvements[::-1][:COLUMNS_PER_PRICING]]
-    return (ub if np.isfinite(ub) else np.inf), walks
+    stats["cut_solves"] = stats.get("cut_solves", 0) + 1
+    return pricing_outcome(problem, bb, finished, found, bb.proved_bound(finished, found, pending),
+                           time.perf_counter() - t0, stats)
 
 
 @dataclass
@@ -289,7 +284,7 @@ def team_cut_bound(team, plan=None, rounds: int = CUT_ROUNDS, time_limit: float 
     def price(at: np.ndarray) -> tuple[float, list]:
         at = master.clip(at)
         pi, sigma = at[:E], at[E:]
-        total = float(np.maximum(w - pi - _shared_incidence(master.cuts, E) @ sigma, 0.0).sum() + sigma.sum())
+        total = float(np.maximum(w - pi - master.incidence() @ sigma, 0.0).sum() + sigma.sum())
         new = []
         for gi, g in enumerate(groups):
             ub, walks = price_under_cuts(g, pi, master.cuts, sigma, left(), pricing_gap, stats)
@@ -326,12 +321,6 @@ def team_cut_bound(team, plan=None, rounds: int = CUT_ROUNDS, time_limit: float 
                          pricing=stats, trace=trace, columns_found=[(c[0], c[1], tuple(c[3])) for c in master.columns],
                          x=x, prices=prices, without_cuts=base.bound, rounds=record,
                          cuts=[tuple(int(e) for e in T) for T in master.cuts])
-
-
-def _shared_incidence(cuts: np.ndarray, E: int) -> sp.csr_matrix:
-    """Elements x cuts (shared numbering)."""
-    r = np.repeat(np.arange(len(cuts)), 3)
-    return sp.csr_matrix((np.ones(r.size), (np.asarray(cuts).ravel(), r)), shape=(E, len(cuts)))
 
 
 __all__ = ["CutMaster", "CutPricing", "TeamCutResult", "cut_value", "separate", "team_cut_bound"]

@@ -136,15 +136,22 @@ def price_walk(problem, bound, left: float | None, pricing_gap: float, stats: di
 
     share = None if left is None else max(left / 2, MIN_SOLVER_SECONDS)
     run = search_problem(problem, time_limit=share, rel_gap=pricing_gap, fix=False, bound=bound, **PRICING_OPTIONS)
+    return pricing_outcome(run.problem, run.solver, run.finished, run.found, run.upper_bound,
+                           run.build_seconds + run.solve_seconds, stats)
+
+
+def pricing_outcome(problem, solver, finished: bool, found: bool, ub: float, seconds: float,
+                    stats: dict) -> tuple[float, list]:
+    """A pricing search's ``(proved bound, walks)`` as :func:`price_walk` returns them (``solver``: the search on
+    ``problem``), counted in ``stats`` (solves, seconds, nodes, stops at the limit)."""
     stats["solves"] += 1
-    stats["seconds"] += run.build_seconds + run.solve_seconds
-    stats["nodes"] += run.solver.nodes
-    stats["at_limit"] += not run.finished
-    ub = run.upper_bound
-    if not run.found and run.finished:
+    stats["seconds"] += seconds
+    stats["nodes"] += solver.nodes
+    stats["at_limit"] += not finished
+    if not found and finished:
         return -np.inf, []
-    walks = [tuple((k, int(run.problem.nodes[v])) for k, v in path if k > 0)
-             for _, path in run.solver.improvements[::-1][:COLUMNS_PER_PRICING]]
+    walks = [tuple((k, int(problem.nodes[v])) for k, v in path if k > 0)
+             for _, path in solver.improvements[::-1][:COLUMNS_PER_PRICING]]
     return (ub if np.isfinite(ub) else np.inf), walks
 
 
